@@ -20,8 +20,10 @@
 //!   through the same C function pointers. Its allocations go through the counting global
 //!   allocator below; the memory of an instance is measured here.
 //!
-//! The limit is the discrete update x+ = Phi x + G0 u + G1 u' written as a bare loop over
-//! [f64; 7] arrays, with Phi, G0, G1 from `Discretisation::new`.
+//! The limits are the discrete update written as a bare loop over fixed-size arrays, with Phi,
+//! G0, G1 from `Discretisation::new`, in the fastest plain form (columns padded to 8 rows): with
+//! held inputs, x+ = Phi x + G0 u, for the held scenarios; with ramped inputs,
+//! x+ = Phi x + G0 u + G1 u' and u+ = u + u' h, for the ramp.
 
 // The bare loop is written with explicit indices, as the update is written.
 #![allow(clippy::needless_range_loop)]
@@ -497,9 +499,21 @@ fn c_reference() -> Option<(libloading::Library, CUpdate)> {
     Some((l, f))
 }
 
+/// Rows of a padded column: 7 rounded up to whole SSE2 pairs.
+const ROWS: usize = 8;
+
+/// A column padded to 8 rows, 16-byte aligned (the layout the model stores its maps in).
+#[derive(Clone, Copy)]
+#[repr(C, align(16))]
+struct Col([f64; ROWS]);
+
 struct Bare {
     // Column-major (phi_t[j] is column j of Phi), so each column is an axpy over the 7 rows.
     phi_t: [[f64; NX]; NX],
+    // The same columns padded to 8 rows (the padding 0), so each axpy is whole pairs.
+    phi_p: [Col; NX],
+    g0_p: [Col; NU],
+    g1_p: [Col; NU],
     g0_t: [[f64; NX]; NU],
     g1_t: [[f64; NX]; NU],
     x0: [f64; NX],
@@ -510,22 +524,33 @@ struct Bare {
 impl Bare {
     fn new() -> Bare {
         let d = Discretisation::new(&System::new(&Params::default()), H);
+        let (phi, g0, g1) = (d.phi(), d.gamma0(), d.gamma1());
         let mut b = Bare {
             phi_t: [[0.0; NX]; NX],
             g0_t: [[0.0; NX]; NU],
             g1_t: [[0.0; NX]; NU],
+            phi_p: [Col([0.0; ROWS]); NX],
+            g0_p: [Col([0.0; ROWS]); NU],
+            g1_p: [Col([0.0; ROWS]); NU],
             x0: [0.0; NX],
             u0: [0.0; NU],
             ud: [0.0; NU],
         };
         for i in 0..NX {
             for j in 0..NX {
-                b.phi_t[j][i] = d.phi[(i, j)];
+                b.phi_t[j][i] = phi[(i, j)];
             }
             for j in 0..NU {
-                b.g0_t[j][i] = d.gamma0[(i, j)];
-                b.g1_t[j][i] = d.gamma1[(i, j)];
+                b.g0_t[j][i] = g0[(i, j)];
+                b.g1_t[j][i] = g1[(i, j)];
             }
+        }
+        for j in 0..NX {
+            b.phi_p[j].0[..NX].copy_from_slice(&b.phi_t[j]);
+        }
+        for j in 0..NU {
+            b.g0_p[j].0[..NX].copy_from_slice(&b.g0_t[j]);
+            b.g1_p[j].0[..NX].copy_from_slice(&b.g1_t[j]);
         }
         b.x0[..3].copy_from_slice(&THESIS_IC.map(|(_, v)| v));
         b.u0[..4].copy_from_slice(&WHEELS);
@@ -537,7 +562,7 @@ impl Bare {
     /// input part and Phi x are summed separately (as three matrix-vector products are), so
     /// only Phi x is on the step-to-step dependency chain.
     #[inline(never)]
-    fn run(&self, n: usize) -> [f64; NX] {
+    fn run_7(&self, n: usize) -> [f64; NX] {
         let mut x = self.x0;
         let mut u = self.u0;
         let ud = black_box(self.ud);
@@ -564,6 +589,71 @@ impl Bare {
             x = black_box(next);
         }
         x
+    }
+
+    /// The limit with ramped inputs: the update of [`Bare::run_7`] over columns padded to 8
+    /// rows (the fastest plain form). The state is carried in 8 rows through black_box, which
+    /// keeps the padding row in use, as the model's finiteness test does.
+    #[inline(never)]
+    fn run(&self, n: usize) -> [f64; NX] {
+        let mut x = [0.0; ROWS];
+        x[..NX].copy_from_slice(&self.x0);
+        let mut u = self.u0;
+        let ud = black_box(self.ud);
+        for _ in 0..n {
+            let mut next = [0.0; ROWS];
+            let mut gu = [0.0; ROWS];
+            for j in 0..NU {
+                for i in 0..ROWS {
+                    gu[i] += self.g0_p[j].0[i] * u[j] + self.g1_p[j].0[i] * ud[j];
+                }
+            }
+            let mut px = [0.0; ROWS];
+            for j in 0..NX {
+                for i in 0..ROWS {
+                    px[i] += self.phi_p[j].0[i] * x[j];
+                }
+            }
+            for i in 0..ROWS {
+                next[i] = px[i] + gu[i];
+            }
+            for j in 0..NU {
+                u[j] += ud[j] * H;
+            }
+            x = black_box(next);
+        }
+        std::array::from_fn(|i| x[i])
+    }
+
+    /// The limit with held inputs: x+ = Phi x + G0 u over padded columns. The inputs pass
+    /// through black_box each step, so that G0 u is computed every step (an FMU's inputs may
+    /// change between any two steps) rather than hoisted out of the loop.
+    #[inline(never)]
+    fn run_held(&self, n: usize) -> [f64; NX] {
+        let mut x = [0.0; ROWS];
+        x[..NX].copy_from_slice(&self.x0);
+        let mut u = self.u0;
+        for _ in 0..n {
+            u = black_box(u);
+            let mut next = [0.0; ROWS];
+            let mut gu = [0.0; ROWS];
+            for j in 0..NU {
+                for i in 0..ROWS {
+                    gu[i] += self.g0_p[j].0[i] * u[j];
+                }
+            }
+            let mut px = [0.0; ROWS];
+            for j in 0..NX {
+                for i in 0..ROWS {
+                    px[i] += self.phi_p[j].0[i] * x[j];
+                }
+            }
+            for i in 0..ROWS {
+                next[i] = px[i] + gu[i];
+            }
+            x = black_box(next);
+        }
+        std::array::from_fn(|i| x[i])
     }
 
     /// The same in one accumulator, column by column (21 dependent multiply-adds per row).
@@ -767,7 +857,26 @@ fn measure<S>(
     (stats, heap)
 }
 
-fn fmu_rows(t: &Target, cfg: &Config, counted: bool, bare_median: f64, rows: &mut Vec<Row>) {
+/// The two limits: each FMU figure is given as a ratio to the bare loop doing its arithmetic.
+#[derive(Clone, Copy)]
+struct Limits {
+    held: f64,
+    ramp: f64,
+}
+
+impl Limits {
+    /// "1.23x held" or "1.23x ramp": a scenario with input slopes against the ramp limit,
+    /// every other one against the held limit.
+    fn ratio(&self, name: &str, median: f64) -> String {
+        if name.contains("ramp") {
+            format!("{:.2}x ramp limit", median / self.ramp)
+        } else {
+            format!("{:.2}x held limit", median / self.held)
+        }
+    }
+}
+
+fn fmu_rows(t: &Target, cfg: &Config, counted: bool, lim: Limits, rows: &mut Vec<Row>) {
     let mut push = |name: &str, (stats, heap): (Stats, Option<(f64, f64)>), note: String| {
         rows.push(Row {
             name: name.to_string(),
@@ -775,7 +884,7 @@ fn fmu_rows(t: &Target, cfg: &Config, counted: bool, bare_median: f64, rows: &mu
             stats,
             heap,
             note: if note.is_empty() {
-                format!("{:.2}x bare", stats.median / bare_median)
+                lim.ratio(name, stats.median)
             } else {
                 note
             },
@@ -922,7 +1031,7 @@ fn fmu_rows(t: &Target, cfg: &Config, counted: bool, bare_median: f64, rows: &mu
 }
 
 /// The model without the FMI layer, and the pieces of a step.
-fn model_rows(cfg: &Config, bare_median: f64, rows: &mut Vec<Row>) {
+fn model_rows(cfg: &Config, lim: Limits, rows: &mut Vec<Row>) {
     let params = Params {
         y_0: THESIS_IC[0].1,
         theta_x_0: THESIS_IC[1].1,
@@ -944,13 +1053,13 @@ fn model_rows(cfg: &Config, bare_median: f64, rows: &mut Vec<Row>) {
             stats,
             heap,
             note: if note.is_empty() {
-                format!("{:.2}x bare", stats.median / bare_median)
+                lim.ratio(name, stats.median)
             } else {
                 note.into()
             },
         })
     };
-    // Discretisation::apply (nalgebra 7x7 products) in a loop.
+    // Discretisation::apply (its columns padded to 8 rows) in a loop.
     let dd = black_box(ud);
     let m = measure(
         cfg,
@@ -959,11 +1068,13 @@ fn model_rows(cfg: &Config, bare_median: f64, rows: &mut Vec<Row>) {
         &mut (x0, u),
         |s| *s = (x0, u),
         |s, _| {
-            s.0 = black_box(d.apply(&s.0, &s.1, &dd));
+            let mut x = s.0;
+            assert!(d.advance(&mut x, &s.1, &dd));
+            s.0 = black_box(x);
             s.1 += dd * H;
         },
     );
-    push("Discretisation::apply (nalgebra)", m, "");
+    push("Discretisation::apply", m, "");
 
     // Rover::step: cache lookup, apply, finiteness checks, input extrapolation.
     let r0 = Rover::with_inputs(params.clone(), u).unwrap();
@@ -1142,8 +1253,9 @@ fn file_size(p: &std::path::Path) -> String {
 // One scenario for valgrind: K calls after the setup
 // ---------------------------------------------------------------------------------------------
 
-const SCENARIOS: [(&str, &str); 13] = [
-    ("bare", "bare [f64; 7] update (the limit)"),
+const SCENARIOS: [(&str, &str); 14] = [
+    ("bare_held", "bare update, held inputs (the held limit)"),
+    ("bare", "bare update, ramp inputs (the ramp limit)"),
     ("rover", "Rover::step, fixed h (model, no FMI layer)"),
     ("fixed", "fmi2DoStep, fixed h = 1 ms (exact)"),
     ("ramp", "fmi2DoStep, fixed h, ramp inputs"),
@@ -1163,6 +1275,9 @@ fn one(t: &Target, name: &str, k: usize) {
     match name {
         "bare" => {
             black_box(Bare::new().run(k));
+        }
+        "bare_held" => {
+            black_box(Bare::new().run_held(k));
         }
         "rover" => {
             let mut u = VecU::zeros();
@@ -1188,8 +1303,15 @@ fn one(t: &Target, name: &str, k: usize) {
             // The first step of each size happens in both runs of a pair.
             i.step(f(0));
             i.step(f(1));
-            for j in 2..k + 2 {
-                i.step(f(j));
+            if matches!(name, "fixed" | "ramp" | "euler") {
+                // A constant, as a master's fixed step is (no call for h).
+                for _ in 2..k + 2 {
+                    i.step(H);
+                }
+            } else {
+                for j in 2..k + 2 {
+                    i.step(f(j));
+                }
             }
         }
         "cycle" => {
@@ -1415,6 +1537,8 @@ fn main() {
     };
     black_box(bare.run(cfg.n_step));
     let bare_loop = one_loop(Bare::run);
+    let bare_held = one_loop(Bare::run_held);
+    let bare_7 = one_loop(Bare::run_7);
     let bare_chain = one_loop(Bare::run_one_chain);
     let bare_rows = one_loop(Bare::run_rows);
     // A call per step, as a master calls the FMU.
@@ -1428,6 +1552,10 @@ fn main() {
         },
     );
     let limit = bare_loop.median;
+    let lim = Limits {
+        held: bare_held.median,
+        ramp: limit,
+    };
     let c_ref = c_reference().map(|(lib, f)| {
         let flat = |m: &[[f64; NX]]| m.iter().flatten().copied().collect::<Vec<f64>>();
         let (phi, g0, g1) = (flat(&bare.phi_t), flat(&bare.g0_t), flat(&bare.g1_t));
@@ -1463,32 +1591,46 @@ fn main() {
     });
     let mut rows = vec![
         Row {
-            name: "bare [f64; 7] update, one loop".into(),
+            name: "bare update, held inputs (Phi x + G0 u), padded columns".into(),
+            host: "limit",
+            stats: bare_held,
+            heap: None,
+            note: "1.00x (the held limit)".into(),
+        },
+        Row {
+            name: "bare update, ramp inputs (+ G1 u', u += u' h), padded columns".into(),
             host: "limit",
             stats: bare_loop,
             heap: None,
-            note: "1.00x (the limit)".into(),
+            note: "1.00x (the ramp limit)".into(),
+        },
+        Row {
+            name: "bare update, ramp inputs, 7-row columns".into(),
+            host: "limit",
+            stats: bare_7,
+            heap: None,
+            note: format!("{:.2}x ramp limit", bare_7.median / limit),
         },
         Row {
             name: "bare update, one accumulator per row".into(),
             host: "limit",
             stats: bare_chain,
             heap: None,
-            note: format!("{:.2}x bare", bare_chain.median / limit),
+            note: format!("{:.2}x ramp limit", bare_chain.median / limit),
         },
         Row {
             name: "bare update, row-wise dot products".into(),
             host: "limit",
             stats: bare_rows,
             heap: None,
-            note: format!("{:.2}x bare", bare_rows.median / limit),
+            note: format!("{:.2}x ramp limit", bare_rows.median / limit),
         },
         Row {
             name: "bare update, a call per step".into(),
             host: "limit",
             stats: bare_call,
             heap: None,
-            note: format!("{:.2}x bare", bare_call.median / limit),
+            note: format!("{:.2}x ramp limit", bare_call.median / limit),
         },
     ];
     if let Some((stats, agree)) = c_ref {
@@ -1498,7 +1640,7 @@ fn main() {
             stats,
             heap: None,
             note: format!(
-                "{:.2}x bare{}",
+                "{:.2}x ramp limit{}",
                 stats.median / limit,
                 if agree {
                     ""
@@ -1508,9 +1650,9 @@ fn main() {
             ),
         });
     }
-    model_rows(&cfg, limit, &mut rows);
-    fmu_rows(&linked, &cfg, true, limit, &mut rows);
-    fmu_rows(&so, &cfg, false, limit, &mut rows);
+    model_rows(&cfg, lim, &mut rows);
+    fmu_rows(&linked, &cfg, true, lim, &mut rows);
+    fmu_rows(&so, &cfg, false, lim, &mut rows);
 
     println!(
         "| call | host | min | median | p90 | max | ratio / note | allocs/call | bytes/call |"

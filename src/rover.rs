@@ -30,6 +30,13 @@ pub struct RoverFmu {
     out_valid: bool,
 }
 
+/// A refused step's message.
+#[cold]
+#[inline(never)]
+fn refused(e: impl std::fmt::Display) -> String {
+    e.to_string()
+}
+
 impl RoverFmu {
     fn with_params(params: Params) -> Self {
         RoverFmu {
@@ -70,6 +77,22 @@ impl RoverFmu {
             self.staged_u[i] = v;
             self.stale = true;
         }
+    }
+
+    /// A step after a change of tunable parameters: they act from this step on, and invalid
+    /// ones refuse the step. A copy keeps the rover as it was if the step itself then fails.
+    #[cold]
+    #[inline(never)]
+    fn step_with_new_params(&mut self, h: f64) -> Result<(), String> {
+        let rover = self.rover.as_mut().ok_or("the model is not initialised")?;
+        let mut r = rover.clone();
+        r.set_params(self.params.clone())
+            .map_err(|e| e.to_string())?;
+        r.step(h).map_err(|e| e.to_string())?;
+        *rover = r;
+        self.pending = false;
+        self.out_valid = false;
+        Ok(())
     }
 
     fn build(&self) -> Result<Rover, String> {
@@ -537,22 +560,20 @@ impl Model for RoverFmu {
         Ok(())
     }
 
+    #[inline]
     fn do_step(&mut self, _current_time: f64, h: f64) -> Result<(), String> {
-        let rover = self.rover.as_mut().ok_or("the model is not initialised")?;
         if self.pending {
-            // Tunable parameters act from this step on; invalid ones refuse the step. A copy
-            // keeps the rover as it was if the step itself then fails.
-            let mut r = rover.clone();
-            r.set_params(self.params.clone())
-                .map_err(|e| e.to_string())?;
-            r.step(h).map_err(|e| e.to_string())?;
-            *rover = r;
-            self.pending = false;
-        } else {
-            rover.step(h).map_err(|e| e.to_string())?;
+            return self.step_with_new_params(h);
         }
-        self.out_valid = false;
-        Ok(())
+        // The messages are made out of line: the usual step carries none of it.
+        match self.rover.as_mut().map(|r| r.step(h)) {
+            Some(Ok(())) => {
+                self.out_valid = false;
+                Ok(())
+            }
+            Some(Err(e)) => Err(refused(e)),
+            None => Err(refused("the model is not initialised")),
+        }
     }
 
     fn set_input_derivative(&mut self, var: usize, value: f64) -> Result<(), String> {

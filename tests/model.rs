@@ -304,6 +304,23 @@ fn the_step_size_cache_keeps_recent_step_sizes() {
         rover.step(h).unwrap();
     }
     assert_eq!(rover.exponentials(), 7);
+    // A size in long use stays the most recent one: a new size evicts the oldest other size
+    // (0.004), not it.
+    let mut rover = Rover::new(thesis_run()).unwrap();
+    for h in [0.004, 0.005, 0.0005, 0.001] {
+        rover.step(h).unwrap();
+    }
+    for _ in 0..100 {
+        rover.step(0.001).unwrap();
+    }
+    rover.step(0.002).unwrap();
+    assert_eq!(rover.exponentials(), 5);
+    for h in [0.001, 0.005, 0.0005, 0.002] {
+        rover.step(h).unwrap();
+    }
+    assert_eq!(rover.exponentials(), 5);
+    rover.step(0.004).unwrap();
+    assert_eq!(rover.exponentials(), 6);
 }
 
 #[test]

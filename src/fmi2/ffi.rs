@@ -171,7 +171,7 @@ unsafe fn with_instance<M: Model>(
     }
     let result = catch_unwind(AssertUnwindSafe(|| {
         inject_panic(handle.inst.name(), function);
-        handle.inst.trace(|| function.to_string());
+        handle.inst.trace_call(function);
         body(handle)
     }));
     // SAFETY: as above; the closure's borrow has ended.

@@ -161,10 +161,35 @@ pub struct Snapshot<M> {
     time: f64,
     start_time: f64,
     stop_time: Option<f64>,
-    last_successful_time: f64,
+    // Where a step may end without the exact check: the stop time plus its rounding, or
+    // infinity without one (derived from stop_time).
+    step_limit: f64,
+}
+
+/// A step the model refused.
+#[cold]
+#[inline(never)]
+fn step_failed(t: f64, e: String) -> Failure {
+    error(format!("fmi2DoStep: at t = {t}: {e}"))
+}
+
+/// The end a step may reach without the exact check.
+fn step_limit(stop: Option<f64>) -> f64 {
+    stop.map_or(f64::INFINITY, |s| s + 64.0 * f64::EPSILON * s.abs())
 }
 
 impl<M: Model> Snapshot<M> {
+    fn fresh(model: M) -> Self {
+        Snapshot {
+            model,
+            state: State::Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            step_limit: f64::INFINITY,
+        }
+    }
+
     fn payload(&self) -> Vec<u8> {
         let mut out = Vec::new();
         let mut w = Writer(&mut out);
@@ -173,7 +198,9 @@ impl<M: Model> Snapshot<M> {
         w.f64(self.start_time);
         w.u8(self.stop_time.is_some() as u8);
         w.f64(self.stop_time.unwrap_or(0.0));
-        w.f64(self.last_successful_time);
+        // fmi2LastSuccessfulTime, which is always the time (a refused step does not move it);
+        // kept in the format.
+        w.f64(self.time);
         let mut model = Vec::new();
         self.model.serialize(&mut model);
         Writer(&mut out).bytes(&model);
@@ -205,13 +232,19 @@ impl<M: Model> Snapshot<M> {
         }
         let model = M::deserialize(r.bytes()?)?;
         r.finish()?;
+        if last_successful_time != time {
+            return Err(format!(
+                "last successful time {last_successful_time} differs from the time {time}"
+            ));
+        }
+        let stop_time = has_stop.then_some(stop);
         Ok(Snapshot {
             model,
             state,
             time,
             start_time,
-            stop_time: has_stop.then_some(stop),
-            last_successful_time,
+            stop_time,
+            step_limit: step_limit(stop_time),
         })
     }
 }
@@ -255,14 +288,7 @@ impl<M: Model> Instance<M> {
             logging_on,
             categories: [logging_on; LOG_CATEGORIES.len()],
             state: State::Instantiated,
-            now: Snapshot {
-                model: M::new(),
-                state: State::Instantiated,
-                time: 0.0,
-                start_time: 0.0,
-                stop_time: None,
-                last_successful_time: 0.0,
-            },
+            now: Snapshot::fresh(M::new()),
             lookup,
         }
     }
@@ -298,48 +324,88 @@ impl<M: Model> Instance<M> {
     }
 
     /// Traces a call (category logCalls).
+    #[inline]
     pub fn trace(&self, what: impl FnOnce() -> String) {
-        if self.logging_on && self.categories[CAT_CALLS] {
-            (self.log)(Status::Ok, LOG_CATEGORIES[CAT_CALLS].0, &what());
+        // logging_on is set exactly when some category is on.
+        if self.categories[CAT_CALLS] {
+            self.trace_now(what);
         }
+    }
+
+    /// Traces a call by its name (category logCalls).
+    #[inline]
+    pub fn trace_call(&self, function: &'static str) {
+        if self.categories[CAT_CALLS] {
+            self.trace_now(|| function.to_string());
+        }
+    }
+
+    // Out of line, so that a call without tracing carries none of the formatting.
+    #[cold]
+    #[inline(never)]
+    fn trace_now(&self, what: impl FnOnce() -> String) {
+        (self.log)(Status::Ok, LOG_CATEGORIES[CAT_CALLS].0, &what());
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn trace_step(&self, current: f64, h: f64) {
+        self.trace_now(|| {
+            format!(
+                "fmi2DoStep: currentCommunicationPoint = {current}, communicationStepSize = {h}"
+            )
+        });
     }
 
     /// Turns a call's result into its status: logs a failure, and enters the Error state on
     /// fmi2Error (the standard allows only restore, reset, free and reads after it).
+    #[inline]
     pub fn finish(&mut self, function: &str, r: CallResult) -> Status {
         match r {
             Ok(()) => Status::Ok,
-            Err(f) => {
-                // Most messages already say which function they come from.
-                if f.message.starts_with(function) {
-                    self.log(f.status, &f.message);
-                } else {
-                    self.log(f.status, &format!("{function}: {}", f.message));
-                }
-                match f.status {
-                    Status::Error => self.state = State::Error,
-                    Status::Fatal => self.state = State::Fatal,
-                    _ => {}
-                }
-                f.status
-            }
+            Err(f) => self.fail(function, f),
         }
     }
 
+    // Out of line: the successful call's path stays short.
+    #[cold]
+    #[inline(never)]
+    fn fail(&mut self, function: &str, f: Failure) -> Status {
+        // Most messages already say which function they come from.
+        if f.message.starts_with(function) {
+            self.log(f.status, &f.message);
+        } else {
+            self.log(f.status, &format!("{function}: {}", f.message));
+        }
+        match f.status {
+            Status::Error => self.state = State::Error,
+            Status::Fatal => self.state = State::Fatal,
+            _ => {}
+        }
+        f.status
+    }
+
     /// Refuses a call the current state does not allow.
+    #[inline]
     pub fn require(&self, function: &str, mask: u8) -> CallResult {
         if self.state as u8 & mask == 0 {
-            let hint = if self.state == State::Error {
-                " (after fmi2Error only fmi2SetFMUstate, fmi2Reset, fmi2FreeInstance and reads are allowed)"
-            } else {
-                ""
-            };
-            return Err(error(format!(
-                "{function} is not allowed in state {}{hint}",
-                self.state
-            )));
+            return Err(self.not_allowed(function));
         }
         Ok(())
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn not_allowed(&self, function: &str) -> Failure {
+        let hint = if self.state == State::Error {
+            " (after fmi2Error only fmi2SetFMUstate, fmi2Reset, fmi2FreeInstance and reads are allowed)"
+        } else {
+            ""
+        };
+        error(format!(
+            "{function} is not allowed in state {}{hint}",
+            self.state
+        ))
     }
 
     /// fmi2SetDebugLogging.
@@ -389,8 +455,8 @@ impl<M: Model> Instance<M> {
         }
         self.now.start_time = start;
         self.now.time = start;
-        self.now.last_successful_time = start;
         self.now.stop_time = stop;
+        self.now.step_limit = step_limit(stop);
         Ok(())
     }
 
@@ -423,14 +489,7 @@ impl<M: Model> Instance<M> {
     /// fmi2Reset: back to the freshly instantiated instance (start values, time, caches).
     pub fn reset(&mut self) -> CallResult {
         self.require("fmi2Reset", allowed::ANY)?;
-        self.now = Snapshot {
-            model: M::new(),
-            state: State::Instantiated,
-            time: 0.0,
-            start_time: 0.0,
-            stop_time: None,
-            last_successful_time: 0.0,
-        };
+        self.now = Snapshot::fresh(M::new());
         self.state = State::Instantiated;
         Ok(())
     }
@@ -844,6 +903,36 @@ impl<M: Model> Instance<M> {
     pub fn do_step(&mut self, current: f64, h: f64) -> CallResult {
         let function = "fmi2DoStep";
         self.require(function, allowed::STEP)?;
+        let t = self.now.time;
+        let end = current + h;
+        // The usual call passes in two comparisons (any with NaN is false): the time exactly
+        // the FMU's, the end short of the stop time by more than its rounding. Anything else
+        // takes the exact (cold) check, which says what is wrong. The model checks h itself.
+        if !(current == t && end <= self.now.step_limit) {
+            self.check_step(current, h)?;
+        }
+        if self.categories[CAT_CALLS] {
+            self.trace_step(current, h);
+        }
+        // Model::do_step leaves the model as it was when it refuses a step; a step size it
+        // refuses (not finite and > 0) is reported as the argument it is.
+        if let Err(e) = self.now.model.do_step(current, h) {
+            return Err(self
+                .check_step(current, h)
+                .err()
+                .unwrap_or_else(|| step_failed(t, e)));
+        }
+        self.now.time = end;
+        Ok(())
+    }
+
+    /// fmi2DoStep's arguments, exactly: a few ulps of slack on the time and the stop time, as
+    /// masters accumulate time by sums.
+    #[cold]
+    #[inline(never)]
+    fn check_step(&self, current: f64, h: f64) -> CallResult {
+        let function = "fmi2DoStep";
+        let t = self.now.time;
         if !(h.is_finite() && h > 0.0) {
             return Err(error(format!(
                 "{function}: communicationStepSize = {h} must be finite and > 0"
@@ -854,8 +943,6 @@ impl<M: Model> Instance<M> {
                 "{function}: currentCommunicationPoint = {current} is not finite"
             )));
         }
-        let t = self.now.time;
-        // A few ulps of the time value (and of the step), as masters accumulate time by sums.
         let tol = 64.0 * f64::EPSILON * t.abs().max(current.abs()).max(h).max(1e-300);
         if (current - t).abs() > tol {
             let what = if current > t { "a gap" } else { "an overlap" };
@@ -872,18 +959,6 @@ impl<M: Model> Instance<M> {
                 )));
             }
         }
-        self.trace(|| {
-            format!(
-                "{function}: currentCommunicationPoint = {current}, communicationStepSize = {h}"
-            )
-        });
-        // Model::do_step leaves the model as it was when it refuses a step.
-        self.now
-            .model
-            .do_step(current, h)
-            .map_err(|e| error(format!("{function}: at t = {t}: {e}")))?;
-        self.now.time = end;
-        self.now.last_successful_time = end;
         Ok(())
     }
 
@@ -891,7 +966,8 @@ impl<M: Model> Instance<M> {
     pub fn get_real_status(&mut self, kind: i32, out: &mut f64) -> CallResult {
         self.require("fmi2GetRealStatus", allowed::STATUS)?;
         if kind == 2 {
-            *out = self.now.last_successful_time;
+            // A refused step does not move the time: it is the last successful one.
+            *out = self.now.time;
             Ok(())
         } else {
             Err(discard(format!(

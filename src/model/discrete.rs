@@ -7,15 +7,34 @@ use std::sync::Arc;
 
 const NAUG: usize = NX + 2 * NU;
 
-/// The exact map of one step of length h: xi(h) = phi xi(0) + gamma0 u(0) + gamma1 u'.
+/// Rows of a stored column: NX padded to whole pairs of f64, so that every column operation is
+/// packed SSE2 arithmetic (a 7-row column leaves a scalar tail and costs shuffles).
+const ROWS: usize = 8;
+
+/// One column of a map, 16-byte aligned so that its pairs are aligned memory operands.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(16))]
+struct Column([f64; ROWS]);
+
+fn columns<const C: usize>(m: &SMatrix<f64, NX, C>) -> [Column; C] {
+    std::array::from_fn(|j| {
+        Column(std::array::from_fn(
+            |i| if i < NX { m[(i, j)] } else { 0.0 },
+        ))
+    })
+}
+
+fn matrix<const C: usize>(cols: &[Column; C]) -> SMatrix<f64, NX, C> {
+    SMatrix::from_fn(|i, j| cols[j].0[i])
+}
+
+/// The exact map of one step of length h: xi(h) = phi xi(0) + gamma0 u(0) + gamma1 u',
+/// stored by columns (the order in which a step uses them).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Discretisation {
-    /// e^{A h}.
-    pub phi: MatX,
-    /// The integral of e^{A (h - s)} B over the step.
-    pub gamma0: MatXU,
-    /// The integral of e^{A (h - s)} B s over the step (the ramp's response).
-    pub gamma1: MatXU,
+    phi: [Column; NX],
+    gamma0: [Column; NU],
+    gamma1: [Column; NU],
 }
 
 impl Discretisation {
@@ -29,22 +48,87 @@ impl Discretisation {
         }
         let e = m.exp();
         Discretisation {
-            phi: e.fixed_view::<NX, NX>(0, 0).into_owned(),
-            gamma0: e.fixed_view::<NX, NU>(0, NX).into_owned(),
-            gamma1: e.fixed_view::<NX, NU>(0, NX + NU).into_owned(),
+            phi: columns(&e.fixed_view::<NX, NX>(0, 0).into_owned()),
+            gamma0: columns(&e.fixed_view::<NX, NU>(0, NX).into_owned()),
+            gamma1: columns(&e.fixed_view::<NX, NU>(0, NX + NU).into_owned()),
         }
     }
 
-    /// Advances a shifted state by one step with the input held at u.
-    #[inline]
-    pub fn apply_held(&self, xi: &VecX, u: &VecU) -> VecX {
-        self.phi * xi + self.gamma0 * u
+    /// e^{A h}.
+    pub fn phi(&self) -> MatX {
+        matrix(&self.phi)
     }
 
-    /// Advances a shifted state by one step from input u with slope ud.
+    /// The integral of e^{A (h - s)} B over the step.
+    pub fn gamma0(&self) -> MatXU {
+        matrix(&self.gamma0)
+    }
+
+    /// The integral of e^{A (h - s)} B s over the step (the ramp's response).
+    pub fn gamma1(&self) -> MatXU {
+        matrix(&self.gamma1)
+    }
+
+    /// Advances a shifted state by one step with the input held at u. Returns false, and
+    /// leaves xi as it was, if the new state would not be finite.
     #[inline]
-    pub fn apply(&self, xi: &VecX, u: &VecU, ud: &VecU) -> VecX {
-        self.phi * xi + self.gamma0 * u + self.gamma1 * ud
+    pub fn advance_held(&self, xi: &mut VecX, u: &VecU) -> bool {
+        let mut gu = product(&self.gamma0, &u.data.0[0]);
+        self.finish(xi, &mut gu)
+    }
+
+    /// Advances a shifted state by one step from input u with slope ud. Returns false, and
+    /// leaves xi as it was, if the new state would not be finite.
+    #[inline]
+    pub fn advance(&self, xi: &mut VecX, u: &VecU, ud: &VecU) -> bool {
+        let mut gu = product(&self.gamma0, &u.data.0[0]);
+        axpy_columns(&mut gu, &self.gamma1, &ud.data.0[0]);
+        self.finish(xi, &mut gu)
+    }
+
+    /// xi = phi xi + the input part gu. The input part is summed apart from phi xi, so that
+    /// only phi xi lies on the step-to-step dependency chain. The finiteness test sums all
+    /// eight rows (the padding is 0): that keeps the padding row in use, so the arithmetic
+    /// stays in whole pairs; a sum is finite only if every term is.
+    #[inline(always)]
+    fn finish(&self, xi: &mut VecX, gu: &mut [f64; ROWS]) -> bool {
+        let px = product(&self.phi, &xi.data.0[0]);
+        for (g, p) in gu.iter_mut().zip(&px) {
+            *g += p;
+        }
+        let x = gu;
+        let sum = ((x[0] + x[2]) + (x[4] + x[6])) + ((x[1] + x[3]) + (x[5] + x[7]));
+        let finite = sum.is_finite();
+        if finite {
+            xi.data.0[0].copy_from_slice(&x[..NX]);
+        }
+        finite
+    }
+}
+
+/// M v, one axpy per column over the rows, starting from the first column (not from zeros,
+/// which would cost an addition per pair).
+// Explicit indices: the zipped-iterator form of these loops compiles to twice the instructions.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn product<const C: usize>(m: &[Column; C], v: &[f64; C]) -> [f64; ROWS] {
+    let mut acc: [f64; ROWS] = std::array::from_fn(|i| m[0].0[i] * v[0]);
+    for j in 1..C {
+        for i in 0..ROWS {
+            acc[i] += m[j].0[i] * v[j];
+        }
+    }
+    acc
+}
+
+/// acc += M v, one axpy per column over the rows (the padding row stays 0).
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn axpy_columns<const C: usize>(acc: &mut [f64; ROWS], m: &[Column; C], v: &[f64; C]) {
+    for j in 0..C {
+        for i in 0..ROWS {
+            acc[i] += m[j].0[i] * v[j];
+        }
     }
 }
 
@@ -66,19 +150,32 @@ pub struct Cache {
 
 impl Cache {
     /// The discretisation for step h, computed once per step size while it stays in the cache.
+    #[inline]
     pub fn get(&mut self, sys: &System, h: f64) -> &Discretisation {
-        self.clock += 1;
         let key = h.to_bits();
-        let clock = self.clock;
-        // The usual case, a repeated step size, finds the slot used last without a search.
-        let hit_last = matches!(&self.slots[self.last], Some((k, _, _)) if *k == key);
-        let found = if hit_last {
-            Some(self.last)
-        } else {
-            self.slots
-                .iter()
-                .position(|s| matches!(s, Some((k, _, _)) if *k == key))
+        // The usual case, the step size of the last lookup, costs one comparison: the slot in
+        // use needs no time stamp, as it is the most recent by definition.
+        let idx = match &self.slots[self.last] {
+            Some((k, _, _)) if *k == key => self.last,
+            _ => self.switch(sys, key),
         };
+        &self.slots[idx].as_ref().expect("slot filled").2
+    }
+
+    // Another step size: stamps the slot left, then finds or fills the slot for this one.
+    #[cold]
+    #[inline(never)]
+    fn switch(&mut self, sys: &System, key: u64) -> usize {
+        self.clock += 1;
+        if let Some(s) = self.slots[self.last].as_mut() {
+            s.1 = self.clock;
+        }
+        self.clock += 1;
+        let clock = self.clock;
+        let found = self
+            .slots
+            .iter()
+            .position(|s| matches!(s, Some((k, _, _)) if *k == key));
         let idx = match found {
             Some(i) => i,
             None => {
@@ -86,7 +183,7 @@ impl Cache {
                 let victim = (0..CACHE_SLOTS)
                     .min_by_key(|&i| self.slots[i].as_ref().map_or(0, |s| s.1))
                     .unwrap_or(0);
-                let d = Discretisation::new(sys, h);
+                let d = Discretisation::new(sys, f64::from_bits(key));
                 // The evicted map's block is reused unless a saved state still shares it: no
                 // allocation once the cache is full.
                 let slot = &mut self.slots[victim];
@@ -101,9 +198,8 @@ impl Cache {
             }
         };
         self.last = idx;
-        let slot = self.slots[idx].as_mut().expect("slot filled above");
-        slot.1 = clock;
-        &slot.2
+        self.slots[idx].as_mut().expect("slot filled above").1 = clock;
+        idx
     }
 
     /// Forgets every discretisation (the system changed).

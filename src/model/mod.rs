@@ -55,6 +55,8 @@ pub struct Rover {
     ud: VecU,
     // Whether the slope of input i was given since the last step (a new value without one holds it).
     ud_given: [bool; NU],
+    // Whether any slope is nonzero: kept by the setters, so a step need not look.
+    ramp: bool,
     modal: Modal,
     cache: Cache,
 }
@@ -78,6 +80,7 @@ impl Rover {
             u,
             ud: VecU::zeros(),
             ud_given: [false; NU],
+            ramp: false,
             modal,
             cache: Cache::default(),
         })
@@ -114,6 +117,7 @@ impl Rover {
         self.u[i] = value;
         if !self.ud_given[i] {
             self.ud[i] = 0.0;
+            self.ramp = self.ud.iter().any(|&s| s != 0.0);
         }
     }
 
@@ -121,6 +125,7 @@ impl Rover {
     pub fn set_input_slope(&mut self, i: usize, slope: f64) {
         self.ud[i] = slope;
         self.ud_given[i] = true;
+        self.ramp = self.ud.iter().any(|&s| s != 0.0);
     }
 
     /// The physical state x = [y, theta_x, theta_z, y', theta_x', theta_z', y_a].
@@ -154,29 +159,49 @@ impl Rover {
 
     /// Advances the state by h with the inputs linear over the step (held where no slope was
     /// given); afterwards the inputs are extrapolated to the end of the step.
+    // Always inlined: the FMU's step is this and a few checks, one function body.
+    #[inline(always)]
     pub fn step(&mut self, h: f64) -> Result<(), StepError> {
-        if !(h.is_finite() && h > 0.0) {
+        // Two comparisons: NaN fails both.
+        if !(h > 0.0 && h <= f64::MAX) {
             return Err(StepError::BadStep(h));
         }
-        let ramp = self.ud.iter().any(|&s| s != 0.0);
-        let xi = match self.sys.params().solver {
+        let ramp = self.ramp;
+        // A ramp's inputs at the end of the step, checked before the state moves.
+        let u_end = if ramp {
+            let u = self.u + self.ud * h;
+            if !all_finite(&u) {
+                return Err(StepError::NonFinite);
+            }
+            Some(u)
+        } else {
+            None
+        };
+        let advanced = match self.sys.params().solver {
             Solver::Exact => {
                 let d = self.cache.get(&self.sys, h);
                 // Held inputs (no slope) skip the ramp's third of the arithmetic.
                 if ramp {
-                    d.apply(&self.xi, &self.u, &self.ud)
+                    d.advance(&mut self.xi, &self.u, &self.ud)
                 } else {
-                    d.apply_held(&self.xi, &self.u)
+                    d.advance_held(&mut self.xi, &self.u)
                 }
             }
-            Solver::Euler => self.euler(h),
+            Solver::Euler => {
+                let xi = self.euler(h);
+                let finite = all_finite(&xi);
+                if finite {
+                    self.xi = xi;
+                }
+                finite
+            }
         };
-        let u = if ramp { self.u + self.ud * h } else { self.u };
-        if !all_finite(&xi, &u) {
+        if !advanced {
             return Err(StepError::NonFinite);
         }
-        self.xi = xi;
-        self.u = u;
+        if let Some(u) = u_end {
+            self.u = u;
+        }
         self.ud_given = [false; NU];
         Ok(())
     }
@@ -214,17 +239,8 @@ impl Rover {
 /// an infinity propagates; finite terms overflow only near 1e308, which is refused too). Summed
 /// as a tree, so the additions do not wait on each other.
 #[inline]
-fn all_finite(xi: &VecX, u: &VecU) -> bool {
-    let p = [
-        xi[0] + xi[1],
-        xi[2] + xi[3],
-        xi[4] + xi[5],
-        xi[6] + u[0],
-        u[1] + u[2],
-        u[3] + u[4],
-        u[5] + u[6],
-    ];
-    (((p[0] + p[1]) + (p[2] + p[3])) + ((p[4] + p[5]) + p[6])).is_finite()
+fn all_finite(v: &VecX) -> bool {
+    (((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + v[6])).is_finite()
 }
 
 /// The complete dynamic state of a [`Rover`] besides its parameters, for FMU states.
@@ -259,6 +275,7 @@ impl Rover {
         r.u = s.u;
         r.ud = s.ud;
         r.ud_given = s.ud_given;
+        r.ramp = s.ud.iter().any(|&s| s != 0.0);
         Ok(r)
     }
 }
