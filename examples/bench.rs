@@ -857,6 +857,40 @@ fn measure<S>(
     (stats, heap)
 }
 
+/// The headline ratios measured in pairs: each repeat runs the limit's loop and then the same
+/// number of fmi2DoStep calls on the shipped library, so both see the same machine (a shared
+/// machine's speed drifts between the blocks of the table). Returns the limit's and the
+/// call's per-step times and the median of the per-repeat ratios with its min and max.
+fn paired(
+    cfg: &Config,
+    bare: &Bare,
+    limit: fn(&Bare, usize) -> [f64; NX],
+    inst: &mut Inst,
+) -> (Stats, Stats, Stats) {
+    let n = cfg.n_step;
+    black_box(limit(bare, n));
+    inst.restore();
+    for _ in 0..n.min(1000) {
+        inst.step(H);
+    }
+    let (mut a, mut b, mut r) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..cfg.r {
+        let t0 = Instant::now();
+        black_box(limit(bare, n));
+        let tl = t0.elapsed().as_nanos() as f64 / n as f64;
+        inst.restore();
+        let t0 = Instant::now();
+        for _ in 0..n {
+            inst.step(H);
+        }
+        let tf = t0.elapsed().as_nanos() as f64 / n as f64;
+        a.push(tl);
+        b.push(tf);
+        r.push(tf / tl);
+    }
+    (Stats::of(a), Stats::of(b), Stats::of(r))
+}
+
 /// The two limits: each FMU figure is given as a ratio to the bare loop doing its arithmetic.
 #[derive(Clone, Copy)]
 struct Limits {
@@ -1674,6 +1708,34 @@ fn main() {
             r.note
         );
     }
+    println!(
+        "\nThe goal's ratio, measured in pairs (limit, then the same number of fmi2DoStep calls on"
+    );
+    println!("the shipped library, in every repeat): median ratio (min .. max) over the repeats.");
+    for (what, f, ramps) in [
+        (
+            "fixed h, held inputs",
+            Bare::run_held as fn(&Bare, usize) -> [f64; NX],
+            false,
+        ),
+        (
+            "fixed h, ramp inputs",
+            Bare::run as fn(&Bare, usize) -> [f64; NX],
+            true,
+        ),
+    ] {
+        let mut i = so.ready_with(Solver::Exact, ramps);
+        let (l, d, r) = paired(&cfg, &bare, f, &mut i);
+        println!(
+            "  {what}: limit {} / fmi2DoStep {} per step: {:.2}x ({:.2} .. {:.2})",
+            fmt_ns(l.median),
+            fmt_ns(d.median),
+            r.median,
+            r.min,
+            r.max
+        );
+    }
+
     println!("\nallocs/call: this binary's counting allocator (linked host and model only; the so");
     println!("host's blocks are counted by `--valgrind`).\n");
 

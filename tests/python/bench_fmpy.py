@@ -256,6 +256,44 @@ def main() -> int:
         rows.append(("fmpy FMU2Slave loop (doStep+getReal)", ts, rel_error(xs, exact),
                      f"{statistics.median(ts) / (n - 1) * 1e6:.1f} us/step"))
 
+        # The same loop on the library fmpy loaded, calling its C functions directly (the
+        # argument types fmpy declared, preallocated arrays): fmpy's own per-call Python
+        # (argument conversion, status checks, list building) left out. What remains is
+        # ctypes and the FMU.
+        import ctypes
+
+        def run_raw():
+            slave = FMU2Slave(guid=md.guid, unzipDirectory=tmp, instanceName="bench",
+                              modelIdentifier=md.coSimulation.modelIdentifier)
+            slave.instantiate()
+            slave.setReal(vr_ic, ic)
+            slave.setupExperiment(startTime=0.0)
+            slave.enterInitializationMode()
+            slave.exitInitializationMode()
+            do_step, get_real = slave.dll.fmi2DoStep, slave.dll.fmi2GetReal
+            c = slave.component
+            vrs = (ctypes.c_uint * len(vr_out))(*vr_out)
+            buf = (ctypes.c_double * len(vr_out))()
+            view = np.frombuffer(buf, dtype=np.float64)
+            m = len(vr_out)
+            out = np.empty((n, m))
+            get_real(c, vrs, m, buf)
+            out[0] = view
+            t_k = 0.0
+            for k in range(1, n):
+                if do_step(c, t_k, H, 1) != 0:
+                    raise RuntimeError(f"fmi2DoStep failed at step {k}")
+                t_k = k * H
+                get_real(c, vrs, m, buf)
+                out[k] = view
+            slave.terminate()
+            slave.freeInstance()
+            return out
+
+        xs, ts = timed(run_raw, runs)
+        rows.append(("same library, direct ctypes calls", ts, rel_error(xs, exact),
+                     f"{statistics.median(ts) / (n - 1) * 1e6:.2f} us/step"))
+
         def fun(_t, xx):
             return A @ xx
 
@@ -281,10 +319,11 @@ def main() -> int:
             print(f"{name:42} {spread(ts):>30}  {err:10.2e}  {note}")
         f_med = statistics.median(rows[0][1])
         s_med = statistics.median(rows[2][1])
-        for name, ts, _, _ in rows[3:6]:
+        c_med = statistics.median(rows[3][1])
+        for name, ts, _, _ in rows[4:7]:
             r = statistics.median(ts)
             print(f"  {name}: {r / f_med:5.2f}x the time of simulate_fmu, "
-                  f"{r / s_med:5.2f}x the FMU2Slave loop")
+                  f"{r / s_med:5.2f}x the FMU2Slave loop, {r / c_med:5.2f}x the direct calls")
 
         if not args.no_dask:
             dask_sweep(tmp, n_sweep, 2.0, [1, 2])
