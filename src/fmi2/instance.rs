@@ -190,9 +190,10 @@ impl<M: Model> Snapshot<M> {
         }
     }
 
-    fn payload(&self) -> Vec<u8> {
-        let mut out = Vec::new();
-        let mut w = Writer(&mut out);
+    /// Writes the payload: the machine state, the times, then the model's bytes with their
+    /// length in front (filled in after them).
+    fn write_payload(&self, out: &mut Vec<u8>) {
+        let mut w = Writer(out);
         w.u8(self.state as u8);
         w.f64(self.time);
         w.f64(self.start_time);
@@ -201,15 +202,19 @@ impl<M: Model> Snapshot<M> {
         // fmi2LastSuccessfulTime, which is always the time (a refused step does not move it);
         // kept in the format.
         w.f64(self.time);
-        let mut model = Vec::new();
-        self.model.serialize(&mut model);
-        Writer(&mut out).bytes(&model);
-        out
+        let at = out.len();
+        Writer(out).u64(0);
+        self.model.serialize(out);
+        let len = (out.len() - at - 8) as u64;
+        out[at..at + 8].copy_from_slice(&len.to_le_bytes());
     }
 
-    /// The framed bytes of fmi2SerializeFMUstate.
+    /// The framed bytes of fmi2SerializeFMUstate, in one allocation.
     pub fn serialize(&self) -> Vec<u8> {
-        serial::frame(M::info().model_name, M::guid(), &self.payload())
+        // Room for this model's payload (803 bytes framed for the rover): one allocation.
+        serial::frame_with(M::info().model_name, M::guid(), 1024, |out| {
+            self.write_payload(out)
+        })
     }
 
     /// Parses and validates fmi2DeSerializeFMUstate's bytes.

@@ -112,13 +112,32 @@ pub const FORMAT_VERSION: u64 = 1;
 
 /// Frames a payload: magic, version, identifier, GUID, payload, checksum of all before it.
 pub fn frame(model_identifier: &str, guid: &str, payload: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(payload.len() + 128);
+    frame_with(model_identifier, guid, payload.len(), |out| {
+        out.extend_from_slice(payload)
+    })
+}
+
+/// As [`frame`], with the payload written in place by `write` into the one buffer (no copy of
+/// it); `capacity` is the payload size expected, so that the buffer is allocated once.
+pub fn frame_with(
+    model_identifier: &str,
+    guid: &str,
+    capacity: usize,
+    write: impl FnOnce(&mut Vec<u8>),
+) -> Vec<u8> {
+    let mut out =
+        Vec::with_capacity(MAGIC.len() + 40 + model_identifier.len() + guid.len() + capacity);
     out.extend_from_slice(MAGIC);
     let mut w = Writer(&mut out);
     w.u64(FORMAT_VERSION);
     w.bytes(model_identifier.as_bytes());
     w.bytes(guid.as_bytes());
-    w.bytes(payload);
+    // The payload's length prefix, filled in once the payload is written.
+    let at = out.len();
+    Writer(&mut out).u64(0);
+    write(&mut out);
+    let len = (out.len() - at - 8) as u64;
+    out[at..at + 8].copy_from_slice(&len.to_le_bytes());
     let sum = fnv1a64(&out);
     out.extend_from_slice(&sum.to_le_bytes());
     out
