@@ -14,8 +14,9 @@ sampled on a 1 ms grid.
             default), on the FMU extracted once; the first call, which also unzips, validates
             and loads, is timed separately.
   * scipy:  solve_ivp of x' = A x (A from reference.py's state_matrices, independent of the
-            Rust code) with RK45 and LSODA (and DOP853) at rtol = 1e-9, atol = 1e-12,
-            dense_output=True, evaluated on the same 1 ms grid (the evaluation is timed too).
+            Rust code) with RK45 and LSODA (and DOP853) at rtol = 1e-9, atol = 1e-12, and at
+            rtol = 1e-13, atol = 1e-16 (near the FMU's accuracy), dense_output=True, evaluated
+            on the same 1 ms grid (the evaluation is timed too).
   * exact:  x(t_k) = expm(A t_k) x0 with scipy.linalg.expm on every grid point.
 
 Error: max over the grid and the six states of |x - x_exact| / max_t |x_exact| (per state).
@@ -297,19 +298,25 @@ def main() -> int:
         def fun(_t, xx):
             return A @ xx
 
-        for method in ("RK45", "LSODA", "DOP853"):
-            # (LSODA in scipy 1.17 needs a callable jac: a constant array fails in its step.)
-            kw = {"jac": lambda _t, _x: A} if method == "LSODA" else {}
+        # At the issue's tolerance (rtol 1e-9, atol 1e-12), then at the tightest that scipy
+        # accepts without a warning (rtol 1e-13, atol 1e-16): what the same accuracy as the
+        # FMU's costs (fewer runs: these are slow).
+        for rtol, atol, n_runs in ((1e-9, 1e-12, runs), (1e-13, 1e-16, max(2, runs // 2))):
+            for method in ("RK45", "LSODA", "DOP853"):
+                # (LSODA in scipy 1.17 needs a callable jac: a constant array fails in its step.)
+                kw = {"jac": lambda _t, _x: A} if method == "LSODA" else {}
 
-            def run_ivp(method=method, kw=kw):
-                sol = scipy.integrate.solve_ivp(fun, (0.0, stop), x0, method=method, rtol=1e-9,
-                                                atol=1e-12, dense_output=True, **kw)
-                assert sol.success, sol.message
-                return sol, sol.sol(t).T
+                def run_ivp(method=method, kw=kw, rtol=rtol, atol=atol):
+                    sol = scipy.integrate.solve_ivp(fun, (0.0, stop), x0, method=method,
+                                                    rtol=rtol, atol=atol, dense_output=True,
+                                                    **kw)
+                    assert sol.success, sol.message
+                    return sol, sol.sol(t).T
 
-            (sol, xs), ts = timed(run_ivp, runs)
-            rows.append((f"solve_ivp {method}, rtol 1e-9, dense", ts, rel_error(xs, exact),
-                         f"{sol.t.size - 1} steps, {sol.nfev} f-evals"))
+                (sol, xs), ts = timed(run_ivp, n_runs)
+                rows.append((f"solve_ivp {method}, rtol {rtol:g}, dense", ts,
+                             rel_error(xs, exact),
+                             f"{sol.t.size - 1} steps, {sol.nfev} f-evals"))
         rows.append(("exact: scipy expm (two per grid point)", [t_exact], 0.0,
                      f"{2 * ((n + 99) // 100)} expm (reference)"))
 
@@ -320,7 +327,7 @@ def main() -> int:
         f_med = statistics.median(rows[0][1])
         s_med = statistics.median(rows[2][1])
         c_med = statistics.median(rows[3][1])
-        for name, ts, _, _ in rows[4:7]:
+        for name, ts, _, _ in rows[4:10]:
             r = statistics.median(ts)
             print(f"  {name}: {r / f_med:5.2f}x the time of simulate_fmu, "
                   f"{r / s_med:5.2f}x the FMU2Slave loop, {r / c_med:5.2f}x the direct calls")
