@@ -2,7 +2,7 @@
 //! thesis's own run, closed-form solutions, the characteristic equation.
 
 use mars_rover::model::units::{FT, IN, LBF, SLUG};
-use mars_rover::model::{input, Coupling, FrontMount, Params, Rover, Solver, System, VecU};
+use mars_rover::model::{input, Coupling, FrontMount, Params, Rover, Solver, System, VecU, VecX};
 use nalgebra::{Complex, Matrix3};
 
 /// The thesis run of Figures 14 and 15: y = 0.041 ft, theta_x = 0.016 rad, theta_z = 0.0293 rad.
@@ -458,4 +458,36 @@ fn equation_17_single_axle_frequencies() {
     assert!(rel(f(36.0), 4.34) < 0.01, "rear {}", f(36.0));
     assert!(rel(f(15.0), 6.74) < 0.01, "front {}", f(15.0));
     let _ = IN;
+}
+
+#[test]
+fn outputs_from_the_shifted_state_equal_those_of_the_physical_state() {
+    // Every variant, with and without input slopes: y = cx xi + (cx B1 + du) u + dd u' + y0
+    // against cx x + du u + dd u' + y0 of the physical state x = xi + B1 u.
+    for coupling in [Coupling::Thesis, Coupling::Full] {
+        for front_mount in [FrontMount::Pinned, FrontMount::Compliant] {
+            let sys = System::new(&Params {
+                coupling,
+                front_mount,
+                ..Params::default()
+            });
+            let xi =
+                VecX::from_fn(|i, _| 0.01 * (i as f64 + 1.0) * if i % 2 == 0 { 1.0 } else { -1.0 });
+            let u = VecU::from_fn(|i, _| 0.003 * (i as f64 - 2.5));
+            for ud in [VecU::zeros(), VecU::from_fn(|i, _| 0.02 * (i as f64 - 3.0))] {
+                let ramp = ud.iter().any(|&s| s != 0.0);
+                let a = sys.outputs_shifted(&xi, &u, &ud, ramp).to_vector();
+                let b = sys.outputs(&sys.physical(&xi, &u), &u, &ud).to_vector();
+                for k in 0..a.len() {
+                    let scale = b[k].abs().max(1e-3);
+                    assert!(
+                        (a[k] - b[k]).abs() <= 1e-12 * scale,
+                        "{coupling:?} {front_mount:?} ramp {ramp}: output {k}: {} vs {}",
+                        a[k],
+                        b[k]
+                    );
+                }
+            }
+        }
+    }
 }

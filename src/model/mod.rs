@@ -135,7 +135,8 @@ impl Rover {
 
     /// Everything derived from the current state and inputs.
     pub fn outputs(&self) -> Outputs {
-        self.sys.outputs(&self.state(), &self.u, &self.ud)
+        self.sys
+            .outputs_shifted(&self.xi, &self.u, &self.ud, self.ramp)
     }
 
     /// How many matrix exponentials have been computed (the cache's misses).

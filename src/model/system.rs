@@ -136,6 +136,9 @@ pub struct System {
     pub b: MatXU,
     /// The output map.
     pub out: OutputMap,
+    // The output-by-input map of the shifted state, cx B1 + du (y = cx xi + fu u + dd u' +
+    // y0, as x = xi + B1 u), by columns.
+    fu: [[f64; NY]; NU],
     /// How the physical initial state moves with the inputs set before it (the compliant
     /// pin's static balance).
     pub x0u: MatXU,
@@ -257,11 +260,13 @@ impl System {
                 x0u[(YA, j)] = 2.0 * p.k_f / (2.0 * p.k_f + p.k_2) * s_f[j];
             }
         }
+        let f = out.cx * b1 + out.du;
         System {
             a,
             b0,
             b1,
             b,
+            fu: f.data.0,
             out,
             x0u,
             p: p.clone(),
@@ -386,6 +391,21 @@ impl System {
         x
     }
 
+    /// All outputs from the shifted state xi, the inputs u and their slopes ud (`ramp`: some
+    /// slope is nonzero; without one the slope term is skipped). The same values as
+    /// [`System::outputs`] of the physical state, without forming it: column by column over
+    /// the 18 rows (whole SSE2 pairs).
+    pub fn outputs_shifted(&self, xi: &VecX, u: &VecU, ud: &VecU, ramp: bool) -> Outputs {
+        let m = &self.out;
+        let mut y = m.y0.data.0[0];
+        axpy_columns(&mut y, &m.cx.data.0, &xi.data.0[0]);
+        axpy_columns(&mut y, &self.fu, &u.data.0[0]);
+        if ramp {
+            axpy_columns(&mut y, &m.dd.data.0, &ud.data.0[0]);
+        }
+        Outputs::from_vector(&VecY::from_column_slice(&y))
+    }
+
     /// All outputs from the physical state x, the inputs u and their slopes ud.
     pub fn outputs(&self, x: &VecX, u: &VecU, ud: &VecU) -> Outputs {
         let m = &self.out;
@@ -408,5 +428,17 @@ impl System {
     /// pin's static balance follows the inputs.
     pub fn initial_feedthrough(&self) -> MatYU {
         self.out.cx * self.x0u + self.out.du
+    }
+}
+
+/// y += M v for a column-major M, one axpy per column. Explicit indices: the zipped-iterator
+/// form compiles to about twice the instructions.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn axpy_columns<const C: usize>(y: &mut [f64; NY], m: &[[f64; NY]; C], v: &[f64; C]) {
+    for j in 0..C {
+        for i in 0..NY {
+            y[i] += m[j][i] * v[j];
+        }
     }
 }
