@@ -592,54 +592,42 @@ impl Bare {
     }
 
     /// The limit with ramped inputs: the update of [`Bare::run_7`] over columns padded to 8
-    /// rows (the fastest plain form). The state is carried in 8 rows through black_box, which
-    /// keeps the padding row in use, as the model's finiteness test does.
+    /// rows (the fastest plain form).
     #[inline(never)]
     fn run(&self, n: usize) -> [f64; NX] {
-        let mut x = [0.0; ROWS];
-        x[..NX].copy_from_slice(&self.x0);
-        let mut u = self.u0;
-        let ud = black_box(self.ud);
-        for _ in 0..n {
-            let mut next = [0.0; ROWS];
-            let mut gu = [0.0; ROWS];
-            for j in 0..NU {
-                for i in 0..ROWS {
-                    gu[i] += self.g0_p[j].0[i] * u[j] + self.g1_p[j].0[i] * ud[j];
-                }
-            }
-            let mut px = [0.0; ROWS];
-            for j in 0..NX {
-                for i in 0..ROWS {
-                    px[i] += self.phi_p[j].0[i] * x[j];
-                }
-            }
-            for i in 0..ROWS {
-                next[i] = px[i] + gu[i];
-            }
-            for j in 0..NU {
-                u[j] += ud[j] * H;
-            }
-            x = black_box(next);
-        }
-        std::array::from_fn(|i| x[i])
+        self.run_padded::<true>(n)
     }
 
-    /// The limit with held inputs: x+ = Phi x + G0 u over padded columns. The inputs pass
-    /// through black_box each step, so that G0 u is computed every step (an FMU's inputs may
-    /// change between any two steps) rather than hoisted out of the loop.
+    /// The limit with held inputs: x+ = Phi x + G0 u over padded columns.
     #[inline(never)]
     fn run_held(&self, n: usize) -> [f64; NX] {
+        self.run_padded::<false>(n)
+    }
+
+    /// The update over padded columns, with ramped inputs (RAMP: + G1 u', u += u' h) or held
+    /// ones, which pass through black_box each step so that G0 u is computed every step (an
+    /// FMU's inputs may change between any two steps) rather than hoisted out of the loop. The
+    /// state is carried in 8 rows through black_box, which keeps the padding row in use, as
+    /// the model's finiteness test does.
+    #[inline(always)]
+    fn run_padded<const RAMP: bool>(&self, n: usize) -> [f64; NX] {
         let mut x = [0.0; ROWS];
         x[..NX].copy_from_slice(&self.x0);
         let mut u = self.u0;
+        let ud = if RAMP { black_box(self.ud) } else { self.ud };
         for _ in 0..n {
-            u = black_box(u);
+            if !RAMP {
+                u = black_box(u);
+            }
             let mut next = [0.0; ROWS];
             let mut gu = [0.0; ROWS];
             for j in 0..NU {
                 for i in 0..ROWS {
-                    gu[i] += self.g0_p[j].0[i] * u[j];
+                    gu[i] += if RAMP {
+                        self.g0_p[j].0[i] * u[j] + self.g1_p[j].0[i] * ud[j]
+                    } else {
+                        self.g0_p[j].0[i] * u[j]
+                    };
                 }
             }
             let mut px = [0.0; ROWS];
@@ -650,6 +638,11 @@ impl Bare {
             }
             for i in 0..ROWS {
                 next[i] = px[i] + gu[i];
+            }
+            if RAMP {
+                for j in 0..NU {
+                    u[j] += ud[j] * H;
+                }
             }
             x = black_box(next);
         }

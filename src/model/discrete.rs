@@ -1,6 +1,7 @@
 //! Exact discretisation of the shifted system xi' = A xi + B u with u linear over a step, and a
 //! small cache of discretisations keyed by the step size.
 
+use super::columns::{axpy, product};
 use super::system::{MatX, MatXU, System, VecU, VecX, NU, NX};
 use nalgebra::SMatrix;
 use std::sync::Arc;
@@ -11,30 +12,31 @@ const NAUG: usize = NX + 2 * NU;
 /// packed SSE2 arithmetic (a 7-row column leaves a scalar tail and costs shuffles).
 const ROWS: usize = 8;
 
-/// One column of a map, 16-byte aligned so that its pairs are aligned memory operands.
+/// A map's columns, padded to 8 rows (the padding 0) and 16-byte aligned, so that its pairs
+/// are aligned memory operands.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(16))]
-struct Column([f64; ROWS]);
+struct Columns<const C: usize>([[f64; ROWS]; C]);
 
-fn columns<const C: usize>(m: &SMatrix<f64, NX, C>) -> [Column; C] {
-    std::array::from_fn(|j| {
-        Column(std::array::from_fn(
-            |i| if i < NX { m[(i, j)] } else { 0.0 },
-        ))
-    })
-}
+impl<const C: usize> Columns<C> {
+    fn of(m: &SMatrix<f64, NX, C>) -> Self {
+        Columns(std::array::from_fn(|j| {
+            std::array::from_fn(|i| if i < NX { m[(i, j)] } else { 0.0 })
+        }))
+    }
 
-fn matrix<const C: usize>(cols: &[Column; C]) -> SMatrix<f64, NX, C> {
-    SMatrix::from_fn(|i, j| cols[j].0[i])
+    fn matrix(&self) -> SMatrix<f64, NX, C> {
+        SMatrix::from_fn(|i, j| self.0[j][i])
+    }
 }
 
 /// The exact map of one step of length h: xi(h) = phi xi(0) + gamma0 u(0) + gamma1 u',
 /// stored by columns (the order in which a step uses them).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Discretisation {
-    phi: [Column; NX],
-    gamma0: [Column; NU],
-    gamma1: [Column; NU],
+    phi: Columns<NX>,
+    gamma0: Columns<NU>,
+    gamma1: Columns<NU>,
 }
 
 impl Discretisation {
@@ -48,32 +50,32 @@ impl Discretisation {
         }
         let e = m.exp();
         Discretisation {
-            phi: columns(&e.fixed_view::<NX, NX>(0, 0).into_owned()),
-            gamma0: columns(&e.fixed_view::<NX, NU>(0, NX).into_owned()),
-            gamma1: columns(&e.fixed_view::<NX, NU>(0, NX + NU).into_owned()),
+            phi: Columns::of(&e.fixed_view::<NX, NX>(0, 0).into_owned()),
+            gamma0: Columns::of(&e.fixed_view::<NX, NU>(0, NX).into_owned()),
+            gamma1: Columns::of(&e.fixed_view::<NX, NU>(0, NX + NU).into_owned()),
         }
     }
 
     /// e^{A h}.
     pub fn phi(&self) -> MatX {
-        matrix(&self.phi)
+        self.phi.matrix()
     }
 
     /// The integral of e^{A (h - s)} B over the step.
     pub fn gamma0(&self) -> MatXU {
-        matrix(&self.gamma0)
+        self.gamma0.matrix()
     }
 
     /// The integral of e^{A (h - s)} B s over the step (the ramp's response).
     pub fn gamma1(&self) -> MatXU {
-        matrix(&self.gamma1)
+        self.gamma1.matrix()
     }
 
     /// Advances a shifted state by one step with the input held at u. Returns false, and
     /// leaves xi as it was, if the new state would not be finite.
     #[inline]
     pub fn advance_held(&self, xi: &mut VecX, u: &VecU) -> bool {
-        let mut gu = product(&self.gamma0, &u.data.0[0]);
+        let mut gu = product(&self.gamma0.0, &u.data.0[0]);
         self.finish(xi, &mut gu)
     }
 
@@ -81,8 +83,8 @@ impl Discretisation {
     /// leaves xi as it was, if the new state would not be finite.
     #[inline]
     pub fn advance(&self, xi: &mut VecX, u: &VecU, ud: &VecU) -> bool {
-        let mut gu = product(&self.gamma0, &u.data.0[0]);
-        axpy_columns(&mut gu, &self.gamma1, &ud.data.0[0]);
+        let mut gu = product(&self.gamma0.0, &u.data.0[0]);
+        axpy(&mut gu, &self.gamma1.0, &ud.data.0[0]);
         self.finish(xi, &mut gu)
     }
 
@@ -92,7 +94,7 @@ impl Discretisation {
     /// stays in whole pairs; a sum is finite only if every term is.
     #[inline(always)]
     fn finish(&self, xi: &mut VecX, gu: &mut [f64; ROWS]) -> bool {
-        let px = product(&self.phi, &xi.data.0[0]);
+        let px = product(&self.phi.0, &xi.data.0[0]);
         for (g, p) in gu.iter_mut().zip(&px) {
             *g += p;
         }
@@ -103,32 +105,6 @@ impl Discretisation {
             xi.data.0[0].copy_from_slice(&x[..NX]);
         }
         finite
-    }
-}
-
-/// M v, one axpy per column over the rows, starting from the first column (not from zeros,
-/// which would cost an addition per pair).
-// Explicit indices: the zipped-iterator form of these loops compiles to twice the instructions.
-#[allow(clippy::needless_range_loop)]
-#[inline(always)]
-fn product<const C: usize>(m: &[Column; C], v: &[f64; C]) -> [f64; ROWS] {
-    let mut acc: [f64; ROWS] = std::array::from_fn(|i| m[0].0[i] * v[0]);
-    for j in 1..C {
-        for i in 0..ROWS {
-            acc[i] += m[j].0[i] * v[j];
-        }
-    }
-    acc
-}
-
-/// acc += M v, one axpy per column over the rows (the padding row stays 0).
-#[allow(clippy::needless_range_loop)]
-#[inline(always)]
-fn axpy_columns<const C: usize>(acc: &mut [f64; ROWS], m: &[Column; C], v: &[f64; C]) {
-    for j in 0..C {
-        for i in 0..ROWS {
-            acc[i] += m[j].0[i] * v[j];
-        }
     }
 }
 

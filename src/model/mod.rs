@@ -11,6 +11,7 @@
 //! assert!(rover.outputs().q[0].abs() < 0.0124968);
 //! ```
 
+mod columns;
 pub mod discrete;
 pub mod modal;
 pub mod params;

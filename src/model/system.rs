@@ -8,6 +8,7 @@
 // Matrix assembly reads best with explicit indices, as the equations are written.
 #![allow(clippy::needless_range_loop)]
 
+use super::columns::axpy;
 use super::params::{Coupling, FrontMount, Params};
 use nalgebra::{SMatrix, SVector};
 
@@ -398,10 +399,10 @@ impl System {
     pub fn outputs_shifted(&self, xi: &VecX, u: &VecU, ud: &VecU, ramp: bool) -> Outputs {
         let m = &self.out;
         let mut y = m.y0.data.0[0];
-        axpy_columns(&mut y, &m.cx.data.0, &xi.data.0[0]);
-        axpy_columns(&mut y, &self.fu, &u.data.0[0]);
+        axpy(&mut y, &m.cx.data.0, &xi.data.0[0]);
+        axpy(&mut y, &self.fu, &u.data.0[0]);
         if ramp {
-            axpy_columns(&mut y, &m.dd.data.0, &ud.data.0[0]);
+            axpy(&mut y, &m.dd.data.0, &ud.data.0[0]);
         }
         Outputs::from_vector(&VecY::from_column_slice(&y))
     }
@@ -428,17 +429,5 @@ impl System {
     /// pin's static balance follows the inputs.
     pub fn initial_feedthrough(&self) -> MatYU {
         self.out.cx * self.x0u + self.out.du
-    }
-}
-
-/// y += M v for a column-major M, one axpy per column. Explicit indices: the zipped-iterator
-/// form compiles to about twice the instructions.
-#[allow(clippy::needless_range_loop)]
-#[inline(always)]
-fn axpy_columns<const C: usize>(y: &mut [f64; NY], m: &[[f64; NY]; C], v: &[f64; C]) {
-    for j in 0..C {
-        for i in 0..NY {
-            y[i] += m[j][i] * v[j];
-        }
     }
 }

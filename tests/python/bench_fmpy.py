@@ -235,7 +235,7 @@ def main() -> int:
         vr_ic = [vr[k] for k in THESIS_IC]
         ic = list(THESIS_IC.values())
 
-        def run_slave():
+        def new_slave():
             # A new FMU2Slave per run: its freeInstance also unloads the library.
             slave = FMU2Slave(guid=md.guid, unzipDirectory=tmp, instanceName="bench",
                               modelIdentifier=md.coSimulation.modelIdentifier)
@@ -244,6 +244,10 @@ def main() -> int:
             slave.setupExperiment(startTime=0.0)
             slave.enterInitializationMode()
             slave.exitInitializationMode()
+            return slave
+
+        def run_slave():
+            slave = new_slave()
             out = np.empty((n, len(STATES)))
             out[0] = slave.getReal(vr_out)
             for k in range(1, n):
@@ -264,13 +268,7 @@ def main() -> int:
         import ctypes
 
         def run_raw():
-            slave = FMU2Slave(guid=md.guid, unzipDirectory=tmp, instanceName="bench",
-                              modelIdentifier=md.coSimulation.modelIdentifier)
-            slave.instantiate()
-            slave.setReal(vr_ic, ic)
-            slave.setupExperiment(startTime=0.0)
-            slave.enterInitializationMode()
-            slave.exitInitializationMode()
+            slave = new_slave()
             do_step, get_real = slave.dll.fmi2DoStep, slave.dll.fmi2GetReal
             c = slave.component
             vrs = (ctypes.c_uint * len(vr_out))(*vr_out)
@@ -298,7 +296,7 @@ def main() -> int:
         def fun(_t, xx):
             return A @ xx
 
-        # At the tolerance (rtol 1e-9, atol 1e-12), then at the tightest that scipy
+        # At the usual tolerance (rtol 1e-9, atol 1e-12), then at the tightest that scipy
         # accepts without a warning (rtol 1e-13, atol 1e-16): what the same accuracy as the
         # FMU's costs (fewer runs: these are slow).
         for rtol, atol, n_runs in ((1e-9, 1e-12, runs), (1e-13, 1e-16, max(2, runs // 2))):
