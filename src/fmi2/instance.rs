@@ -202,11 +202,7 @@ impl<M: Model> Snapshot<M> {
         // fmi2LastSuccessfulTime, which is always the time (a refused step does not move it);
         // kept in the format.
         w.f64(self.time);
-        let at = out.len();
-        Writer(out).u64(0);
-        self.model.serialize(out);
-        let len = (out.len() - at - 8) as u64;
-        out[at..at + 8].copy_from_slice(&len.to_le_bytes());
+        w.bytes_with(|out| self.model.serialize(out));
     }
 
     /// The framed bytes of fmi2SerializeFMUstate, in one allocation.

@@ -26,6 +26,15 @@ impl Writer<'_> {
         self.u64(v.len() as u64);
         self.0.extend_from_slice(v);
     }
+    /// The same as [`Writer::bytes`] of what `write` appends, written in place: the length
+    /// prefix is filled in afterwards (no buffer of its own, no copy).
+    pub fn bytes_with(&mut self, write: impl FnOnce(&mut Vec<u8>)) {
+        let at = self.0.len();
+        self.u64(0);
+        write(self.0);
+        let len = (self.0.len() - at - 8) as u64;
+        self.0[at..at + 8].copy_from_slice(&len.to_le_bytes());
+    }
 }
 
 /// Reads what [`Writer`] wrote; every read checks the remaining length.
@@ -132,12 +141,7 @@ pub fn frame_with(
     w.u64(FORMAT_VERSION);
     w.bytes(model_identifier.as_bytes());
     w.bytes(guid.as_bytes());
-    // The payload's length prefix, filled in once the payload is written.
-    let at = out.len();
-    Writer(&mut out).u64(0);
-    write(&mut out);
-    let len = (out.len() - at - 8) as u64;
-    out[at..at + 8].copy_from_slice(&len.to_le_bytes());
+    w.bytes_with(write);
     let sum = fnv1a64(&out);
     out.extend_from_slice(&sum.to_le_bytes());
     out
@@ -187,6 +191,23 @@ pub fn unframe<'a>(model_identifier: &str, guid: &str, buf: &'a [u8]) -> Result<
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_byte_string_written_in_place_is_the_same_bytes() {
+        let (mut a, mut b) = (vec![7u8], vec![7u8]);
+        Writer(&mut a).bytes(b"nested payload");
+        Writer(&mut b).bytes_with(|out| out.extend_from_slice(b"nested payload"));
+        assert_eq!(a, b);
+        let mut r = Reader::new(&b[1..]);
+        assert_eq!(r.bytes().unwrap(), b"nested payload");
+        // A payload written in place reads back whole, whatever the capacity guessed.
+        for capacity in [0, 3, 1024] {
+            let f = frame_with("M", "{g}", capacity, |out| {
+                out.extend_from_slice(b"payload")
+            });
+            assert_eq!(unframe("M", "{g}", &f).unwrap(), b"payload");
+        }
+    }
 
     #[test]
     fn frames_round_trip_and_refuse_damage() {
