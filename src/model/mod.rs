@@ -118,7 +118,7 @@ impl Rover {
         self.u[i] = value;
         if !self.ud_given[i] {
             self.ud[i] = 0.0;
-            self.ramp = self.ud.iter().any(|&s| s != 0.0);
+            self.ramp = any_slope(&self.ud);
         }
     }
 
@@ -126,7 +126,7 @@ impl Rover {
     pub fn set_input_slope(&mut self, i: usize, slope: f64) {
         self.ud[i] = slope;
         self.ud_given[i] = true;
-        self.ramp = self.ud.iter().any(|&s| s != 0.0);
+        self.ramp = any_slope(&self.ud);
     }
 
     /// The physical state x = [y, theta_x, theta_z, y', theta_x', theta_z', y_a].
@@ -237,6 +237,11 @@ impl Rover {
     }
 }
 
+/// Whether some input has a nonzero slope (the ramp path of a step).
+fn any_slope(ud: &VecU) -> bool {
+    ud.iter().any(|&s| s != 0.0)
+}
+
 /// Whether every entry is finite, in one test: a sum is finite only if every term is (a NaN or
 /// an infinity propagates; finite terms overflow only near 1e308, which is refused too). Summed
 /// as a tree, so the additions do not wait on each other.
@@ -277,7 +282,7 @@ impl Rover {
         r.u = s.u;
         r.ud = s.ud;
         r.ud_given = s.ud_given;
-        r.ramp = s.ud.iter().any(|&s| s != 0.0);
+        r.ramp = any_slope(&s.ud);
         Ok(r)
     }
 }
