@@ -93,11 +93,7 @@ def plot(runs, terrain, out: Path, dpi: int):
     ax.set_ylabel("wheel load [N]")
     ax.set_xlabel("time [s]")
     ax.legend(fontsize=7, ncol=3)
-    fig.tight_layout()
-    p = out / "bump_traverse.png"
-    fig.savefig(p, dpi=dpi)
-    plt.close(fig)
-    return p
+    return rc.save_figure(fig, out, "bump_traverse.png", dpi)
 
 
 def main(argv=None) -> dict:

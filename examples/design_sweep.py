@@ -119,11 +119,7 @@ def plot(ks, cs, metrics, g_name, terrain, out: Path, dpi: int):
     fig.suptitle(f"Design sweep: {terrain['height'] * 100:g} cm x {terrain['length']:g} m bump at "
                  f"{terrain['speed']:g} m/s, {g_name} gravity, "
                  f"{len(ks)} x {len(cs)} co-simulations")
-    fig.tight_layout()
-    p = out / "design_sweep.png"
-    fig.savefig(p, dpi=dpi)
-    plt.close(fig)
-    return p
+    return rc.save_figure(fig, out, "design_sweep.png", dpi)
 
 
 def main(argv=None) -> dict:

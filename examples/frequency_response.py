@@ -158,11 +158,7 @@ def plot(curves, out: Path, dpi: int):
     ax.set_title("Figure 13: 0.4 scale MRV frequency response (input 0.2 in peak to peak)")
     ax.set_xlim(0.8, 10.2)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    p = out / "fig13_frequency_response.png"
-    fig.savefig(p, dpi=dpi)
-    plt.close(fig)
-    return p
+    return rc.save_figure(fig, out, "fig13_frequency_response.png", dpi)
 
 
 def main(argv=None) -> dict:

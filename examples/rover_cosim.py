@@ -338,6 +338,17 @@ def out_dir(arg) -> Path:
     return d
 
 
+def save_figure(fig, out: Path, name: str, dpi: int) -> Path:
+    """Lays out a matplotlib figure, writes it as out/name and closes it; returns the path."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    p = out / name
+    fig.savefig(p, dpi=dpi)
+    plt.close(fig)
+    return p
+
+
 def bump_point(rover_fmu, terrain_fmu, k, c, g=G_MARS, terrain=None, h=0.001, t_end=None):
     """One design point of a sweep: a bump traverse (input derivatives on) with every wheel's
     rate k and damping c.  The FMUs may be paths or archive bytes (a Dask worker receives the

@@ -87,11 +87,7 @@ def plot(euler, exact, out: Path, dpi: int):
     ax.set_ylabel("y [ft]")
     ax.set_title("Figure 14: vertical step response (predicted), MarsRover.fmu")
     ax.legend()
-    fig.tight_layout()
-    p = out / "fig14_vertical_step_response.png"
-    fig.savefig(p, dpi=dpi)
-    plt.close(fig)
-    paths.append(p)
+    paths.append(rc.save_figure(fig, out, "fig14_vertical_step_response.png", dpi))
 
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(euler["t"], euler["theta_x"], color="C0", label="roll theta_x, euler")
@@ -103,11 +99,7 @@ def plot(euler, exact, out: Path, dpi: int):
     ax.set_ylabel("angle [rad]")
     ax.set_title("Figure 15: roll and pitch step response (predicted), MarsRover.fmu")
     ax.legend()
-    fig.tight_layout()
-    p = out / "fig15_roll_pitch_step_response.png"
-    fig.savefig(p, dpi=dpi)
-    plt.close(fig)
-    paths.append(p)
+    paths.append(rc.save_figure(fig, out, "fig15_roll_pitch_step_response.png", dpi))
     return paths
 
 

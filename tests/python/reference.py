@@ -415,6 +415,17 @@ def input_vector(**named) -> np.ndarray:
 # ---------------------------------------------------------------------------------------------
 # Simulation
 # ---------------------------------------------------------------------------------------------
+def communication_times(t_end: float, h: float) -> np.ndarray:
+    """0, h, 2h, ... (k*h, not accumulated) and t_end (the last step shortened to land on it)."""
+    n = int(math.floor(t_end / h + 1e-9))
+    times = [k * h for k in range(n + 1)]
+    if t_end - times[-1] > 1e-9 * h:
+        times.append(t_end)
+    else:
+        times[-1] = t_end
+    return np.array(times)
+
+
 def integrate_linear(A, B0, B1, x0, pieces, t_eval, jump=None, method="DOP853", rtol=1e-12,
                      atol=1e-15):
     """Integrate x' = A x + B0 u(t) + B1 u'(t) with scipy's solve_ivp piece by piece.

@@ -284,15 +284,6 @@ def as_dict(result) -> dict:
     return {name: np.asarray(result[name]) for name in result.dtype.names}
 
 
-def grid(t_end, h):
-    """0, h, 2h, ... (k*h, not accumulated) and t_end (a shorter last step if needed)."""
-    n = int(math.floor(t_end / h + 1e-9))
-    times = [k * h for k in range(n + 1)]
-    if t_end - times[-1] > 1e-9 * h:
-        times.append(t_end)
-    else:
-        times[-1] = t_end
-    return np.array(times)
 
 
 def hexes(values):
@@ -528,7 +519,7 @@ def test_euler_solver_with_inputs_and_a_step_not_a_multiple_of_dt(slaves):
     s.initialize(params=start, inputs=dict(F_y=3.0))
     slope = ref.input_vector(z_fl=0.02)
     s.set_derivatives(z_fl=0.02)
-    times = grid(1.0, 0.0137)
+    times = ref.communication_times(1.0, 0.0137)
     i_step = int(np.argmin(np.abs(times - 0.3)))
     x = np.array([THESIS_IC["y_0"], THESIS_IC["theta_x_0"], THESIS_IC["theta_z_0"], 0, 0, 0.0])
     u = ref.input_vector(F_y=3.0)
@@ -657,7 +648,7 @@ def test_input_signal_with_set_input_derivatives_is_the_exact_first_order_hold(f
     interpolation looks up the knot from the left; zero at the first point). The FMU must
     integrate exactly that: value plus slope over each step, and a jump to the next value."""
     _fix_fmpy_derivative_buffer(monkeypatch)
-    t = grid(2.0, h)
+    t = ref.communication_times(2.0, h)
     sig = {
         "z_fl": 0.005 * np.sin(2 * math.pi * 3.0 * t),
         "z_fr": 0.004 * np.sin(2 * math.pi * 3.0 * t + 0.3),
@@ -729,7 +720,7 @@ def test_input_derivatives_ramp_extrapolation_and_hold(slaves):
     s = slaves()
     s.initialize(params=dict(THESIS_IC))
     s.set_derivatives(z_rl=0.01, z_fl=-0.02)
-    times = grid(2.0, 0.01)
+    times = ref.communication_times(2.0, 0.01)
     i_hold = 100
     assert times[i_hold] == 1.0
     rows_before, rows_after = [s.get()], [s.get()]
@@ -759,7 +750,7 @@ def test_first_order_hold_of_a_sampled_road(slaves, h):
     s = slaves()
     s.initialize(params=start)
     w = 2 * math.pi * 3.0
-    times = grid(2.0, h)
+    times = ref.communication_times(2.0, h)
 
     def road(t):
         return (ref.input_vector(z_fl=0.005 * math.sin(w * t), z_fr=0.004 * math.sin(w * t),
@@ -798,7 +789,7 @@ def _prepare_busy_state(s, case, t_end=0.5):
     a tunable change and an input derivative; ends at t_end."""
     _, _, _, start = split_case(case)
     s.initialize(params=start, inputs=dict(z_fl=0.003, F_y=4.0))
-    for tk in grid(t_end, 0.01)[1:]:
+    for tk in ref.communication_times(t_end, 0.01)[1:]:
         s.step_to(tk)
         if abs(tk - 0.3) < 1e-12:
             s.set(z_rr=0.005)
@@ -877,7 +868,7 @@ def test_directional_derivatives_match_finite_differences(slaves, case):
     s = slaves()
     _, _, _, start = split_case(case)
     s.initialize(params=start, inputs=dict(z_rl=0.002, z_fr=-0.001, F_y=3.0, M_z=1.0))
-    for tk in grid(0.37, 0.01)[1:]:
+    for tk in ref.communication_times(0.37, 0.01)[1:]:
         s.step_to(tk)
     out_vr, base = s.vr(REAL_OUTPUTS), s.get()
     state = s.fmu.getFMUstate()
@@ -918,7 +909,7 @@ def test_output_derivatives_match_finite_differences(slaves):
     vr = s.vr(REAL_OUTPUTS)
     eps = 1e-5
     ders, fds = [], []
-    times = grid(1.2, 0.01)
+    times = ref.communication_times(1.2, 0.01)
     probe = {25, 61, 113}
     for i, tk in enumerate(times[1:], start=1):
         s.step_to(tk)
@@ -952,7 +943,7 @@ def test_output_derivatives_match_finite_differences(slaves):
 
 def test_tunable_parameter_mid_run_matches_piecewise_reference(slaves, fmu_dir):
     k_new = 2.0 * K_DEFAULT
-    times = grid(2.0, 0.01)
+    times = ref.communication_times(2.0, 0.01)
     i1 = 100
     assert times[i1] == 1.0
     s = slaves()
@@ -1014,7 +1005,7 @@ def test_tunable_change_keeps_the_physical_state(slaves, name):
     _, _, _, start = split_case(case)
     s = slaves()
     s.initialize(params=start, inputs=inputs)
-    times = grid(2.0, 0.01)
+    times = ref.communication_times(2.0, 0.01)
     i1 = 100
     rows = [s.get()]
     for i, tk in enumerate(times[1:], start=1):
@@ -1101,7 +1092,7 @@ def test_error_state_and_recovery_with_set_fmu_state(slaves):
 def test_two_instances_in_one_process_are_independent(slaves):
     a, b = slaves("a"), slaves("b")
     _, _, _, start_b = split_case(BUSY_CASE)
-    times = grid(1.0, 0.01)
+    times = ref.communication_times(1.0, 0.01)
     a.initialize(params=dict(THESIS_IC))
     b.initialize(params=start_b, inputs=dict(z_fl=0.01))
     rows_a, rows_b = [a.get()], [b.get()]

@@ -85,15 +85,6 @@ def _run_simulate(exe: Path, args: dict) -> dict:
     return {name: data[:, j] for j, name in enumerate(HEADER)}
 
 
-def communication_times(t_end: float, h: float) -> np.ndarray:
-    """0, h, 2h, ... and t_end (the last step shortened to land on t_end)."""
-    n = int(math.floor(t_end / h + 1e-9))
-    times = [k * h for k in range(n + 1)]
-    if t_end - times[-1] > 1e-9 * h:
-        times.append(t_end)
-    else:
-        times[-1] = t_end
-    return np.array(times)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -191,7 +182,7 @@ def rust_run(case: dict, t_end: float, h: float, **extra) -> dict:
     args = dict(case)
     args.update(t_end=t_end, h=h, **extra)
     out = run_simulate(args)
-    times = communication_times(t_end, h)
+    times = ref.communication_times(t_end, h)
     assert len(out["t"]) == len(times), (
         f"expected {len(times)} rows (t = 0 and every communication step), got {len(out['t'])}")
     np.testing.assert_allclose(out["t"], times, rtol=0, atol=1e-12 * max(1.0, t_end),
@@ -267,7 +258,7 @@ def test_exact_solver_states_match_solve_ivp(name):
     case = CASES[name]
     t_end, h = 2.0, 0.001
     rust = rust_run(case, t_end, h)
-    refo = reference_run(case, communication_times(t_end, h))
+    refo = reference_run(case, ref.communication_times(t_end, h))
     assert_matches(rust, refo, STATES, 1e-9, name)
 
 
@@ -277,7 +268,7 @@ def test_exact_solver_further_outputs_match_solve_ivp(name):
     case = CASES[name]
     t_end, h = 2.0, 0.001
     rust = rust_run(case, t_end, h)
-    refo = reference_run(case, communication_times(t_end, h))
+    refo = reference_run(case, ref.communication_times(t_end, h))
     assert_matches(rust, refo, FURTHER, 1e-9, name)
 
 
@@ -287,7 +278,7 @@ def test_variable_communication_step_lands_on_t_end():
                 M_z="ramp:2.0", coupling="full")
     t_end, h = 2.0, 0.0137
     rust = rust_run(case, t_end, h)
-    refo = reference_run(case, communication_times(t_end, h))
+    refo = reference_run(case, ref.communication_times(t_end, h))
     assert_matches(rust, refo, STATES + FURTHER, 1e-9, "h=0.0137")
 
 
@@ -300,7 +291,7 @@ def test_sampled_road_is_integrated_exactly(kind, h):
     case = dict(z_fl=f"{kind}:0.005:3", z_fr=f"{kind}:0.005:3", z_rl=f"{kind}:0.002:5")
     t_end = 2.0
     rust = rust_run(case, t_end, h)
-    refo = reference_run(case, communication_times(t_end, h))
+    refo = reference_run(case, ref.communication_times(t_end, h))
     assert_matches(rust, refo, STATES + FURTHER, 1e-9, f"{kind} h={h}")
 
 
@@ -310,7 +301,7 @@ def test_sampled_road_compliant_mount_is_integrated_exactly(kind):
                 z_fr=f"{kind}:0.004:3")
     t_end, h = 2.0, 0.002
     rust = rust_run(case, t_end, h)
-    refo = reference_run(case, communication_times(t_end, h))
+    refo = reference_run(case, ref.communication_times(t_end, h))
     assert_matches(rust, refo, STATES + FURTHER, 1e-9, f"compliant {kind}")
 
 
@@ -321,7 +312,7 @@ def test_sampled_road_compliant_mount_is_integrated_exactly(kind):
 def test_sampled_road_converges_to_smooth_answer(kind, lo, hi):
     case = dict(z_fl=f"{kind}:0.005:3", z_fr=f"{kind}:0.005:3")
     t_end = 2.0
-    common = communication_times(t_end, 0.002)
+    common = ref.communication_times(t_end, 0.002)
     smooth = reference_run(case, common, smooth=True)
     errs = []
     for h in (0.002, 0.001):
@@ -395,7 +386,7 @@ def _dynamo_euler(p, x0, times, dt):
 def test_euler_solver_is_the_dynamo_listing(h):
     t_end = 1.0
     rust = rust_run(dict(THESIS_IC), t_end, h, solver="euler", solver_step=0.001)
-    times = communication_times(t_end, h)
+    times = ref.communication_times(t_end, h)
     x0 = [THESIS_IC["y_0"], THESIS_IC["theta_x_0"], THESIS_IC["theta_z_0"], 0.0, 0.0, 0.0]
     X = _dynamo_euler(ref.default_params(), x0, times, 0.001)
     refo = {n: X[:, j] for j, n in enumerate(STATES)}
