@@ -6,10 +6,12 @@
 //!   tables.
 //! - [`fmi2`]: the FMI 2.0 layer, generic over a [`fmi2::Model`].
 //! - [`description`]: modelDescription.xml, the documentation and the GUID, from the table.
+//! - [`num`]: how messages print numbers.
 
 pub mod description;
 pub mod fmi2;
 pub mod model;
+pub mod num;
 pub mod rover;
 pub mod terrain;
 pub mod variables;

@@ -37,7 +37,13 @@ pub enum StepError {
 impl fmt::Display for StepError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            StepError::BadStep(h) => write!(f, "step size {h} must be finite and > 0"),
+            StepError::BadStep(h) => {
+                write!(
+                    f,
+                    "step size {} must be finite and > 0",
+                    crate::num::Num(*h)
+                )
+            }
             StepError::NonFinite => f.write_str("the state would become non-finite"),
         }
     }

@@ -194,7 +194,8 @@ pub struct ParamError {
 
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "parameter {} = {} {}", self.name, self.value, self.rule)
+        let value = crate::num::Num(self.value);
+        write!(f, "parameter {} = {value} {}", self.name, self.rule)
     }
 }
 
