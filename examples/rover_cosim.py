@@ -112,9 +112,26 @@ def description(fmu_dir: str):
     return _DESCRIPTIONS[fmu_dir]
 
 
+def switch_values(md) -> dict:
+    """{switch: {value name: value}} of the Integer switches, whose descriptions end in their
+    named values ("Integration scheme: 1 = exact, 2 = euler")."""
+    out = {}
+    for v in md.modelVariables:
+        if v.type != "Integer" or v.min is None or not v.description or ": " not in v.description:
+            continue
+        named = {}
+        for part in v.description.rsplit(": ", 1)[1].split(", "):
+            value, _, name = part.partition(" = ")
+            if value.strip().lstrip("-").isdigit() and name:
+                named[name] = int(value)
+        if named:
+            out[v.name] = named
+    return out
+
+
 class Slave:
-    """One FMU2Slave instance addressed by variable names; Enumeration values may be given by
-    their item names (solver="euler", profile="bump")."""
+    """One FMU2Slave instance addressed by variable names; switch values may be given by their
+    names (solver="euler", profile="bump")."""
 
     def __init__(self, fmu, name: str):
         from fmpy.fmi2 import FMU2Slave
@@ -122,10 +139,7 @@ class Slave:
         fmu_dir = extracted(fmu)
         md = description(fmu_dir)
         self.vars = {v.name: v for v in md.modelVariables}
-        self.enums = {}
-        for t in md.typeDefinitions:
-            if t.type == "Enumeration":
-                self.enums[t.name] = {item.name: int(item.value) for item in t.items}
+        self.switches = switch_values(md)
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=fmu_dir,
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
         self.fmu.instantiate()
@@ -143,7 +157,7 @@ class Slave:
             v = self.vars[name]
             if v.type in ("Enumeration", "Integer"):
                 if isinstance(value, str):
-                    value = self.enums[v.declaredType.name][value]
+                    value = self.switches[name][value]
                 self.fmu.setInteger([v.valueReference], [int(value)])
             elif v.type == "Boolean":
                 self.fmu.setBoolean([v.valueReference], [bool(value)])

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{5e506f6d-21a2-892f-e536-6270272edf64}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{a4679835-3a4d-5d69-a964-ec72117584be}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MarsRover" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -67,26 +67,6 @@
       <DisplayUnit name="%" factor="100"/>
     </Unit>
   </UnitDefinitions>
-  <TypeDefinitions>
-    <SimpleType name="FrontMount">
-      <Enumeration>
-        <Item name="pinned" value="1" description="Front axle pin-jointed to the frame (the thesis model)"/>
-        <Item name="compliant" value="2" description="Spring k_2 and damper c_2 between frame and axle (Appendix B)"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="Coupling">
-      <Enumeration>
-        <Item name="thesis" value="1" description="Equations (15) of the thesis: no roll-pitch cross terms"/>
-        <Item name="full" value="2" description="Consistent four-wheel geometry with the rear pair's roll-pitch coupling"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="Solver">
-      <Enumeration>
-        <Item name="exact" value="1" description="Exact discrete map (matrix exponential), any step size"/>
-        <Item name="euler" value="2" description="DYNAMO's forward Euler at solver_step (reproduces the thesis)"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
     <Category name="logStatusDiscard" description="Calls that return fmi2Discard"/>
@@ -142,14 +122,14 @@
     <ScalarVariable name="c_2" valueReference="14" description="Front mount damper (front_mount = compliant only)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="N.s/m" displayUnit="lbf.s/ft" start="200"/>
     </ScalarVariable>
-    <ScalarVariable name="front_mount" valueReference="15" description="Front axle joint" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="FrontMount" start="1"/>
+    <ScalarVariable name="front_mount" valueReference="15" description="Front axle joint: 1 = pinned, 2 = compliant" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="coupling" valueReference="16" description="Roll-pitch coupling of the equations of motion" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Coupling" start="1"/>
+    <ScalarVariable name="coupling" valueReference="16" description="Roll-pitch coupling of the equations of motion: 1 = thesis, 2 = full" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="solver" valueReference="17" description="Integration scheme" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Solver" start="1"/>
+    <ScalarVariable name="solver" valueReference="17" description="Integration scheme: 1 = exact, 2 = euler" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="solver_step" valueReference="18" description="Internal step of the euler solver (DYNAMO's DT)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="0.001"/>

@@ -40,8 +40,6 @@ struct Fmd {
     co_simulation: CoSim,
     #[serde(rename = "UnitDefinitions")]
     units: UnitDefs,
-    #[serde(rename = "TypeDefinitions")]
-    types: TypeDefs,
     #[serde(rename = "LogCategories")]
     log_categories: LogCats,
     #[serde(rename = "DefaultExperiment")]
@@ -129,36 +127,6 @@ fn is_zero(x: &f64) -> bool {
 }
 
 #[derive(Serialize)]
-struct TypeDefs {
-    #[serde(rename = "SimpleType")]
-    types: Vec<SimpleTypeX>,
-}
-
-#[derive(Serialize)]
-struct SimpleTypeX {
-    #[serde(rename = "@name")]
-    name: &'static str,
-    #[serde(rename = "Enumeration")]
-    enumeration: EnumerationX,
-}
-
-#[derive(Serialize)]
-struct EnumerationX {
-    #[serde(rename = "Item")]
-    items: Vec<ItemX>,
-}
-
-#[derive(Serialize)]
-struct ItemX {
-    #[serde(rename = "@name")]
-    name: &'static str,
-    #[serde(rename = "@value")]
-    value: i32,
-    #[serde(rename = "@description")]
-    description: &'static str,
-}
-
-#[derive(Serialize)]
 struct LogCats {
     #[serde(rename = "Category")]
     categories: Vec<CategoryX>,
@@ -195,7 +163,7 @@ struct ScalarVariableX {
     #[serde(rename = "@valueReference")]
     vr: u32,
     #[serde(rename = "@description")]
-    description: &'static str,
+    description: String,
     #[serde(rename = "@causality")]
     causality: &'static str,
     #[serde(rename = "@variability")]
@@ -208,8 +176,6 @@ struct ScalarVariableX {
     integer: Option<IntegerX>,
     #[serde(rename = "Boolean", skip_serializing_if = "Option::is_none")]
     boolean: Option<BooleanX>,
-    #[serde(rename = "Enumeration", skip_serializing_if = "Option::is_none")]
-    enumeration: Option<EnumVarX>,
 }
 
 #[derive(Serialize)]
@@ -224,6 +190,10 @@ struct RealX {
 
 #[derive(Serialize)]
 struct IntegerX {
+    #[serde(rename = "@min", skip_serializing_if = "Option::is_none")]
+    min: Option<i32>,
+    #[serde(rename = "@max", skip_serializing_if = "Option::is_none")]
+    max: Option<i32>,
     #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
     start: Option<i32>,
 }
@@ -232,14 +202,6 @@ struct IntegerX {
 struct BooleanX {
     #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
     start: Option<bool>,
-}
-
-#[derive(Serialize)]
-struct EnumVarX {
-    #[serde(rename = "@declaredType")]
-    declared_type: &'static str,
-    #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
-    start: Option<i32>,
 }
 
 #[derive(Serialize)]
@@ -344,14 +306,12 @@ fn by_name<M: Model>(name: &str) -> &'static Variable<M> {
 /// relative and an absolute part (so a zero moves too, and lengths stay positive).
 fn perturbed<M: Model>(v: &Variable<M>, x: f64, scale: f64) -> f64 {
     match v.access {
-        Access::Enumeration(ty, _, _) => {
-            let e = M::info().enumeration(ty).expect("declared enumeration");
-            e.items
-                .iter()
-                .map(|i| i.value as f64)
-                .find(|&i| i != x)
-                .unwrap_or(x)
-        }
+        Access::Enumeration(e, _, _) => e
+            .items
+            .iter()
+            .map(|i| i.value as f64)
+            .find(|&i| i != x)
+            .unwrap_or(x),
         _ => x * (1.0 + 0.5 * scale) + 0.01 * scale,
     }
 }
@@ -406,14 +366,12 @@ fn sensitivity<M: Model>(
     let mut slopes = vec![];
     // An enumeration is tried at every other item; numbers at the given offsets.
     let trials: Vec<f64> = match k.access {
-        Access::Enumeration(ty, _, _) => {
-            let e = M::info().enumeration(ty).expect("declared enumeration");
-            e.items
-                .iter()
-                .map(|i| i.value as f64)
-                .filter(|&v| v != x0)
-                .collect()
-        }
+        Access::Enumeration(e, _, _) => e
+            .items
+            .iter()
+            .map(|i| i.value as f64)
+            .filter(|&v| v != x0)
+            .collect(),
         _ => deltas.iter().map(|d| x0 + d).collect(),
     };
     for x in trials {
@@ -627,6 +585,14 @@ fn unknown_list(deps: Vec<(usize, Vec<(usize, DepKind)>)>) -> UnknownList {
     }
 }
 
+/// A variable's description; a switch's names its values ("Joint: 1 = pinned, 2 = compliant").
+pub fn variable_description<M>(v: &Variable<M>) -> String {
+    match v.access.enumeration() {
+        Some(e) => format!("{}: {}", v.description, e.value_names()),
+        None => v.description.to_string(),
+    }
+}
+
 /// The description with the given GUID.
 pub fn model_description_with_guid<M: Model>(guid: &str) -> String {
     let info = M::info();
@@ -638,7 +604,7 @@ pub fn model_description_with_guid<M: Model>(guid: &str) -> String {
             let mut sv = ScalarVariableX {
                 name: v.name,
                 vr: v.vr,
-                description: v.description,
+                description: variable_description(v),
                 causality: causality_name(v.causality),
                 variability: variability_name(v.variability),
                 // FMI 2.0 allows no initial attribute on inputs (their start value is used).
@@ -646,7 +612,6 @@ pub fn model_description_with_guid<M: Model>(guid: &str) -> String {
                 real: None,
                 integer: None,
                 boolean: None,
-                enumeration: None,
             };
             match v.access {
                 Access::Real(g, _) => {
@@ -656,19 +621,18 @@ pub fn model_description_with_guid<M: Model>(guid: &str) -> String {
                         start: has_start.then(|| g(&start)),
                     })
                 }
-                Access::Integer(g, _) => {
+                // FMI 2.0 declares a switch an Integer with its range (libcosim ignores
+                // Enumerations); its description names the values.
+                Access::Integer(g, _) | Access::Enumeration(_, g, _) => {
+                    let range = v.access.enumeration().map(|e| e.range());
                     sv.integer = Some(IntegerX {
+                        min: range.map(|r| r.0),
+                        max: range.map(|r| r.1),
                         start: has_start.then(|| g(&start)),
                     })
                 }
                 Access::Boolean(g, _) => {
                     sv.boolean = Some(BooleanX {
-                        start: has_start.then(|| g(&start)),
-                    })
-                }
-                Access::Enumeration(ty, g, _) => {
-                    sv.enumeration = Some(EnumVarX {
-                        declared_type: ty,
                         start: has_start.then(|| g(&start)),
                     })
                 }
@@ -731,26 +695,6 @@ pub fn model_description_with_guid<M: Model>(guid: &str) -> String {
                             offset: d.offset,
                         })
                         .collect(),
-                })
-                .collect(),
-        },
-        types: TypeDefs {
-            types: info
-                .enumerations
-                .iter()
-                .map(|e| SimpleTypeX {
-                    name: e.name,
-                    enumeration: EnumerationX {
-                        items: e
-                            .items
-                            .iter()
-                            .map(|i| ItemX {
-                                name: i.name,
-                                value: i.value,
-                                description: i.description,
-                            })
-                            .collect(),
-                    },
                 })
                 .collect(),
         },
@@ -854,13 +798,10 @@ pub fn documentation_html<M: Model>() -> String {
                 }
                 Access::Boolean(g, _) => g(&start).to_string(),
                 Access::Integer(g, _) => g(&start).to_string(),
-                Access::Enumeration(ty, g, _) => {
+                Access::Enumeration(e, g, _) => {
                     let x = g(&start);
-                    let name = info
-                        .enumeration(ty)
-                        .and_then(|e| e.items.iter().find(|i| i.value == x))
-                        .map_or("", |i| i.name);
-                    format!("{name} ({x})")
+                    let name = e.items.iter().find(|i| i.value == x).map_or("", |i| i.name);
+                    format!("{x} ({name})")
                 }
             }
         } else {
@@ -870,14 +811,13 @@ pub fn documentation_html<M: Model>() -> String {
             Access::Real(..) => "Real".to_string(),
             Access::Integer(..) => "Integer".to_string(),
             Access::Boolean(..) => "Boolean".to_string(),
-            Access::Enumeration(ty, _, _) => {
-                let e = info.enumeration(ty).expect("declared");
+            Access::Enumeration(e, _, _) => {
                 let items: Vec<String> = e
                     .items
                     .iter()
-                    .map(|i| format!("{} = {}", i.name, i.value))
+                    .map(|i| format!("{} = {}: {}", i.value, i.name, i.description))
                     .collect();
-                format!("{ty}: {}", items.join(", "))
+                format!("Integer switch, {}", items.join("; "))
             }
         };
         rows.push_str(&format!(

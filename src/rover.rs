@@ -214,54 +214,56 @@ static UNITS: [Unit; 15] = [
     },
 ];
 
-static ENUMS: [EnumType; 3] = [
-    EnumType {
-        name: "FrontMount",
-        items: &[
-            EnumItem {
-                name: "pinned",
-                value: 1,
-                description: "Front axle pin-jointed to the frame (the thesis model)",
-            },
-            EnumItem {
-                name: "compliant",
-                value: 2,
-                description: "Spring k_2 and damper c_2 between frame and axle (Appendix B)",
-            },
-        ],
-    },
-    EnumType {
-        name: "Coupling",
-        items: &[
-            EnumItem {
-                name: "thesis",
-                value: 1,
-                description: "Equations (15) of the thesis: no roll-pitch cross terms",
-            },
-            EnumItem {
-                name: "full",
-                value: 2,
-                description:
-                    "Consistent four-wheel geometry with the rear pair's roll-pitch coupling",
-            },
-        ],
-    },
-    EnumType {
-        name: "Solver",
-        items: &[
-            EnumItem {
-                name: "exact",
-                value: 1,
-                description: "Exact discrete map (matrix exponential), any step size",
-            },
-            EnumItem {
-                name: "euler",
-                value: 2,
-                description: "DYNAMO's forward Euler at solver_step (reproduces the thesis)",
-            },
-        ],
-    },
-];
+/// The values of the `FrontMount` switch.
+static FRONT_MOUNT: EnumType = EnumType {
+    name: "FrontMount",
+    items: &[
+        EnumItem {
+            name: "pinned",
+            value: 1,
+            description: "Front axle pin-jointed to the frame (the thesis model)",
+        },
+        EnumItem {
+            name: "compliant",
+            value: 2,
+            description: "Spring k_2 and damper c_2 between frame and axle (Appendix B)",
+        },
+    ],
+};
+
+/// The values of the `Coupling` switch.
+static COUPLING: EnumType = EnumType {
+    name: "Coupling",
+    items: &[
+        EnumItem {
+            name: "thesis",
+            value: 1,
+            description: "Equations (15) of the thesis: no roll-pitch cross terms",
+        },
+        EnumItem {
+            name: "full",
+            value: 2,
+            description: "Consistent four-wheel geometry with the rear pair's roll-pitch coupling",
+        },
+    ],
+};
+
+/// The values of the `Solver` switch.
+static SOLVER: EnumType = EnumType {
+    name: "Solver",
+    items: &[
+        EnumItem {
+            name: "exact",
+            value: 1,
+            description: "Exact discrete map (matrix exponential), any step size",
+        },
+        EnumItem {
+            name: "euler",
+            value: 2,
+            description: "DYNAMO's forward Euler at solver_step (reproduces the thesis)",
+        },
+    ],
+};
 
 static INFO: ModelInfo = ModelInfo {
     model_name: "MarsRover",
@@ -271,7 +273,6 @@ static INFO: ModelInfo = ModelInfo {
     copyright: "MarsRover FMU project",
     license: "MIT",
     units: &UNITS,
-    enumerations: &ENUMS,
     default_experiment: (0.0, 2.0, 0.001),
     documentation_html: include_str!("rover_doc.html"),
 };
@@ -300,7 +301,7 @@ macro_rules! param {
 }
 
 macro_rules! enum_param {
-    ($vr:expr, $name:literal, $ty:literal, $t:ident, $field:ident, $desc:literal) => {
+    ($vr:expr, $name:literal, $ty:ident, $t:ident, $field:ident, $desc:literal) => {
         Variable {
             name: $name,
             vr: $vr,
@@ -311,7 +312,7 @@ macro_rules! enum_param {
             display_unit: None,
             description: $desc,
             access: Access::Enumeration(
-                $ty,
+                &$ty,
                 |m| m.params.$field as i32,
                 Some(|m, v| {
                     if let Some(x) = $t::from_i32(v) {
@@ -404,9 +405,9 @@ static VARS: [Variable<RoverFmu>; N_VARS] = [
     param!(12, "c_f", Tunable, "N.s/m", Some("lbf.s/ft"), c_f, "Front wheel damping, per wheel"),
     param!(13, "k_2", Tunable, "N/m", Some("lbf/ft"), k_2, "Front mount spring (front_mount = compliant only)"),
     param!(14, "c_2", Tunable, "N.s/m", Some("lbf.s/ft"), c_2, "Front mount damper (front_mount = compliant only)"),
-    enum_param!(15, "front_mount", "FrontMount", FrontMount, front_mount, "Front axle joint"),
-    enum_param!(16, "coupling", "Coupling", Coupling, coupling, "Roll-pitch coupling of the equations of motion"),
-    enum_param!(17, "solver", "Solver", Solver, solver, "Integration scheme"),
+    enum_param!(15, "front_mount", FRONT_MOUNT, FrontMount, front_mount, "Front axle joint"),
+    enum_param!(16, "coupling", COUPLING, Coupling, coupling, "Roll-pitch coupling of the equations of motion"),
+    enum_param!(17, "solver", SOLVER, Solver, solver, "Integration scheme"),
     param!(18, "solver_step", Fixed, "s", None, solver_step, "Internal step of the euler solver (DYNAMO's DT)"),
     param!(19, "y_0", Fixed, "m", Some("ft"), y_0, "Initial vertical displacement of the c.g."),
     param!(20, "theta_x_0", Fixed, "rad", None, theta_x_0, "Initial roll angle"),
@@ -484,7 +485,7 @@ fn read_params(r: &mut Reader) -> Result<Params, String> {
             Access::Real(_, Some(set)) => set(&mut tmp, r.f64()?),
             Access::Enumeration(ty, _, Some(set)) => {
                 let x = r.i32()?;
-                if !INFO.enumeration(ty).is_some_and(|e| e.contains(x)) {
+                if !ty.contains(x) {
                     return Err(format!("invalid {} = {x} in the state", v.name));
                 }
                 set(&mut tmp, x);

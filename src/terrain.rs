@@ -5,6 +5,7 @@
 
 use crate::fmi2::serial::{Reader, Writer};
 use crate::fmi2::Model;
+use crate::num::Num;
 use crate::variables::Causality::{Output, Parameter};
 use crate::variables::Initial::{Calculated, Exact};
 use crate::variables::Variability::{Continuous, Fixed};
@@ -63,6 +64,8 @@ pub struct TerrainParams {
     pub seed: i32,
     /// Which tracks carry the profile.
     pub tracks: Tracks,
+    /// Length after `x_start` over which the random road fades in from zero, m (0: none).
+    pub fade_in_length: f64,
 }
 
 impl Default for TerrainParams {
@@ -80,6 +83,7 @@ impl Default for TerrainParams {
             road_class: 3,
             seed: 1,
             tracks: Tracks::Both,
+            fade_in_length: 3.0,
         }
     }
 }
@@ -131,6 +135,20 @@ impl RandomRoad {
     }
 }
 
+/// The fade-in window at distance s after the start over length l and its slope: 0 before,
+/// the smoothstep 3u^2 - 2u^3 (u = s/l) through the fade, 1 after. C1, so the road starts
+/// level and its slope stays continuous; l = 0 is no fade.
+fn fade_in(s: f64, l: f64) -> (f64, f64) {
+    if l <= 0.0 || s >= l {
+        (1.0, 0.0)
+    } else if s <= 0.0 {
+        (0.0, 0.0)
+    } else {
+        let u = s / l;
+        (u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u) / l)
+    }
+}
+
 /// The terrain behind the FMI layer.
 #[derive(Clone, Debug)]
 pub struct TerrainFmu {
@@ -150,18 +168,21 @@ impl TerrainFmu {
             ("x_start", p.x_start),
             ("height", p.height),
             ("feature_start", p.feature_start),
+            ("fade_in_length", p.fade_in_length),
         ] {
             if !v.is_finite() {
-                return Err(format!("parameter {name} = {v} must be finite"));
+                return Err(format!("parameter {name} = {} must be finite", Num(v)));
             }
         }
         for (name, v) in [("wheelbase", p.wheelbase), ("length", p.length)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("parameter {name} = {v} must be > 0"));
+                return Err(format!("parameter {name} = {} must be > 0", Num(v)));
             }
         }
-        if p.speed < 0.0 {
-            return Err(format!("parameter speed = {} must be >= 0", p.speed));
+        for (name, v) in [("speed", p.speed), ("fade_in_length", p.fade_in_length)] {
+            if v < 0.0 {
+                return Err(format!("parameter {name} = {} must be >= 0", Num(v)));
+            }
         }
         Ok(())
     }
@@ -203,7 +224,10 @@ impl TerrainFmu {
                     } else {
                         0
                     };
-                    r[i].at(x)
+                    // The road times the fade-in window, and the product's slope.
+                    let (z, dz) = r[i].at(x);
+                    let (w, dw) = fade_in(x - p.x_start, p.fade_in_length);
+                    (w * z, dw * z + w * dz)
                 }
                 None => (0.0, 0.0),
             },
@@ -269,109 +293,111 @@ static UNITS: [Unit; 2] = [
     },
 ];
 
-static ENUMS: [EnumType; 3] = [
-    EnumType {
-        name: "Profile",
-        items: &[
-            EnumItem {
-                name: "flat",
-                value: 1,
-                description: "Level ground",
-            },
-            EnumItem {
-                name: "step",
-                value: 2,
-                description: "A step of height at feature_start",
-            },
-            EnumItem {
-                name: "bump",
-                value: 3,
-                description: "A half-sine bump of height and length from feature_start",
-            },
-            EnumItem {
-                name: "washboard",
-                value: 4,
-                description:
-                    "A sinusoid of amplitude height and wavelength length from feature_start",
-            },
-            EnumItem {
-                name: "random",
-                value: 5,
-                description: "A random road of ISO 8608 class road_class from seed",
-            },
-        ],
-    },
-    EnumType {
-        name: "RoadClass",
-        items: &[
-            EnumItem {
-                name: "A",
-                value: 1,
-                description: "ISO 8608 class A, Gd(0.1/m) = 16e-6 m^3",
-            },
-            EnumItem {
-                name: "B",
-                value: 2,
-                description: "ISO 8608 class B, 64e-6 m^3",
-            },
-            EnumItem {
-                name: "C",
-                value: 3,
-                description: "ISO 8608 class C, 256e-6 m^3",
-            },
-            EnumItem {
-                name: "D",
-                value: 4,
-                description: "ISO 8608 class D, 1024e-6 m^3",
-            },
-            EnumItem {
-                name: "E",
-                value: 5,
-                description: "ISO 8608 class E, 4096e-6 m^3",
-            },
-            EnumItem {
-                name: "F",
-                value: 6,
-                description: "ISO 8608 class F, 16384e-6 m^3",
-            },
-            EnumItem {
-                name: "G",
-                value: 7,
-                description: "ISO 8608 class G, 65536e-6 m^3",
-            },
-            EnumItem {
-                name: "H",
-                value: 8,
-                description: "ISO 8608 class H, 262144e-6 m^3",
-            },
-        ],
-    },
-    EnumType {
-        name: "Tracks",
-        items: &[
-            EnumItem {
-                name: "both",
-                value: 1,
-                description: "Both tracks see the profile",
-            },
-            EnumItem {
-                name: "left",
-                value: 2,
-                description: "Only the left track",
-            },
-            EnumItem {
-                name: "right",
-                value: 3,
-                description: "Only the right track",
-            },
-            EnumItem {
-                name: "independent",
-                value: 4,
-                description: "Random road: independent left and right realisations",
-            },
-        ],
-    },
-];
+/// The values of the `Profile` switch.
+static PROFILE: EnumType = EnumType {
+    name: "Profile",
+    items: &[
+        EnumItem {
+            name: "flat",
+            value: 1,
+            description: "Level ground",
+        },
+        EnumItem {
+            name: "step",
+            value: 2,
+            description: "A step of height at feature_start",
+        },
+        EnumItem {
+            name: "bump",
+            value: 3,
+            description: "A half-sine bump of height and length from feature_start",
+        },
+        EnumItem {
+            name: "washboard",
+            value: 4,
+            description: "A sinusoid of amplitude height and wavelength length from feature_start",
+        },
+        EnumItem {
+            name: "random",
+            value: 5,
+            description: "A random road of ISO 8608 class road_class from seed",
+        },
+    ],
+};
+
+/// The values of the `RoadClass` switch.
+static ROAD_CLASS: EnumType = EnumType {
+    name: "RoadClass",
+    items: &[
+        EnumItem {
+            name: "A",
+            value: 1,
+            description: "ISO 8608 class A, Gd(0.1/m) = 16e-6 m^3",
+        },
+        EnumItem {
+            name: "B",
+            value: 2,
+            description: "ISO 8608 class B, 64e-6 m^3",
+        },
+        EnumItem {
+            name: "C",
+            value: 3,
+            description: "ISO 8608 class C, 256e-6 m^3",
+        },
+        EnumItem {
+            name: "D",
+            value: 4,
+            description: "ISO 8608 class D, 1024e-6 m^3",
+        },
+        EnumItem {
+            name: "E",
+            value: 5,
+            description: "ISO 8608 class E, 4096e-6 m^3",
+        },
+        EnumItem {
+            name: "F",
+            value: 6,
+            description: "ISO 8608 class F, 16384e-6 m^3",
+        },
+        EnumItem {
+            name: "G",
+            value: 7,
+            description: "ISO 8608 class G, 65536e-6 m^3",
+        },
+        EnumItem {
+            name: "H",
+            value: 8,
+            description: "ISO 8608 class H, 262144e-6 m^3",
+        },
+    ],
+};
+
+/// The values of the `Tracks` switch.
+static TRACKS: EnumType = EnumType {
+    name: "Tracks",
+    items: &[
+        EnumItem {
+            name: "both",
+            value: 1,
+            description: "Both tracks see the profile",
+        },
+        EnumItem {
+            name: "left",
+            value: 2,
+            description: "Only the left track",
+        },
+        EnumItem {
+            name: "right",
+            value: 3,
+            description: "Only the right track",
+        },
+        EnumItem {
+            name: "independent",
+            value: 4,
+            description: "Random road: independent left and right realisations",
+        },
+    ],
+};
 
 static INFO: ModelInfo = ModelInfo {
     model_name: "Terrain",
@@ -381,7 +407,6 @@ static INFO: ModelInfo = ModelInfo {
     copyright: "MarsRover FMU project",
     license: "MIT",
     units: &UNITS,
-    enumerations: &ENUMS,
     default_experiment: (0.0, 2.0, 0.001),
     documentation_html: include_str!("terrain_doc.html"),
 };
@@ -423,7 +448,7 @@ macro_rules! wheel {
 /// Table index of the first wheel output.
 const OUT0: usize = 10;
 
-static VARS: [Variable<TerrainFmu>; 15] = [
+static VARS: [Variable<TerrainFmu>; 16] = [
     real!(0, "speed", "m/s", speed, "Vehicle speed"),
     real!(
         1,
@@ -449,7 +474,7 @@ static VARS: [Variable<TerrainFmu>; 15] = [
         display_unit: None,
         description: "Road profile",
         access: Access::Enumeration(
-            "Profile",
+            &PROFILE,
             |m| m.p.profile as i32,
             Some(|m, v| {
                 m.p.profile = match v {
@@ -494,7 +519,7 @@ static VARS: [Variable<TerrainFmu>; 15] = [
         display_unit: None,
         description: "ISO 8608 road class of the random road",
         access: Access::Enumeration(
-            "RoadClass",
+            &ROAD_CLASS,
             |m| m.p.road_class,
             Some(|m, v| m.p.road_class = v),
         ),
@@ -522,7 +547,7 @@ static VARS: [Variable<TerrainFmu>; 15] = [
         display_unit: None,
         description: "Which wheel tracks carry the profile",
         access: Access::Enumeration(
-            "Tracks",
+            &TRACKS,
             |m| m.p.tracks as i32,
             Some(|m, v| {
                 m.p.tracks = match v {
@@ -571,6 +596,14 @@ static VARS: [Variable<TerrainFmu>; 15] = [
         access: Access::Real(|m| m.p.x_start + m.p.speed * (m.time - m.start_time), None),
         depends_like: &[],
     },
+    // Last in the table, so that the value references and indices before it stay.
+    real!(
+        15,
+        "fade_in_length",
+        "m",
+        fade_in_length,
+        "Random road: the length after x_start over which the road fades in from zero (a smoothstep window, so the road and its slope are zero under all four wheels at the start); 0: no fade. The other profiles are zero before feature_start"
+    ),
 ];
 
 impl Model for TerrainFmu {
@@ -660,57 +693,41 @@ impl Model for TerrainFmu {
 
     fn serialize(&self, out: &mut Vec<u8>) {
         let mut w = Writer(out);
-        let p = &self.p;
-        for v in [
-            p.speed,
-            p.wheelbase,
-            p.x_start,
-            p.height,
-            p.length,
-            p.feature_start,
-            self.start_time,
-            self.time,
-        ] {
-            w.f64(v);
+        // The parameters in table order: the Reals, the times, then the Integers and switches.
+        for v in params() {
+            if let Some((get, _)) = v.access.real() {
+                w.f64(get(self));
+            }
         }
-        for v in [p.profile as i32, p.road_class, p.seed, p.tracks as i32] {
-            w.i32(v);
+        w.f64(self.start_time);
+        w.f64(self.time);
+        for v in params() {
+            if let Some((get, _)) = v.access.integer() {
+                w.i32(get(self));
+            }
         }
     }
 
     fn deserialize(bytes: &[u8]) -> Result<Self, String> {
         let mut r = Reader::new(bytes);
         let mut m = TerrainFmu::new();
-        let mut f = [0.0; 8];
-        for x in f.iter_mut() {
-            *x = r.f64()?;
-        }
-        let [speed, wheelbase, x_start, height, length, feature_start, start_time, time] = f;
-        m.p.speed = speed;
-        m.p.wheelbase = wheelbase;
-        m.p.x_start = x_start;
-        m.p.height = height;
-        m.p.length = length;
-        m.p.feature_start = feature_start;
-        m.start_time = start_time;
-        m.time = time;
-        let mut ints = [0; 4];
-        for x in ints.iter_mut() {
-            *x = r.i32()?;
-        }
-        for (name, v, ty) in [
-            ("profile", ints[0], "Profile"),
-            ("road_class", ints[1], "RoadClass"),
-            ("tracks", ints[3], "Tracks"),
-        ] {
-            if !INFO.enumeration(ty).is_some_and(|e| e.contains(v)) {
-                return Err(format!("invalid {name} = {v} in the state"));
+        for v in params() {
+            if let Some((_, Some(set))) = v.access.real() {
+                set(&mut m, r.f64()?);
             }
         }
-        (VARS[3].access_enum_set())(&mut m, ints[0]);
-        m.p.road_class = ints[1];
-        m.p.seed = ints[2];
-        (VARS[9].access_enum_set())(&mut m, ints[3]);
+        let (start_time, time) = (r.f64()?, r.f64()?);
+        m.start_time = start_time;
+        m.time = time;
+        for v in params() {
+            if let Some((_, Some(set))) = v.access.integer() {
+                let x = r.i32()?;
+                if v.access.enumeration().is_some_and(|e| !e.contains(x)) {
+                    return Err(format!("invalid {} = {x} in the state", v.name));
+                }
+                set(&mut m, x);
+            }
+        }
         r.finish()?;
         m.validate()?;
         if !(start_time.is_finite() && time.is_finite()) {
@@ -721,13 +738,9 @@ impl Model for TerrainFmu {
     }
 }
 
-impl Variable<TerrainFmu> {
-    fn access_enum_set(&self) -> fn(&mut TerrainFmu, i32) {
-        match self.access {
-            Access::Enumeration(_, _, Some(s)) => s,
-            _ => unreachable!("an enumeration parameter"),
-        }
-    }
+/// The parameters, in table order (as the state stores them).
+fn params() -> impl Iterator<Item = &'static Variable<TerrainFmu>> {
+    VARS.iter().filter(|v| v.causality == Parameter)
 }
 
 #[cfg(test)]
@@ -772,9 +785,9 @@ mod tests {
 
     #[test]
     fn derivatives_are_the_time_rates_of_the_displacements() {
-        for profile in [3, 4, 5] {
+        for profile in [Profile::Bump, Profile::Washboard, Profile::Random] {
             let mut t = TerrainFmu::new();
-            (VARS[3].access_enum_set())(&mut t, profile);
+            t.p.profile = profile;
             t.p.tracks = Tracks::Independent;
             t.exit_initialization(0.0).unwrap();
             for k in 0..50 {
@@ -785,11 +798,104 @@ mod tests {
                     let fd = (b[i].0 - a[i].0) / 2e-6;
                     assert!(
                         (fd - w[i].1).abs() < 1e-4 * (1.0 + w[i].1.abs()),
-                        "profile {profile} wheel {i}: {fd} vs {}",
+                        "profile {profile:?} wheel {i}: {fd} vs {}",
                         w[i].1
                     );
                 }
             }
         }
+    }
+
+    /// A random-road terrain of the given class and seed, initialised at start time t0.
+    fn random(class: i32, seed: i32, fade: f64, x_start: f64, t0: f64) -> TerrainFmu {
+        let mut t = TerrainFmu::new();
+        t.p.profile = Profile::Random;
+        t.p.tracks = Tracks::Independent;
+        t.p.road_class = class;
+        t.p.seed = seed;
+        t.p.fade_in_length = fade;
+        t.p.x_start = x_start;
+        t.exit_initialization(t0).unwrap();
+        t
+    }
+
+    #[test]
+    fn the_random_road_starts_at_zero_under_every_wheel() {
+        // The case first: class D, seed 7 starts 4.7 cm up without the fade.
+        let unfaded = random(4, 7, 0.0, 0.0, 0.0).wheels(0.0);
+        assert!(unfaded[2].0.abs() > 0.01, "{unfaded:?}");
+        let mut seeds = 0x2545_f491u64;
+        for class in 1..=8 {
+            for _ in 0..8 {
+                seeds = seeds
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let seed = (seeds >> 33) as i32;
+                let x_start = (seeds % 1000) as f64 * 0.37 - 150.0;
+                let t0 = (seeds % 7) as f64 * 0.25;
+                let t = random(class, seed, 3.0, x_start, t0);
+                for (i, (z, zdot)) in t.wheels(t0).into_iter().enumerate() {
+                    assert!(
+                        z == 0.0 && zdot == 0.0,
+                        "class {class} seed {seed} wheel {i}: z = {z}, zdot = {zdot}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn through_the_fade_the_slopes_are_the_rates_of_the_displacements() {
+        for (class, seed) in [(3, 1), (4, 7), (8, 12345)] {
+            let t = random(class, seed, 3.0, 0.0, 0.0);
+            let speed = t.p.speed;
+            // Across the front wheels' fade (0 .. 3 m at 1 m/s) and past its end.
+            let mut worst: f64 = 0.0;
+            for k in 0..400 {
+                let time = 0.0123 + 0.0097 * k as f64;
+                let d = 1e-6;
+                let (a, b, w) = (t.wheels(time - d), t.wheels(time + d), t.wheels(time));
+                let scale = 1e-3 * 4f64.powi(class - 1).sqrt() * speed;
+                for i in 2..4 {
+                    let fd = (b[i].0 - a[i].0) / (2.0 * d);
+                    let err = (fd - w[i].1).abs() / scale;
+                    worst = worst.max(err);
+                    assert!(
+                        err < 1e-5,
+                        "class {class} t {time} wheel {i}: {fd} vs {}",
+                        w[i].1
+                    );
+                }
+            }
+            println!("class {class} seed {seed}: worst |fd - zdot| / scale = {worst:.2e}");
+            assert!(worst > 0.0);
+        }
+    }
+
+    #[test]
+    fn beyond_the_fade_the_road_and_its_statistics_are_unchanged() {
+        let (faded, plain) = (random(5, 7, 3.0, 2.0, 0.0), random(5, 7, 0.0, 2.0, 0.0));
+        // Front wheels leave the fade at t = 3 s (1 m/s), the rear one wheelbase later.
+        let t_rear = 3.0 + faded.p.wheelbase / faded.p.speed;
+        for k in 0..2000 {
+            let time = t_rear + 0.5 * k as f64;
+            assert_eq!(faded.wheels(time), plain.wheels(time), "t = {time}");
+        }
+        // Before its end the fade changes the road.
+        assert_ne!(faded.wheels(1.5), plain.wheels(1.5));
+        // The variance along 20 km past the fade: that of the waves, sum a^2 / 2 (a long
+        // average of a sum of cosines of distinct frequencies), within a few percent.
+        let road = faded.roads.as_ref().unwrap();
+        let want: f64 = road[0].waves.iter().map(|w| w.1 * w.1 / 2.0).sum();
+        let n = 100_000;
+        let (mut s1, mut s2) = (0.0, 0.0);
+        for k in 0..n {
+            let z = faded.profile(0, 5.0 + 0.2 * k as f64).0;
+            s1 += z;
+            s2 += z * z;
+        }
+        let var = s2 / n as f64 - (s1 / n as f64).powi(2);
+        println!("variance beyond the fade {var:.6e}, of the waves {want:.6e}");
+        assert!((var / want - 1.0).abs() < 0.05, "variance {var} vs {want}");
     }
 }

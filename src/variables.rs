@@ -46,9 +46,48 @@ pub enum Access<M> {
     Integer(fn(&M) -> i32, Option<fn(&mut M, i32)>),
     /// A Boolean.
     Boolean(fn(&M) -> bool, Option<fn(&mut M, bool)>),
-    /// An enumeration of the named type in [`ModelInfo::enumerations`]; set values are
-    /// checked against its items before the setter is called.
-    Enumeration(&'static str, fn(&M) -> i32, Option<fn(&mut M, i32)>),
+    /// A switch: an Integer whose values are the items of an enumeration type. Set values
+    /// are checked against its items before the setter is called. FMI 2.0 declares it an
+    /// Integer with `min`, `max` and the items named in its description (libcosim ignores FMI
+    /// 2.0 Enumerations); the items are kept here for a layer that declares Enumerations.
+    Enumeration(&'static EnumType, fn(&M) -> i32, Option<fn(&mut M, i32)>),
+}
+
+/// A variable's getter and, if it can be set, its setter.
+pub type Accessors<M, T> = (fn(&M) -> T, Option<fn(&mut M, T)>);
+
+impl<M> Access<M> {
+    /// The getter and setter of a Real.
+    pub fn real(&self) -> Option<Accessors<M, f64>> {
+        match *self {
+            Access::Real(g, s) => Some((g, s)),
+            _ => None,
+        }
+    }
+
+    /// The getter and setter of an Integer or a switch (read and set as fmi2Integer).
+    pub fn integer(&self) -> Option<Accessors<M, i32>> {
+        match *self {
+            Access::Integer(g, s) | Access::Enumeration(_, g, s) => Some((g, s)),
+            _ => None,
+        }
+    }
+
+    /// The getter and setter of a Boolean.
+    pub fn boolean(&self) -> Option<Accessors<M, bool>> {
+        match *self {
+            Access::Boolean(g, s) => Some((g, s)),
+            _ => None,
+        }
+    }
+
+    /// The enumeration type of a switch.
+    pub fn enumeration(&self) -> Option<&'static EnumType> {
+        match *self {
+            Access::Enumeration(e, ..) => Some(e),
+            _ => None,
+        }
+    }
 }
 
 /// The FMI base type of a variable.
@@ -56,7 +95,7 @@ pub enum Access<M> {
 pub enum BaseType {
     /// fmi2Real.
     Real,
-    /// fmi2Integer (enumerations are read and set as integers).
+    /// fmi2Integer (switches are read and set as integers).
     Integer,
     /// fmi2Boolean.
     Boolean,
@@ -150,6 +189,22 @@ impl EnumType {
     pub fn contains(&self, v: i32) -> bool {
         self.items.iter().any(|i| i.value == v)
     }
+
+    /// The smallest and the largest value of the items (FMI 2.0's `min` and `max`).
+    pub fn range(&self) -> (i32, i32) {
+        let values = self.items.iter().map(|i| i.value);
+        (values.clone().min().unwrap_or(0), values.max().unwrap_or(0))
+    }
+
+    /// The values with their names, "1 = pinned, 2 = compliant".
+    pub fn value_names(&self) -> String {
+        let items: Vec<String> = self
+            .items
+            .iter()
+            .map(|i| format!("{} = {}", i.value, i.name))
+            .collect();
+        items.join(", ")
+    }
 }
 
 /// Static facts about a model: what the description and the documentation say besides the
@@ -170,17 +225,8 @@ pub struct ModelInfo {
     pub license: &'static str,
     /// Units.
     pub units: &'static [Unit],
-    /// Enumeration types.
-    pub enumerations: &'static [EnumType],
     /// Default experiment: start, stop, step.
     pub default_experiment: (f64, f64, f64),
     /// Longer documentation in HTML (equations, references), for documentation/index.html.
     pub documentation_html: &'static str,
-}
-
-impl ModelInfo {
-    /// The enumeration type of the given name.
-    pub fn enumeration(&self, name: &str) -> Option<&'static EnumType> {
-        self.enumerations.iter().find(|e| e.name == name)
-    }
 }

@@ -4,6 +4,7 @@
 
 use super::model::Model;
 use super::serial::{self, Reader, Writer};
+use crate::num::Num;
 use crate::variables::{Access, BaseType, Causality, Variability, Variable};
 use std::fmt;
 
@@ -170,7 +171,7 @@ pub struct Snapshot<M> {
 #[cold]
 #[inline(never)]
 fn step_failed(t: f64, e: String) -> Failure {
-    error(format!("fmi2DoStep: at t = {t}: {e}"))
+    error(format!("fmi2DoStep: at t = {}: {e}", Num(t)))
 }
 
 /// The end a step may reach without the exact check.
@@ -235,7 +236,9 @@ impl<M: Model> Snapshot<M> {
         r.finish()?;
         if last_successful_time != time {
             return Err(format!(
-                "last successful time {last_successful_time} differs from the time {time}"
+                "last successful time {} differs from the time {}",
+                Num(last_successful_time),
+                Num(time)
             ));
         }
         let stop_time = has_stop.then_some(stop);
@@ -353,7 +356,9 @@ impl<M: Model> Instance<M> {
     fn trace_step(&self, current: f64, h: f64) {
         self.trace_now(|| {
             format!(
-                "fmi2DoStep: currentCommunicationPoint = {current}, communicationStepSize = {h}"
+                "fmi2DoStep: currentCommunicationPoint = {}, communicationStepSize = {}",
+                Num(current),
+                Num(h)
             )
         });
     }
@@ -445,12 +450,14 @@ impl<M: Model> Instance<M> {
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
         self.require("fmi2SetupExperiment", allowed::INSTANTIATED)?;
         if !start.is_finite() {
-            return Err(error(format!("startTime = {start} must be finite")));
+            return Err(error(format!("startTime = {} must be finite", Num(start))));
         }
         if let Some(s) = stop {
             if !(s.is_finite() && s >= start) {
                 return Err(error(format!(
-                    "stopTime = {s} must be finite and >= startTime = {start}"
+                    "stopTime = {} must be finite and >= startTime = {}",
+                    Num(s),
+                    Num(start)
                 )));
             }
         }
@@ -513,7 +520,7 @@ impl<M: Model> Instance<M> {
                 "{function}: value reference {vr} is {} '{}', not a {t:?}",
                 match v.base_type() {
                     BaseType::Real => "the Real",
-                    BaseType::Integer => "the Integer/Enumeration",
+                    BaseType::Integer => "the Integer",
                     BaseType::Boolean => "the Boolean",
                 },
                 v.name
@@ -531,47 +538,34 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
-        self.get(vrs, out, "fmi2GetReal", BaseType::Real, |a, m| match a {
-            Access::Real(g, _) => g(m),
-            _ => unreachable!("lookup by base type"),
+        self.get(vrs, out, "fmi2GetReal", BaseType::Real, |a, m| {
+            a.real().map(|(g, _)| g(m))
         })
     }
 
-    /// fmi2GetInteger.
+    /// fmi2GetInteger (Integers and switches).
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
-        self.get(
-            vrs,
-            out,
-            "fmi2GetInteger",
-            BaseType::Integer,
-            |a, m| match a {
-                Access::Enumeration(_, g, _) => g(m),
-                _ => unreachable!("lookup by base type"),
-            },
-        )
+        self.get(vrs, out, "fmi2GetInteger", BaseType::Integer, |a, m| {
+            a.integer().map(|(g, _)| g(m))
+        })
     }
 
     /// fmi2GetBoolean.
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
-        self.get(
-            vrs,
-            out,
-            "fmi2GetBoolean",
-            BaseType::Boolean,
-            |a, m| match a {
-                Access::Boolean(g, _) => g(m) as i32,
-                _ => unreachable!("lookup by base type"),
-            },
-        )
+        self.get(vrs, out, "fmi2GetBoolean", BaseType::Boolean, |a, m| {
+            a.boolean().map(|(g, _)| g(m) as i32)
+        })
     }
 
+    /// Reads through the table. `read` gives None for an access of another base type, which
+    /// the lookup by base type excludes; it is still answered as an error, never a panic.
     fn get<T: Copy>(
         &mut self,
         vrs: &[u32],
         out: &mut [T],
         function: &str,
         t: BaseType,
-        read: impl Fn(&Access<M>, &M) -> T,
+        read: impl Fn(&Access<M>, &M) -> Option<T>,
     ) -> CallResult {
         self.require(function, allowed::GET)?;
         if vrs.is_empty() {
@@ -584,8 +578,13 @@ impl<M: Model> Instance<M> {
         self.prepare_read(function)?;
         let vars = M::variables();
         for (o, &vr) in out.iter_mut().zip(vrs) {
-            let i = self.index(function, t, vr)?;
-            *o = read(&vars[i].access, &self.now.model);
+            let v = &vars[self.index(function, t, vr)?];
+            *o = read(&v.access, &self.now.model).ok_or_else(|| {
+                error(format!(
+                    "{function}: '{}' cannot be read as a {t:?} (internal error)",
+                    v.name
+                ))
+            })?;
         }
         Ok(())
     }
@@ -617,26 +616,38 @@ impl<M: Model> Instance<M> {
     }
 
     /// Checks every (value reference, value) pair of a set call before any is set, so that a
-    /// refused call changes nothing; then sets them. No allocation: lookups are O(1).
-    fn set_checked<T: Copy>(
+    /// refused call changes nothing; then sets them. `setter` gives the variable's setter (None
+    /// for an access of another base type, which the lookup excludes, or a read-only one),
+    /// `convert` turns the C value into its argument. No allocation: lookups are O(1).
+    #[allow(clippy::too_many_arguments)]
+    fn set_checked<T: Copy, S>(
         &mut self,
         function: &str,
         t: BaseType,
         vrs: &[u32],
         values: &[T],
         check: impl Fn(&Variable<M>, T) -> Result<(), String>,
-        set: impl Fn(&Access<M>, &mut M, T),
+        setter: impl Fn(&Access<M>) -> Option<fn(&mut M, S)>,
+        convert: impl Fn(T) -> S,
     ) -> CallResult {
         self.require(function, allowed::SET)?;
         let vars = M::variables();
         for (&vr, &x) in vrs.iter().zip(values) {
             let i = self.index(function, t, vr)?;
             self.check_settable(function, i)?;
+            if setter(&vars[i].access).is_none() {
+                return Err(error(format!(
+                    "{function}: '{}' cannot be set as a {t:?} (internal error)",
+                    vars[i].name
+                )));
+            }
             check(&vars[i], x).map_err(|e| error(format!("{function}: {e}")))?;
         }
         for (&vr, &x) in vrs.iter().zip(values) {
             let i = self.index(function, t, vr)?;
-            set(&vars[i].access, &mut self.now.model, x);
+            if let Some(set) = setter(&vars[i].access) {
+                set(&mut self.now.model, convert(x));
+            }
         }
         Ok(())
     }
@@ -652,51 +663,32 @@ impl<M: Model> Instance<M> {
                 if x.is_finite() {
                     Ok(())
                 } else {
-                    Err(format!("{} = {x} is not finite", v.name))
+                    Err(format!("{} = {} is not finite", v.name, Num(x)))
                 }
             },
-            |a, m, x| {
-                if let Access::Real(_, Some(set)) = a {
-                    set(m, x)
-                }
-            },
+            |a| a.real().and_then(|(_, s)| s),
+            |x| x,
         )
     }
 
-    /// fmi2SetInteger (integers and enumerations): values outside an enumeration's items are
-    /// refused.
+    /// fmi2SetInteger (Integers and switches): a value that is none of a switch's items is
+    /// refused with the items it may take.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
         self.set_checked(
             "fmi2SetInteger",
             BaseType::Integer,
             vrs,
             values,
-            |v, x| match v.access {
-                Access::Enumeration(ty, _, _) => {
-                    let e = M::info()
-                        .enumeration(ty)
-                        .expect("declared enumeration type");
-                    if e.contains(x) {
-                        Ok(())
-                    } else {
-                        let items: Vec<String> = e
-                            .items
-                            .iter()
-                            .map(|it| format!("{} = {}", it.name, it.value))
-                            .collect();
-                        Err(format!(
-                            "{} = {x} is not one of {}",
-                            v.name,
-                            items.join(", ")
-                        ))
-                    }
-                }
+            |v, x| match v.access.enumeration() {
+                Some(e) if !e.contains(x) => Err(format!(
+                    "{} = {x} is not one of {}",
+                    v.name,
+                    e.value_names()
+                )),
                 _ => Ok(()),
             },
-            |a, m, x| match a {
-                Access::Enumeration(_, _, Some(set)) | Access::Integer(_, Some(set)) => set(m, x),
-                _ => {}
-            },
+            |a| a.integer().and_then(|(_, s)| s),
+            |x| x,
         )
     }
 
@@ -708,11 +700,8 @@ impl<M: Model> Instance<M> {
             vrs,
             values,
             |_, _| Ok(()),
-            |a, m, x| {
-                if let Access::Boolean(_, Some(set)) = a {
-                    set(m, x != 0)
-                }
-            },
+            |a| a.boolean().and_then(|(_, s)| s),
+            |x| x != 0,
         )
     }
 
@@ -743,8 +732,9 @@ impl<M: Model> Instance<M> {
             }
             if !x.is_finite() {
                 return Err(error(format!(
-                    "{function}: derivative of {} = {x} is not finite",
-                    vars[i].name
+                    "{function}: derivative of {} = {} is not finite",
+                    vars[i].name,
+                    Num(x)
                 )));
             }
             idx.push(i);
@@ -851,8 +841,9 @@ impl<M: Model> Instance<M> {
             }
             if !dv.is_finite() {
                 return Err(error(format!(
-                    "{function}: dvKnown for '{}' = {dv} is not finite",
-                    vars[i].name
+                    "{function}: dvKnown for '{}' = {} is not finite",
+                    vars[i].name,
+                    Num(dv)
                 )));
             }
             ki.push(i);
@@ -906,10 +897,11 @@ impl<M: Model> Instance<M> {
         self.require(function, allowed::STEP)?;
         let t = self.now.time;
         let end = current + h;
-        // The usual call passes in two comparisons (any with NaN is false): the time exactly
-        // the FMU's, the end short of the stop time by more than its rounding. Anything else
-        // takes the exact (cold) check, which says what is wrong. The model checks h itself.
-        if !(current == t && end <= self.now.step_limit) {
+        // The usual call passes in four comparisons (any with NaN is false): the time exactly
+        // the FMU's, h > 0, the end finite and short of the stop time by more than its
+        // rounding. Anything else takes the exact (cold) check, which says what is wrong; so no
+        // model sees a step size that is not finite and > 0.
+        if !(current == t && h > 0.0 && end <= self.now.step_limit && end < f64::INFINITY) {
             self.check_step(current, h)?;
         }
         if self.categories[CAT_CALLS] {
@@ -936,27 +928,40 @@ impl<M: Model> Instance<M> {
         let t = self.now.time;
         if !(h.is_finite() && h > 0.0) {
             return Err(error(format!(
-                "{function}: communicationStepSize = {h} must be finite and > 0"
+                "{function}: communicationStepSize = {} must be finite and > 0",
+                Num(h)
             )));
         }
         if !current.is_finite() {
             return Err(error(format!(
-                "{function}: currentCommunicationPoint = {current} is not finite"
+                "{function}: currentCommunicationPoint = {} is not finite",
+                Num(current)
             )));
         }
         let tol = 64.0 * f64::EPSILON * t.abs().max(current.abs()).max(h).max(1e-300);
         if (current - t).abs() > tol {
             let what = if current > t { "a gap" } else { "an overlap" };
             return Err(error(format!(
-                "{function}: currentCommunicationPoint = {current} does not match the FMU's time {t} ({what} of {:e} s)",
-                current - t
+                "{function}: currentCommunicationPoint = {} does not match the FMU's time {} ({what} of {} s)",
+                Num(current),
+                Num(t),
+                Num((current - t).abs())
             )));
         }
         let end = current + h;
+        if !end.is_finite() {
+            return Err(error(format!(
+                "{function}: currentCommunicationPoint + communicationStepSize = {} + {} is not finite",
+                Num(current),
+                Num(h)
+            )));
+        }
         if let Some(stop) = self.now.stop_time {
             if end > stop + 64.0 * f64::EPSILON * stop.abs().max(h) {
                 return Err(error(format!(
-                    "{function}: a step to {end} passes the stopTime {stop}"
+                    "{function}: a step to {} passes the stopTime {}",
+                    Num(end),
+                    Num(stop)
                 )));
             }
         }

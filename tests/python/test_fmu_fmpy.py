@@ -372,7 +372,7 @@ def test_variables_of_the_interface(md):
     for name, (unit, variability) in PARAMETERS.items():
         check(name, "parameter", "Real", unit, variability, "exact")
     for name in ENUMS:
-        check(name, "parameter", "Enumeration", None, "fixed", "exact")
+        check(name, "parameter", "Integer", None, "fixed", "exact")
     for name, unit in INPUT_UNITS.items():
         check(name, "input", "Real", unit, "continuous")
     for name, unit in OUTPUT_UNITS.items():
@@ -398,12 +398,15 @@ def test_variables_of_the_interface(md):
             starts[name] = (s, 0.0)
     assert not starts, f"start values (got, expected): {starts}"
 
-    # the enumeration types: front_mount (pinned=1, compliant=2), coupling, solver
+    # the switches: Integers (libcosim ignores FMI 2.0 Enumerations) whose min and max are their
+    # values' range and whose description names every value, "...: 1 = pinned, 2 = compliant"
+    assert not md.typeDefinitions, [t.name for t in md.typeDefinitions]
     for name, items in ENUMS.items():
-        dt = by_name[name].declaredType
-        assert dt is not None and dt.type == "Enumeration", f"{name}: no Enumeration type"
-        got = {it.name: int(it.value) for it in dt.items}
-        assert got == items, f"{name}: enumeration items {got}, expected {items}"
+        v = by_name[name]
+        assert (int(v.min), int(v.max)) == (min(items.values()), max(items.values())), name
+        named = ", ".join(f"{value} = {item}" for item, value in sorted(items.items(),
+                                                                      key=lambda kv: kv[1]))
+        assert v.description.endswith(": " + named), f"{name}: {v.description!r}"
 
 
 def test_unit_definitions(md):

@@ -7,8 +7,8 @@ in fmpy must give the same numbers (1e-12 relative to the peak; the step sizes d
 their last bits, since libcosim computes them as differences of time points in seconds), and
 both must match the independent scipy solution of reference.py (1e-9 of the peak).
 
-libcosim ignores Enumeration variables (it logs a warning), so these runs use the default
-solver, coupling and front mount.
+The switches (solver, coupling, front_mount) are Integer parameters, which libcosim sets like
+any other initial value; these runs use their defaults.
 
 libcosimpy 0.0.6 note: time_series_real_samples trims its result by the number of zero step
 numbers, so a sample of step 0 would drop the last sample; samples are read from step 1 on.
