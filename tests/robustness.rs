@@ -5,7 +5,7 @@
 #[path = "common/host.rs"]
 mod host;
 
-use host::{Fmu, Instance, DISCARD, ERROR, FATAL, OK};
+use host::{Declared, Fmu, Instance, DISCARD, ERROR, FATAL, OK};
 use std::ffi::c_void;
 
 /// xorshift64*: a small deterministic generator, so a failing sequence can be replayed.
@@ -41,21 +41,106 @@ enum S {
 
 const OUTPUTS: [&str; 5] = ["y", "theta_x_dot", "F_rr", "N_fl", "y_a"];
 
+/// Whether the standard lets a host set variable v in state s.
+fn set_allowed(v: &Declared, s: S) -> bool {
+    let before_init_end = matches!(s, S::Instantiated | S::Init);
+    match (v.causality.as_str(), v.variability.as_str()) {
+        ("input", _) | ("parameter", "tunable") => before_init_end || s == S::Step,
+        ("parameter", _) => before_init_end,
+        _ => false,
+    }
+}
+
+/// A base type other than v's that declares no variable of v's value reference, if any.
+fn wrong_type(v: &Declared, vars: &[Declared], rng: &mut Rng) -> Option<&'static str> {
+    let others: Vec<&'static str> = ["Real", "Integer", "Boolean"]
+        .into_iter()
+        .filter(|t| *t != v.ty && !vars.iter().any(|w| w.ty == *t && w.vr == v.vr))
+        .collect();
+    (!others.is_empty()).then(|| others[rng.below(others.len() as u64) as usize])
+}
+
+/// A value the model accepts for v (within a few percent of its start value, so that every
+/// parameter rule still holds and every step stays stable), or one the setter refuses.
+fn value_for(v: &Declared, bad: bool, rng: &mut Rng) -> Option<f64> {
+    let start = v.start_value().unwrap_or(0.0);
+    let x = rng.unit();
+    match (v.ty.as_str(), bad) {
+        ("Real", false) if start == 0.0 => Some(0.01 * (x - 0.5)),
+        ("Real", false) => Some(start * (1.0 + 0.05 * (x - 0.5))),
+        ("Real", true) => Some([f64::NAN, f64::INFINITY, f64::NEG_INFINITY][rng.below(3) as usize]),
+        ("Integer", _) => match (v.min, v.max) {
+            (Some(lo), Some(hi)) if bad => Some(if x < 0.5 { lo - 1 } else { hi + 1 } as f64),
+            (Some(lo), Some(hi)) => Some((lo + rng.below((hi - lo + 1) as u64) as i64) as f64),
+            _ if bad => None,
+            _ => Some(rng.below(1000) as f64),
+        },
+        ("Boolean", false) => Some(rng.below(2) as f64),
+        _ => None,
+    }
+}
+
+/// One value through the getter of type ty.
+unsafe fn get_one(inst: &Instance, ty: &str, vr: u32) -> (i32, f64) {
+    let f = &inst.fmu.f;
+    unsafe {
+        match ty {
+            "Real" => {
+                let mut v = f64::NAN;
+                ((f.get_real)(inst.c, &vr, 1, &mut v), v)
+            }
+            "Integer" => {
+                let mut v = 0;
+                ((f.get_integer)(inst.c, &vr, 1, &mut v), v as f64)
+            }
+            _ => {
+                let mut v = 0;
+                ((f.get_boolean)(inst.c, &vr, 1, &mut v), v as f64)
+            }
+        }
+    }
+}
+
+/// One value through the setter of type ty.
+unsafe fn set_one(inst: &Instance, ty: &str, vr: u32, x: f64) -> i32 {
+    let f = &inst.fmu.f;
+    unsafe {
+        match ty {
+            "Real" => (f.set_real)(inst.c, &vr, 1, &x),
+            "Integer" => (f.set_integer)(inst.c, &vr, 1, &(x as i32)),
+            _ => (f.set_boolean)(inst.c, &vr, 1, &(x as i32)),
+        }
+    }
+}
+
 #[test]
 fn random_call_sequences_get_the_answers_of_the_state_machine() {
-    let fmu = fmu();
+    let rover = fmu();
+    let terrain =
+        Fmu::load(&host::default_dir().with_file_name("Terrain")).expect("the built Terrain FMU");
+    for (fmu, name, out, seed) in [
+        (&rover, "MarsRover", "y", 0x9e37_79b9_7f4a_7c15),
+        (&terrain, "Terrain", "z_fl", 0x2545_f491_4f6c_dd1d),
+    ] {
+        random_calls(fmu, name, out, seed);
+    }
+}
+
+/// 100,000 random calls on one FMU, drawing the variables of the reads and writes from all its
+/// declared variables; `out` is a Real output for fmi2GetRealOutputDerivatives.
+fn random_calls(fmu: &Fmu, name: &str, out: &str, seed: u64) {
     let inst = fmu.instantiate("fuzz", false).unwrap();
+    let vars = fmu.declared();
     let f = &fmu.f;
     let c = inst.c;
-    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut rng = Rng(seed);
     let mut s = S::Instantiated;
     let mut t = 0.0f64;
     // FMU states saved by the sequence, with the reference state and time they hold.
     let mut saved: Vec<(*mut c_void, S, f64)> = vec![];
-    let (vr_in, vr_out, vr_fixed, vr_tun) =
-        (fmu.vr("z_fl"), fmu.vr("y"), fmu.vr("m_r"), fmu.vr("k_r"));
-    let vr_enum = fmu.vr("coupling");
-    let vr_bool = fmu.vr("lift_off");
+    let vr_out = fmu.vr(out);
+    // How often each variable was read and set with its own type.
+    let (mut got_read, mut got_set) = (vec![0usize; vars.len()], vec![0usize; vars.len()]);
     let calls = 100_000;
     let mut counts = [0usize; 5];
     for n in 0..calls {
@@ -72,7 +157,6 @@ fn random_call_sequences_get_the_answers_of_the_state_machine() {
         }
         let x = rng.unit();
         let get_ok = matches!(s, S::Init | S::Step | S::Terminated | S::Error);
-        let set_ok = matches!(s, S::Instantiated | S::Init | S::Step);
         let (expected, got, next, t_next);
         unsafe {
             match op {
@@ -109,58 +193,46 @@ fn random_call_sequences_get_the_answers_of_the_state_machine() {
                     next = s;
                     t_next = if expected == OK { cp + h } else { t };
                 }
-                6 | 7 => {
-                    let bad = rng.below(4) == 0;
-                    let vr = if bad {
-                        [vr_bool, vr_out]
+                6..=8 => {
+                    // A variable's own getter; sometimes another type's, which does not know
+                    // its value reference.
+                    let i = rng.below(vars.len() as u64) as usize;
+                    let v = &vars[i];
+                    let wrong = if rng.below(4) == 0 {
+                        wrong_type(v, &vars, &mut rng)
                     } else {
-                        [vr_out, vr_in]
+                        None
                     };
-                    let mut v = [0.0; 2];
-                    expected = if get_ok && !bad { OK } else { ERROR };
-                    got = (f.get_real)(c, vr.as_ptr(), 2, v.as_mut_ptr());
+                    let (st, value) = get_one(&inst, wrong.unwrap_or(&v.ty), v.vr);
+                    expected = if get_ok && wrong.is_none() { OK } else { ERROR };
+                    got = st;
                     if got == OK {
-                        assert!(v.iter().all(|x| x.is_finite()), "call {n}: {v:?}");
+                        got_read[i] += 1;
+                        assert!(value.is_finite(), "call {n}: {} = {value}", v.name);
                     }
                     next = s;
                     t_next = t;
                 }
-                8 | 9 => {
+                9..=12 => {
+                    // A variable's own setter with a value the model accepts, or a refused
+                    // one (not finite, out of a switch's range), or another type's setter.
+                    let i = rng.below(vars.len() as u64) as usize;
+                    let v = &vars[i];
                     let bad = rng.below(4) == 0;
-                    let v = if bad { f64::INFINITY } else { 0.01 * (x - 0.5) };
-                    expected = if set_ok && !bad { OK } else { ERROR };
-                    got = (f.set_real)(c, &vr_in, 1, &v);
-                    next = s;
-                    t_next = t;
-                }
-                10 => {
-                    // A fixed parameter: only before the end of initialisation.
-                    let v = 20.0 + x;
-                    expected = if matches!(s, S::Instantiated | S::Init) {
+                    let (ty, x) = match value_for(v, bad, &mut rng) {
+                        Some(x) => (v.ty.as_str(), x),
+                        None => (wrong_type(v, &vars, &mut rng).unwrap_or("Real"), 1.0),
+                    };
+                    let refused = bad || ty != v.ty;
+                    expected = if set_allowed(v, s) && !refused {
                         OK
                     } else {
                         ERROR
                     };
-                    got = (f.set_real)(c, &vr_fixed, 1, &v);
-                    next = s;
-                    t_next = t;
-                }
-                11 => {
-                    let v = 4000.0 + 1000.0 * x;
-                    expected = if set_ok { OK } else { ERROR };
-                    got = (f.set_real)(c, &vr_tun, 1, &v);
-                    next = s;
-                    t_next = t;
-                }
-                12 => {
-                    let bad = rng.below(3) == 0;
-                    let v: i32 = if bad { 3 } else { 1 + rng.below(2) as i32 };
-                    expected = if matches!(s, S::Instantiated | S::Init) && !bad {
-                        OK
-                    } else {
-                        ERROR
-                    };
-                    got = (f.set_integer)(c, &vr_enum, 1, &v);
+                    got = set_one(&inst, ty, v.vr, x);
+                    if got == OK {
+                        got_set[i] += 1;
+                    }
                     next = s;
                     t_next = t;
                 }
@@ -255,10 +327,27 @@ fn random_call_sequences_get_the_answers_of_the_state_machine() {
     for (p, _, _) in saved {
         assert_eq!(inst.free_state(p), OK);
     }
+    // Every variable was read, and every one a host may set was set.
+    for (i, v) in vars.iter().enumerate() {
+        assert!(got_read[i] > 0, "{name}: {} was never read", v.name);
+        let settable = matches!(v.causality.as_str(), "parameter" | "input");
+        assert_eq!(
+            got_set[i] > 0,
+            settable,
+            "{name}: {} set {} times",
+            v.name,
+            got_set[i]
+        );
+    }
     println!(
-        "random FMI calls: {calls} tried, all answered as the reference state machine predicts \
-         (OK {}, Discard {}, Error {})",
-        counts[0], counts[2], counts[3]
+        "random FMI calls on {name}: {calls} tried, all answered as the reference state machine \
+         predicts (OK {}, Discard {}, Error {}); each of its {} variables read {} to {} times",
+        counts[0],
+        counts[2],
+        counts[3],
+        vars.len(),
+        got_read.iter().min().unwrap(),
+        got_read.iter().max().unwrap()
     );
 }
 

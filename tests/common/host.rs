@@ -467,3 +467,64 @@ impl<'a> Instance<'a> {
             .unwrap_or_default()
     }
 }
+
+/// A variable as modelDescription.xml declares it.
+#[derive(Clone, Debug)]
+pub struct Declared {
+    pub name: String,
+    pub vr: u32,
+    /// Real, Integer, Boolean (or another element name).
+    pub ty: String,
+    pub causality: String,
+    pub variability: String,
+    /// The start value as written, if any.
+    pub start: Option<String>,
+    /// An Integer's declared range, if any.
+    pub min: Option<i64>,
+    pub max: Option<i64>,
+}
+
+impl Declared {
+    /// The start value as a number (Booleans as 0/1), if any.
+    pub fn start_value(&self) -> Option<f64> {
+        let s = self.start.as_deref()?;
+        match s {
+            "true" => Some(1.0),
+            "false" => Some(0.0),
+            _ => s.parse().ok(),
+        }
+    }
+}
+
+impl Fmu {
+    /// Every ScalarVariable of the description, in its order.
+    pub fn declared(&self) -> Vec<Declared> {
+        self.xml
+            .split("<ScalarVariable")
+            .skip(1)
+            .map(|chunk| {
+                let chunk = &chunk[..chunk.find("</ScalarVariable>").unwrap_or(chunk.len())];
+                let ty = ["Real", "Integer", "Boolean", "Enumeration", "String"]
+                    .iter()
+                    .find(|t| chunk.contains(&format!("<{t}")))
+                    .expect("variable without type")
+                    .to_string();
+                let elem = &chunk[chunk.find(&format!("<{ty}")).unwrap()..];
+                let num = |a: &str| attr(elem, a).map(|v| v.parse().expect("an integer"));
+                Declared {
+                    name: attr(chunk, "name").expect("name"),
+                    vr: attr(chunk, "valueReference")
+                        .expect("valueReference")
+                        .parse()
+                        .expect("a number"),
+                    causality: attr(chunk, "causality").unwrap_or_else(|| "local".into()),
+                    variability: attr(chunk, "variability").unwrap_or_else(|| "continuous".into()),
+                    start: attr(elem, "start"),
+                    min: num("min"),
+                    max: num("max"),
+                    ty,
+                }
+            })
+            .collect()
+    }
+}
