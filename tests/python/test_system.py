@@ -6,7 +6,8 @@ the terrain's outputs at t set as the rover's inputs at t, both stepped from t t
 Tool notes, found here and relied on by the comparisons:
 - libcosim (fixed-step algorithm) transfers the terrain's outputs after each step and before the
   next, and samples after the step; libcosimpy 0.0.6 drops the last sample when reading from step
-  0, so samples are read from step 1 on.  libcosim ignores Enumeration variables (warnings).
+  0, so samples are read from step 1 on.  The switches are Integers (libcosim ignores FMI 2.0
+  Enumerations), so an OSP file sets them as Integer InitialValues.
 - fmpy's simulate_ssp applies no ParameterBindings of the SSD (it parses them): they are passed
   as its `parameter_set` argument (examples/make_ssp.py: parameter_set()).  It starts connected
   inputs at 0.0 rather than at the terrain's initial outputs (the same here: the bump is ahead),
@@ -164,6 +165,61 @@ def test_osp_system_structure_in_libcosim_equals_the_direct_loop(osp_dir, direct
     assert_agree(got, want, ["y", "theta_z"], 1e-12, "libcosim (OSP) vs direct")
     assert_agree(got, want, OBSERVED + ["z_fl", "z_rl"], 1e-12,
                  "libcosim (OSP) vs direct, all observed (read before the inputs are set)")
+
+
+# The switches are Integer parameters libcosim sees: the random road (class D, seed 7, the
+# issue's case) under the euler solver, set as InitialValues of a copy of the OSP file.
+SWITCHED_TERRAIN = {"profile": 5, "road_class": 4, "seed": 7}
+SWITCHED_ROVER = {"solver": 2}
+
+
+def osp_with_switches(path):
+    """Adds SWITCHED_TERRAIN and SWITCHED_ROVER as Integer InitialValues to the OSP file."""
+    ns = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
+    ET.register_namespace("", ns)
+    tree = ET.parse(path)
+    for sim in tree.getroot().findall(f"{{{ns}}}Simulators/{{{ns}}}Simulator"):
+        values = sim.find(f"{{{ns}}}InitialValues")
+        switches = SWITCHED_TERRAIN if sim.get("name") == "terrain" else SWITCHED_ROVER
+        for name, value in switches.items():
+            iv = ET.SubElement(values, f"{{{ns}}}InitialValue", variable=name)
+            ET.SubElement(iv, f"{{{ns}}}Integer", value=str(value))
+    tree.write(path, xml_declaration=True, encoding="utf-8")
+
+
+def test_switches_set_in_the_osp_file_take_effect_in_libcosim(osp_dir, fmu_path,
+                                                              terrain_fmu_path, scenario, direct):
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    osp = osp_dir / "system" / OSP.name
+    osp_with_switches(osp)
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_osp_config_file(str(osp))
+    idx = {s.name.decode(): s.index for s in execution.slave_infos()}
+    seen = {k: {v.name.decode() for v in execution.slave_variables(i)} for k, i in idx.items()}
+    assert set(SWITCHED_TERRAIN) <= seen["terrain"] and set(SWITCHED_ROVER) <= seen["rover"]
+    got = run_libcosim(execution)
+    del execution
+    rover, terrain = scenario
+    switched = rc.run_pair(fmu_path, terrain_fmu_path, rover={**rover, **SWITCHED_ROVER},
+                           terrain={**terrain, **SWITCHED_TERRAIN}, t_end=N_STEPS * H, h=H,
+                           outputs=OBSERVED, read="before")
+    want = {k: v[1:] for k, v in switched.items()}
+    assert_agree(got, want, OBSERVED + ["z_fl", "z_rl"], 1e-12,
+                 "libcosim (OSP with switches) vs direct with the same start values")
+    # They took effect: the road is not the bump of the plain OSP file (it starts at zero and
+    # fades in), and the euler solver is not the exact one on the same road.
+    bump = {k: v[1:] for k, v in direct["before"].items()}
+    assert rel_err(got["z_fl"], bump["z_fl"]) > 0.5
+    assert switched["z_fl"][0] == 0.0 and np.max(np.abs(got["z_fl"])) > 0.005
+    exact = rc.run_pair(fmu_path, terrain_fmu_path, rover=rover,
+                        terrain={**terrain, **SWITCHED_TERRAIN}, t_end=N_STEPS * H, h=H,
+                        outputs=OBSERVED, read="before")
+    euler_vs_exact = rel_err(got["y"], exact["y"][1:])
+    print(f"OSP switches: libcosim = direct within 1e-12; z_fl peak {np.max(np.abs(got['z_fl'])):.4f} m;"
+          f" euler vs exact solver: max|dy|/peak = {euler_vs_exact:.3e}")
+    assert euler_vs_exact > 1e-4
 
 
 @pytest.fixture
