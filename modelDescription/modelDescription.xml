@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{5e506f6d-21a2-892f-e536-6270272edf64}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{31169c79-0f51-69fd-bad5-bfb50756e43a}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MarsRover" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -84,6 +84,12 @@
       <Enumeration>
         <Item name="exact" value="1" description="Exact discrete map (matrix exponential), any step size"/>
         <Item name="euler" value="2" description="DYNAMO's forward Euler at solver_step (reproduces the thesis)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Contact">
+      <Enumeration>
+        <Item name="bilateral" value="1" description="The thesis's linear wheels: a wheel whose load would fall below zero pulls at the ground"/>
+        <Item name="unilateral" value="2" description="Wheels push and never pull: a support leaves the ground when its load reaches zero and touches down again"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -247,7 +253,7 @@
     <ScalarVariable name="N_fr" valueReference="49" description="Total load of the front-right wheel: static share plus dynamic force" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="lift_off" valueReference="50" description="True while any wheel load is below zero (the linear model goes on as if the wheel pulled)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="lift_off" valueReference="50" description="Bilateral: true while any wheel load is below zero (the linear model goes on as if the wheel pulled); unilateral: true while any support is off the ground" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
     <ScalarVariable name="f_1" valueReference="51" description="Undamped natural frequency of the lowest vibration mode" causality="calculatedParameter" variability="tunable" initial="calculated">
@@ -267,6 +273,18 @@
     </ScalarVariable>
     <ScalarVariable name="zeta_3" valueReference="56" description="Damping ratio of the mode of f_3" causality="calculatedParameter" variability="tunable" initial="calculated">
       <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="contact" valueReference="57" description="Wheel-ground contact law" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Contact" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="contact_rl" valueReference="58" description="True while the rear-left wheel is on the ground (always true when bilateral)" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="contact_rr" valueReference="59" description="True while the rear-right wheel is on the ground (always true when bilateral)" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="contact_f" valueReference="60" description="True while the front pair is on the ground (always true when bilateral)" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -290,6 +308,9 @@
       <Unknown index="49" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
       <Unknown index="50" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
       <Unknown index="51" dependencies="26 27 28 29" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="59" dependencies="26 27 28 29" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="60" dependencies="26 27 28 29" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="61" dependencies="26 27 28 29" dependenciesKind="dependent dependent dependent dependent"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="33" dependencies="20" dependenciesKind="constant"/>
@@ -317,6 +338,9 @@
       <Unknown index="55" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="56" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="57" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="59" dependencies="1 4 5 6 7 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="60" dependencies="1 4 5 6 7 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="61" dependencies="1 4 5 6 7 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -4,7 +4,7 @@
 use crate::fmi2::serial::{Reader, Writer};
 use crate::fmi2::Model;
 use crate::model::{
-    Coupling, FrontMount, Outputs, Params, Rover, RoverState, Solver, VecU, VecX, NU, NX,
+    Contact, Coupling, FrontMount, Outputs, Params, Rover, RoverState, Solver, VecU, VecX, NU, NX,
 };
 use crate::variables::Causality::{self, CalculatedParameter, Input, Output, Parameter};
 use crate::variables::Initial::{Calculated, Exact};
@@ -28,6 +28,10 @@ pub struct RoverFmu {
     pending: bool,
     out: Outputs,
     out_valid: bool,
+    // Bilateral contact: whether a negative wheel load was reported in this run.
+    warned: bool,
+    // A warning for the FMI logger, taken by the layer after the step.
+    warning: Option<String>,
 }
 
 /// A refused step's message.
@@ -49,7 +53,41 @@ impl RoverFmu {
             pending: false,
             out: Outputs::default(),
             out_valid: false,
+            warned: false,
+            warning: None,
         }
+    }
+
+    /// Bilateral contact: after a step, the first wheel load of the run below zero is reported
+    /// once (the linear model pulls at the ground there; unilateral contact models it).
+    #[inline]
+    fn watch_loads(&mut self) {
+        if self.warned {
+            return;
+        }
+        if let Some(r) = &self.rover {
+            if let Some(w) = r.negative_load() {
+                self.report_negative_load(w);
+            }
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn report_negative_load(&mut self, wheel: usize) {
+        const WHEELS: [&str; 4] = ["rear-left", "rear-right", "front-left", "front-right"];
+        self.warned = true;
+        let load = self
+            .rover
+            .as_ref()
+            .map_or(0.0, |r| r.outputs().loads[wheel]);
+        self.warning = Some(format!(
+            "the {} wheel's load is {} N, below zero: the wheel would leave the ground, and the \
+             linear (bilateral) model pulls it to the ground instead; contact = unilateral \
+             (2) models wheels that push only",
+            WHEELS[wheel],
+            (load * 10.0).round() / 10.0
+        ));
     }
 
     fn touch(&mut self) {
@@ -92,6 +130,7 @@ impl RoverFmu {
         *rover = r;
         self.pending = false;
         self.out_valid = false;
+        self.watch_loads();
         Ok(())
     }
 
@@ -214,7 +253,7 @@ static UNITS: [Unit; 15] = [
     },
 ];
 
-static ENUMS: [EnumType; 3] = [
+static ENUMS: [EnumType; 4] = [
     EnumType {
         name: "FrontMount",
         items: &[
@@ -258,6 +297,21 @@ static ENUMS: [EnumType; 3] = [
                 name: "euler",
                 value: 2,
                 description: "DYNAMO's forward Euler at solver_step (reproduces the thesis)",
+            },
+        ],
+    },
+    EnumType {
+        name: "Contact",
+        items: &[
+            EnumItem {
+                name: "bilateral",
+                value: 1,
+                description: "The thesis's linear wheels: a wheel whose load would fall below zero pulls at the ground",
+            },
+            EnumItem {
+                name: "unilateral",
+                value: 2,
+                description: "Wheels push and never pull: a support leaves the ground when its load reaches zero and touches down again",
             },
         ],
     },
@@ -382,11 +436,28 @@ macro_rules! modal {
     };
 }
 
+macro_rules! contact {
+    ($vr:expr, $name:literal, $s:expr, $desc:literal) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            causality: Output,
+            variability: Discrete,
+            initial: Calculated,
+            unit: None,
+            display_unit: None,
+            description: $desc,
+            access: Access::Boolean(|m| m.out.contact[$s], None),
+            depends_like: &["N_rl", "N_rr", "N_fl", "N_fr"],
+        }
+    };
+}
+
 /// Table index of the first input, and of the first Real output (outputs follow in
 /// [`Outputs::to_vector`] order).
 const IN0: usize = 25;
 const OUT0: usize = IN0 + NU;
-const N_VARS: usize = OUT0 + 19 + 6;
+const N_VARS: usize = OUT0 + 19 + 6 + 4;
 
 static VARS: [Variable<RoverFmu>; N_VARS] = [
     param!(0, "m_r", Fixed, "kg", Some("slug"), m_r, "Sprung (rolling) mass"),
@@ -447,7 +518,7 @@ static VARS: [Variable<RoverFmu>; N_VARS] = [
         initial: Calculated,
         unit: None,
         display_unit: None,
-        description: "True while any wheel load is below zero (the linear model goes on as if the wheel pulled)",
+        description: "Bilateral: true while any wheel load is below zero (the linear model goes on as if the wheel pulled); unilateral: true while any support is off the ground",
         access: Access::Boolean(|m| m.out.lift_off, None),
         depends_like: &["N_rl", "N_rr", "N_fl", "N_fr"],
     },
@@ -457,6 +528,10 @@ static VARS: [Variable<RoverFmu>; N_VARS] = [
     modal!(54, "zeta_1", "1", modal_zeta, 0, "Damping ratio of the mode of f_1"),
     modal!(55, "zeta_2", "1", modal_zeta, 1, "Damping ratio of the mode of f_2"),
     modal!(56, "zeta_3", "1", modal_zeta, 2, "Damping ratio of the mode of f_3"),
+    enum_param!(57, "contact", "Contact", Contact, contact, "Wheel-ground contact law"),
+    contact!(58, "contact_rl", 0, "True while the rear-left wheel is on the ground (always true when bilateral)"),
+    contact!(59, "contact_rr", 1, "True while the rear-right wheel is on the ground (always true when bilateral)"),
+    contact!(60, "contact_f", 2, "True while the front pair is on the ground (always true when bilateral)"),
 ];
 
 /// The row of a Real output in [`Outputs::to_vector`].
@@ -569,11 +644,17 @@ impl Model for RoverFmu {
         match self.rover.as_mut().map(|r| r.step(h)) {
             Some(Ok(())) => {
                 self.out_valid = false;
+                self.watch_loads();
                 Ok(())
             }
             Some(Err(e)) => Err(refused(e)),
             None => Err(refused("the model is not initialised")),
         }
+    }
+
+    #[inline]
+    fn take_warning(&mut self) -> Option<String> {
+        self.warning.take()
     }
 
     fn set_input_derivative(&mut self, var: usize, value: f64) -> Result<(), String> {
@@ -600,11 +681,7 @@ impl Model for RoverFmu {
 
     fn output_derivative(&mut self, var: usize) -> Result<f64, String> {
         let row = output_row(var)?;
-        let r = self.rover()?;
-        let rates = r
-            .system()
-            .output_rates(&r.state(), r.inputs(), r.input_slopes());
-        Ok(rates[row])
+        Ok(self.rover()?.output_rates()[row])
     }
 
     fn partial_derivative(&mut self, unknown: usize, known: usize) -> Result<f64, String> {
@@ -619,7 +696,7 @@ impl Model for RoverFmu {
             .checked_sub(OUT0)
             .filter(|&r| r < crate::model::system::NY);
         let row = row.ok_or_else(|| format!("'{}' is not a Real output", VARS[unknown].name))?;
-        let sys = self.rover()?.system();
+        let sys = self.rover()?.system_now();
         let d = if self.initialized {
             sys.feedthrough()
         } else {
@@ -633,6 +710,7 @@ impl Model for RoverFmu {
         let mut w = Writer(out);
         w.u8(self.initialized as u8);
         w.u8(self.pending as u8);
+        w.u8(self.warned as u8);
         write_vec(&mut w, &self.staged_u);
         write_vec(&mut w, &self.staged_ud);
         match (&self.rover, self.initialized) {
@@ -645,6 +723,7 @@ impl Model for RoverFmu {
                 for g in s.ud_given {
                     w.u8(g as u8);
                 }
+                write_vec(&mut w, &s.u_cp);
                 write_params(out, r.params());
             }
             _ => w.u8(0),
@@ -657,6 +736,7 @@ impl Model for RoverFmu {
         let mut m = RoverFmu::with_params(params);
         m.initialized = r.bool()?;
         m.pending = r.bool()?;
+        m.warned = r.bool()?;
         m.staged_u = read_vec(&mut r)?;
         m.staged_ud = read_vec(&mut r)?;
         if r.bool()? {
@@ -667,6 +747,7 @@ impl Model for RoverFmu {
             for g in ud_given.iter_mut() {
                 *g = r.bool()?;
             }
+            let u_cp = read_vec(&mut r)?;
             let active = read_params(&mut r)?;
             let rover = Rover::from_state(
                 active,
@@ -675,6 +756,7 @@ impl Model for RoverFmu {
                     u,
                     ud,
                     ud_given,
+                    u_cp,
                 },
             )
             .map_err(|e| format!("invalid parameters in the state: {e}"))?;

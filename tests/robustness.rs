@@ -603,7 +603,7 @@ fn foreign_and_future_version_states_are_refused_with_a_reason() {
 
     // The same bytes with a later format version and a valid checksum.
     let mut future = good.clone();
-    future[8..16].copy_from_slice(&2u64.to_le_bytes());
+    future[8..16].copy_from_slice(&3u64.to_le_bytes());
     let n = future.len() - 8;
     let sum = fnv1a64(&future[..n]);
     future[n..].copy_from_slice(&sum.to_le_bytes());
@@ -611,7 +611,7 @@ fn foreign_and_future_version_states_are_refused_with_a_reason() {
     assert_eq!(st, ERROR);
     assert!(s.is_null());
     assert!(
-        r.last_message().contains("version 2"),
+        r.last_message().contains("version 3"),
         "{}",
         r.last_message()
     );

@@ -924,6 +924,9 @@ impl<M: Model> Instance<M> {
                 .unwrap_or_else(|| step_failed(t, e)));
         }
         self.now.time = end;
+        if let Some(w) = self.now.model.take_warning() {
+            self.log(Status::Warning, &format!("{function}: {w}"));
+        }
         Ok(())
     }
 

@@ -25,6 +25,10 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// Advances by h > 0 (the layer has checked h and the communication point). On `Err` the
     /// model must be left exactly as it was (the layer does not copy it: no allocation per step).
     fn do_step(&mut self, current_time: f64, h: f64) -> Result<(), String>;
+    /// A warning the last successful step raised, for the logger (the step still succeeds).
+    fn take_warning(&mut self) -> Option<String> {
+        None
+    }
     /// Sets the first derivative of the input at table index `var` (checked to be an input).
     fn set_input_derivative(&mut self, var: usize, value: f64) -> Result<(), String>;
     /// Whether the Real output at table index `var` has a first derivative (checked before any

@@ -117,7 +117,7 @@ pub fn fnv1a64(data: &[u8]) -> u64 {
 
 const MAGIC: &[u8; 8] = b"FMI2STAT";
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u64 = 1;
+pub const FORMAT_VERSION: u64 = 2;
 
 /// Frames a payload: magic, version, identifier, GUID, payload, checksum of all before it.
 pub fn frame(model_identifier: &str, guid: &str, payload: &[u8]) -> Vec<u8> {
@@ -225,9 +225,15 @@ mod tests {
             );
         }
         let mut future = f.clone();
-        future[8] = 2;
+        future[8] = 3;
         assert!(unframe("M", "{g}", &future)
             .unwrap_err()
-            .contains("version 2"));
+            .contains("version 3"));
+        // Version 1 (before the contact law's state) is refused with its reason.
+        let mut old = f.clone();
+        old[8] = 1;
+        assert!(unframe("M", "{g}", &old)
+            .unwrap_err()
+            .contains("version 1; this FMU reads version 2"));
     }
 }

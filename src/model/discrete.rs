@@ -37,11 +37,17 @@ pub struct Discretisation {
     phi: Columns<NX>,
     gamma0: Columns<NU>,
     gamma1: Columns<NU>,
+    // The response to the system's constant forcing (zero when every support is on the ground).
+    gamma_c: Columns<1>,
 }
 
 impl Discretisation {
-    /// One matrix exponential of the augmented block matrix [[A h, B h, 0], [0, 0, I h], [0, 0, 0]].
+    /// One matrix exponential of the augmented block matrix [[A h, B h, 0], [0, 0, I h], [0, 0, 0]]
+    /// (with a column for the constant forcing when the system has one).
     pub fn new(sys: &System, h: f64) -> Self {
+        if sys.bias != VecX::zeros() {
+            return Self::with_bias(sys, h);
+        }
         let mut m = SMatrix::<f64, NAUG, NAUG>::zeros();
         m.fixed_view_mut::<NX, NX>(0, 0).copy_from(&(sys.a * h));
         m.fixed_view_mut::<NX, NU>(0, NX).copy_from(&(sys.b * h));
@@ -53,7 +59,40 @@ impl Discretisation {
             phi: Columns::of(&e.fixed_view::<NX, NX>(0, 0).into_owned()),
             gamma0: Columns::of(&e.fixed_view::<NX, NU>(0, NX).into_owned()),
             gamma1: Columns::of(&e.fixed_view::<NX, NU>(0, NX + NU).into_owned()),
+            gamma_c: Columns([[0.0; ROWS]]),
         }
+    }
+
+    // The constant forcing as one more input held at 1: [[A h, B h, c h, 0], [0, 0, 0, I h], 0].
+    fn with_bias(sys: &System, h: f64) -> Self {
+        const N: usize = NAUG + 1;
+        let mut m = SMatrix::<f64, N, N>::zeros();
+        m.fixed_view_mut::<NX, NX>(0, 0).copy_from(&(sys.a * h));
+        m.fixed_view_mut::<NX, NU>(0, NX).copy_from(&(sys.b * h));
+        m.fixed_view_mut::<NX, 1>(0, NX + NU)
+            .copy_from(&(sys.bias * h));
+        for i in 0..NU {
+            m[(NX + i, NX + NU + 1 + i)] = h;
+        }
+        let e = m.exp();
+        Discretisation {
+            phi: Columns::of(&e.fixed_view::<NX, NX>(0, 0).into_owned()),
+            gamma0: Columns::of(&e.fixed_view::<NX, NU>(0, NX).into_owned()),
+            gamma1: Columns::of(&e.fixed_view::<NX, NU>(0, NX + NU + 1).into_owned()),
+            gamma_c: Columns::of(&e.fixed_view::<NX, 1>(0, NX + NU).into_owned()),
+        }
+    }
+
+    /// Advances a shifted state of a system with constant forcing (a support off the ground)
+    /// from input u with slope ud. Returns false, and leaves xi as it was, if the new state
+    /// would not be finite.
+    pub fn advance_forced(&self, xi: &mut VecX, u: &VecU, ud: &VecU) -> bool {
+        let mut gu = product(&self.gamma0.0, &u.data.0[0]);
+        axpy(&mut gu, &self.gamma1.0, &ud.data.0[0]);
+        for (g, c) in gu.iter_mut().zip(&self.gamma_c.0[0]) {
+            *g += c;
+        }
+        self.finish(xi, &mut gu)
     }
 
     /// e^{A h}.
@@ -112,12 +151,15 @@ impl Discretisation {
 /// step and a shortened one, or a few step sizes of a multi-rate system.
 pub const CACHE_SLOTS: usize = 4;
 
+/// A cache slot: (step size bits, contact mask), last use, the map.
+type Slot = ((u64, u8), u64, Arc<Discretisation>);
+
 /// Discretisations of the most recently used step sizes, least recently used evicted first.
 #[derive(Clone, Debug, Default)]
 pub struct Cache {
-    // (step size bits, last use, map). Shared with the FMU states saved from this cache, so a
-    // saved state copies four pointers, not four maps.
-    slots: [Option<(u64, u64, Arc<Discretisation>)>; CACHE_SLOTS],
+    // (key, last use, map); the key is the step size's bits and the contact mask. Shared with
+    // the FMU states saved from this cache, so a saved state copies four pointers, not four maps.
+    slots: [Option<Slot>; CACHE_SLOTS],
     clock: u64,
     misses: u64,
     // The slot of the last lookup.
@@ -128,7 +170,7 @@ impl Cache {
     /// The discretisation for step h, computed once per step size while it stays in the cache.
     #[inline]
     pub fn get(&mut self, sys: &System, h: f64) -> &Discretisation {
-        let key = h.to_bits();
+        let key = (h.to_bits(), sys.mask);
         // The usual case, the step size of the last lookup, costs one comparison: the slot in
         // use needs no time stamp, as it is the most recent by definition.
         let idx = match &self.slots[self.last] {
@@ -141,7 +183,7 @@ impl Cache {
     // Another step size: stamps the slot left, then finds or fills the slot for this one.
     #[cold]
     #[inline(never)]
-    fn switch(&mut self, sys: &System, key: u64) -> usize {
+    fn switch(&mut self, sys: &System, key: (u64, u8)) -> usize {
         self.clock += 1;
         if let Some(s) = self.slots[self.last].as_mut() {
             s.1 = self.clock;
@@ -159,7 +201,7 @@ impl Cache {
                 let victim = (0..CACHE_SLOTS)
                     .min_by_key(|&i| self.slots[i].as_ref().map_or(0, |s| s.1))
                     .unwrap_or(0);
-                let d = Discretisation::new(sys, f64::from_bits(key));
+                let d = Discretisation::new(sys, f64::from_bits(key.0));
                 // The evicted map's block is reused unless a saved state still shares it: no
                 // allocation once the cache is full.
                 let slot = &mut self.slots[victim];

@@ -12,6 +12,7 @@
 //! ```
 
 mod columns;
+pub mod contact;
 pub mod discrete;
 pub mod modal;
 pub mod params;
@@ -19,8 +20,10 @@ pub mod system;
 
 pub use discrete::{Cache, Discretisation};
 pub use modal::Modal;
-pub use params::{units, Coupling, FrontMount, ParamError, Params, Rule, Solver};
-pub use system::{input, Outputs, System, VecU, VecX, NU, NX};
+pub use params::{units, Contact, Coupling, FrontMount, ParamError, Params, Rule, Solver};
+
+pub use contact::ContactModel;
+pub use system::{input, support, Outputs, System, VecU, VecX, NU, NX};
 
 use std::fmt;
 
@@ -32,6 +35,8 @@ pub enum StepError {
     /// The state would become non-finite (an unstable parameter set or the euler solver beyond
     /// its stability limit); the state is left as it was before the step.
     NonFinite,
+    /// The supports switched on and off without end inside one step (unilateral contact).
+    Chattering,
 }
 
 impl fmt::Display for StepError {
@@ -39,6 +44,9 @@ impl fmt::Display for StepError {
         match self {
             StepError::BadStep(h) => write!(f, "step size {h} must be finite and > 0"),
             StepError::NonFinite => f.write_str("the state would become non-finite"),
+            StepError::Chattering => f.write_str(
+                "the wheels switched between ground and air without end inside the step",
+            ),
         }
     }
 }
@@ -60,6 +68,11 @@ pub struct Rover {
     ramp: bool,
     modal: Modal,
     cache: Cache,
+    // Unilateral contact: the systems of every contact state (None when bilateral).
+    contact: Option<std::sync::Arc<ContactModel>>,
+    // Unilateral contact: the inputs the state has taken up (those of the last communication
+    // point); a change since is an ideal step, whose impulse depends on the state.
+    u_cp: VecU,
 }
 
 impl Rover {
@@ -73,7 +86,19 @@ impl Rover {
     pub fn with_inputs(params: Params, u: VecU) -> Result<Self, ParamError> {
         params.validate()?;
         let sys = System::new(&params);
-        let xi = sys.shifted(&sys.initial_state(&u), &u);
+        let contact = (params.contact == Contact::Unilateral)
+            .then(|| std::sync::Arc::new(ContactModel::new(&params)));
+        let mut x = sys.initial_state(&u);
+        if let Some(c) = &contact {
+            // A compliant pair in the air at the start hangs on a mount that carries nothing.
+            if params.front_mount == FrontMount::Compliant
+                && c.mask(&x, &u, &VecU::zeros()) & support::F == 0
+            {
+                let stat = params.static_loads();
+                x[system::YA] = x[0] + params.b * x[2] - (stat[2] + stat[3]) / params.k_2;
+            }
+        }
+        let xi = sys.shifted(&x, &u);
         let modal = Modal::new(&sys);
         Ok(Rover {
             sys: std::sync::Arc::new(sys),
@@ -84,7 +109,37 @@ impl Rover {
             ramp: false,
             modal,
             cache: Cache::default(),
+            contact,
+            u_cp: u,
         })
+    }
+
+    /// The contact model (unilateral contact only).
+    pub fn contact_model(&self) -> Option<&ContactModel> {
+        self.contact.as_deref()
+    }
+
+    /// Unilateral contact: the physical state now, after the impulse of any input step since
+    /// the last communication point.
+    fn settled(&self, c: &ContactModel) -> VecX {
+        let before = self.sys.physical(&self.xi, &self.u_cp);
+        c.impulse(&before, &self.u_cp, &self.u)
+    }
+
+    /// The supports on the ground now (bits of [`support`]; all with bilateral contact).
+    pub fn contact_mask(&self) -> u8 {
+        match &self.contact {
+            Some(c) => c.mask(&self.settled(c), &self.u, &self.ud),
+            None => support::ALL,
+        }
+    }
+
+    /// The linear system in force now: the one of the present contact state.
+    pub fn system_now(&self) -> &System {
+        match &self.contact {
+            Some(c) => c.system(self.contact_mask()),
+            None => &self.sys,
+        }
     }
 
     /// The parameters in force.
@@ -131,13 +186,52 @@ impl Rover {
 
     /// The physical state x = [y, theta_x, theta_z, y', theta_x', theta_z', y_a].
     pub fn state(&self) -> VecX {
-        self.sys.physical(&self.xi, &self.u)
+        match &self.contact {
+            Some(c) => self.settled(c),
+            None => self.sys.physical(&self.xi, &self.u),
+        }
     }
 
     /// Everything derived from the current state and inputs.
     pub fn outputs(&self) -> Outputs {
-        self.sys
-            .outputs_shifted(&self.xi, &self.u, &self.ud, self.ramp)
+        match &self.contact {
+            None => self
+                .sys
+                .outputs_shifted(&self.xi, &self.u, &self.ud, self.ramp),
+            Some(c) => {
+                let x = self.settled(c);
+                let mask = c.mask(&x, &self.u, &self.ud);
+                let mut o = c.system(mask).outputs(&x, &self.u, &self.ud);
+                for (s, bit) in contact::BITS.iter().enumerate() {
+                    o.contact[s] = mask & bit != 0;
+                }
+                o.lift_off = mask != support::ALL;
+                o
+            }
+        }
+    }
+
+    /// Bilateral contact: the first wheel (rl, rr, fl, fr) whose linear load is below zero now.
+    #[inline]
+    pub fn negative_load(&self) -> Option<usize> {
+        if self.contact.is_some() {
+            return None;
+        }
+        let n = self
+            .sys
+            .loads_shifted(&self.xi, &self.u, &self.ud, self.ramp);
+        n.iter().position(|&l| l < 0.0)
+    }
+
+    /// The time derivatives of the Real outputs (in the present contact state).
+    pub fn output_rates(&self) -> system::VecY {
+        let x = self.state();
+        let sys = self.system_now();
+        let mut r = sys.output_rates(&x, &self.u, &self.ud);
+        if sys.mask != support::ALL {
+            r += sys.out.cx * sys.bias;
+        }
+        r
     }
 
     /// How many matrix exponentials have been computed (the cache's misses).
@@ -150,9 +244,17 @@ impl Rover {
     /// decides what is tunable; this keeps x and recomputes what depends on the parameters.
     pub fn set_params(&mut self, params: Params) -> Result<(), ParamError> {
         params.validate()?;
-        let x = self.state();
         let sys = System::new(&params);
-        self.xi = sys.shifted(&x, &self.u);
+        if self.contact.is_some() {
+            // The state before the impulse of any pending input step, which the new parameters
+            // will pass on.
+            let x = self.sys.physical(&self.xi, &self.u_cp);
+            self.xi = sys.shifted(&x, &self.u_cp);
+            self.contact = Some(std::sync::Arc::new(ContactModel::new(&params)));
+        } else {
+            let x = self.state();
+            self.xi = sys.shifted(&x, &self.u);
+        }
         self.modal = Modal::new(&sys);
         self.sys = std::sync::Arc::new(sys);
         self.cache.clear();
@@ -167,6 +269,9 @@ impl Rover {
         // Two comparisons: NaN fails both.
         if !(h > 0.0 && h <= f64::MAX) {
             return Err(StepError::BadStep(h));
+        }
+        if self.contact.is_some() {
+            return self.step_unilateral(h);
         }
         let ramp = self.ramp;
         // A ramp's inputs at the end of the step, checked before the state moves.
@@ -208,19 +313,30 @@ impl Rover {
         Ok(())
     }
 
+    /// A step under unilateral contact: the impulse of any input step, then the piecewise
+    /// exact (or euler) motion with its switches.
+    #[cold]
+    #[inline(never)]
+    fn step_unilateral(&mut self, h: f64) -> Result<(), StepError> {
+        let c = self.contact.clone().expect("unilateral");
+        let u_end = self.u + self.ud * h;
+        if !all_finite(&u_end) {
+            return Err(StepError::NonFinite);
+        }
+        let mut x = self.settled(&c);
+        c.advance(&mut self.cache, &mut x, (&self.u, &self.ud), h)?;
+        self.u = u_end;
+        self.u_cp = u_end;
+        self.xi = self.sys.shifted(&x, &u_end);
+        self.ud_given = [false; NU];
+        Ok(())
+    }
+
     /// DYNAMO's scheme: forward Euler at solver_step, the last internal step shortened so the
     /// step ends exactly at h.
     fn euler(&self, h: f64) -> VecX {
+        let (n, rest) = euler_steps(h, self.sys.params().solver_step);
         let dt = self.sys.params().solver_step;
-        let ratio = h / dt;
-        let nearest = ratio.round();
-        // A step that is a whole number of internal steps up to rounding takes exactly that many.
-        let (n, rest) = if (ratio - nearest).abs() <= 1e-9 * ratio.max(1.0) {
-            (nearest as u64, 0.0)
-        } else {
-            let n = ratio.floor();
-            (n as u64, h - n * dt)
-        };
         let (a, b) = (&self.sys.a, &self.sys.b);
         let mut xi = self.xi;
         let mut t = 0.0;
@@ -234,6 +350,19 @@ impl Rover {
             xi += (a * xi + b * u) * rest;
         }
         xi
+    }
+}
+
+/// DYNAMO's internal steps of a step h: n steps of dt and a shorter rest (0 when h is a whole
+/// number of internal steps up to rounding, which then takes exactly that many).
+fn euler_steps(h: f64, dt: f64) -> (u64, f64) {
+    let ratio = h / dt;
+    let nearest = ratio.round();
+    if (ratio - nearest).abs() <= 1e-9 * ratio.max(1.0) {
+        (nearest as u64, 0.0)
+    } else {
+        let n = ratio.floor();
+        (n as u64, h - n * dt)
     }
 }
 
@@ -261,6 +390,9 @@ pub struct RoverState {
     pub ud: VecU,
     /// Which slopes were given since the last step.
     pub ud_given: [bool; NU],
+    /// The inputs of the last communication point (unilateral contact: a change since is an
+    /// ideal step still to pass on).
+    pub u_cp: VecU,
 }
 
 impl Rover {
@@ -271,6 +403,7 @@ impl Rover {
             u: self.u,
             ud: self.ud,
             ud_given: self.ud_given,
+            u_cp: self.u_cp,
         }
     }
 
@@ -282,6 +415,7 @@ impl Rover {
         r.u = s.u;
         r.ud = s.ud;
         r.ud_given = s.ud_given;
+        r.u_cp = s.u_cp;
         r.ramp = any_slope(&s.ud);
         Ok(r)
     }

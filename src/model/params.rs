@@ -45,6 +45,16 @@ pub enum Solver {
     Euler = 2,
 }
 
+/// How the wheels meet the ground.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Contact {
+    /// The thesis's linear model: a wheel whose load would fall below zero pulls at the ground.
+    Bilateral = 1,
+    /// Wheels push and never pull: a support whose compression or load reaches zero leaves the
+    /// ground and touches down again when both are positive.
+    Unilateral = 2,
+}
+
 macro_rules! enum_from_i32 {
     ($t:ty { $($v:expr => $name:ident),* }) => {
         impl $t {
@@ -62,6 +72,7 @@ macro_rules! enum_from_i32 {
 enum_from_i32!(Coupling { 1 => Thesis, 2 => Full });
 enum_from_i32!(FrontMount { 1 => Pinned, 2 => Compliant });
 enum_from_i32!(Solver { 1 => Exact, 2 => Euler });
+enum_from_i32!(Contact { 1 => Bilateral, 2 => Unilateral });
 
 /// Every parameter of the ride model, in SI units.
 #[derive(Clone, Debug, PartialEq)]
@@ -102,6 +113,8 @@ pub struct Params {
     pub coupling: Coupling,
     /// Integration scheme.
     pub solver: Solver,
+    /// Wheel-ground contact law.
+    pub contact: Contact,
     /// Internal step of the euler solver, s.
     pub solver_step: f64,
     /// Initial vertical displacement, m.
@@ -144,6 +157,7 @@ impl Default for Params {
             front_mount: FrontMount::Pinned,
             coupling: Coupling::Thesis,
             solver: Solver::Exact,
+            contact: Contact::Bilateral,
             solver_step: 0.001,
             y_0: 0.0,
             theta_x_0: 0.0,
@@ -166,6 +180,9 @@ pub enum Rule {
     NonNegative,
     /// With the compliant mount the massless axle needs damping (c_2 + 2 c_f > 0) to be a state.
     AxleDamping,
+    /// With the compliant mount and unilateral contact the mount needs damping (c_2 > 0): with
+    /// the front pair in the air the axle would be algebraic.
+    AirborneAxleDamping,
 }
 
 impl fmt::Display for Rule {
@@ -176,6 +193,9 @@ impl fmt::Display for Rule {
             Rule::NonNegative => "must be >= 0",
             Rule::AxleDamping => {
                 "with front_mount = compliant, c_2 + 2 c_f must be > 0 (the massless axle needs damping)"
+            }
+            Rule::AirborneAxleDamping => {
+                "with front_mount = compliant and contact = unilateral, c_2 must be > 0 (with the front pair in the air the massless axle hangs on the mount's damper)"
             }
         })
     }
@@ -253,6 +273,13 @@ impl Params {
                     name: "c_2",
                     value: self.c_2,
                     rule: AxleDamping,
+                });
+            }
+            if self.contact == Contact::Unilateral && self.c_2 <= 0.0 {
+                return Err(ParamError {
+                    name: "c_2",
+                    value: self.c_2,
+                    rule: AirborneAxleDamping,
                 });
             }
         }

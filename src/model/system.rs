@@ -55,6 +55,18 @@ pub mod input {
 /// Index of the pin state in x.
 pub const YA: usize = 6;
 
+/// The three supports of unilateral contact, as bits of a contact mask.
+pub mod support {
+    /// The rear-left wheel.
+    pub const RL: u8 = 1;
+    /// The rear-right wheel.
+    pub const RR: u8 = 2;
+    /// The front pair (one support: the pinned axle keeps its two loads equal).
+    pub const F: u8 = 4;
+    /// Every support on the ground: the linear (bilateral) system.
+    pub const ALL: u8 = 7;
+}
+
 /// Everything derived from the state and the inputs at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Outputs {
@@ -70,8 +82,12 @@ pub struct Outputs {
     pub forces: [f64; 4],
     /// Total wheel loads [rl, rr, fl, fr]: static share plus dynamic force.
     pub loads: [f64; 4],
-    /// Whether any wheel load is below zero.
+    /// Bilateral contact: whether any wheel load is below zero. Unilateral: whether any support
+    /// is off the ground.
     pub lift_off: bool,
+    /// Whether the rear-left wheel, the rear-right wheel and the front pair are on the ground
+    /// (always true with bilateral contact).
+    pub contact: [bool; 3],
 }
 
 impl Outputs {
@@ -106,6 +122,7 @@ impl Outputs {
             o.loads[i] = v[14 + i];
         }
         o.lift_off = o.loads.iter().any(|&n| n < 0.0);
+        o.contact = [true; 3];
         o
     }
 }
@@ -135,6 +152,12 @@ pub struct System {
     pub b1: MatXU,
     /// Input matrix of the shifted state xi = x - B1 u: B0 + A B1 (u' no longer appears).
     pub b: MatXU,
+    /// Constant forcing: the weight share of each support off the ground (zero when every
+    /// support is on it), so that x' = A x + B0 u + B1 u' + bias.
+    pub bias: VecX,
+    /// The supports on the ground in this system (bits [`support::RL`], [`support::RR`],
+    /// [`support::F`]).
+    pub mask: u8,
     /// The output map.
     pub out: OutputMap,
     // The output-by-input map of the shifted state, cx B1 + du (y = cx xi + fu u + dd u' +
@@ -147,8 +170,17 @@ pub struct System {
 }
 
 impl System {
-    /// Assembles the system for a parameter set (assumed validated).
+    /// Assembles the system for a parameter set (assumed validated), every support on the
+    /// ground: the thesis's linear model.
     pub fn new(p: &Params) -> Self {
+        Self::with_contact(p, support::ALL)
+    }
+
+    /// The system with only the supports in `mask` on the ground: a support off it is left out
+    /// of the stiffness and damping and pushes with its weight share removed (its dynamic force
+    /// is -W_s); the compliant mount's axle then moves so that the mount carries no load.
+    pub fn with_contact(p: &Params, mask: u8) -> Self {
+        let on = |bit: u8| mask & bit != 0;
         // Deflection rows d = G q - S z for the rear-left, rear-right wheels and the front pin.
         let g_rl = [1.0, p.l_2, -p.a];
         let g_rr = [1.0, -p.l_1, -p.a];
@@ -163,8 +195,14 @@ impl System {
 
         // Each wheel group (rows, spring, damper, input selection) adds
         // G^T (-k (G q - S z) - c (G q' - S z')) to the generalised forces.
-        let mut groups = vec![(g_rl, p.k_r, p.c_r, s_rl), (g_rr, p.k_r, p.c_r, s_rr)];
-        if p.front_mount == FrontMount::Pinned {
+        let mut groups = Vec::with_capacity(3);
+        if on(support::RL) {
+            groups.push((g_rl, p.k_r, p.c_r, s_rl));
+        }
+        if on(support::RR) {
+            groups.push((g_rr, p.k_r, p.c_r, s_rr));
+        }
+        if p.front_mount == FrontMount::Pinned && on(support::F) {
             groups.push((g_f, 2.0 * p.k_f, 2.0 * p.c_f, s_f));
         }
         let mut kq = SMatrix::<f64, 3, 3>::zeros();
@@ -207,7 +245,32 @@ impl System {
         let mut a = MatX::zeros();
         let mut b0 = MatXU::zeros();
         let mut b1 = MatXU::zeros();
-        if p.front_mount == FrontMount::Compliant {
+        // An off support's weight share, as a generalised force on (y, theta_x, theta_z).
+        let stat = p.static_loads();
+        let weights = [stat[0], stat[1], stat[2] + stat[3]];
+        let mut q0 = [0.0; 3];
+        for (bit, g, w) in [
+            (support::RL, g_rl, weights[0]),
+            (support::RR, g_rr, weights[1]),
+            (support::F, g_f, weights[2]),
+        ] {
+            if !on(bit) {
+                for i in 0..3 {
+                    q0[i] -= w * g[i];
+                }
+            }
+        }
+        let mut bias = VecX::zeros();
+        if p.front_mount == FrontMount::Compliant && !on(support::F) {
+            // The pair in the air: the massless axle moves so that the mount carries nothing,
+            // W_f - k_2 (y_F - y_a) - c_2 (y_F' - y_a') = 0 (c_2 > 0, checked by validation).
+            for j in 0..3 {
+                a[(YA, j)] = p.k_2 / p.c_2 * g_f[j];
+                a[(YA, 3 + j)] = g_f[j];
+            }
+            a[(YA, YA)] = -p.k_2 / p.c_2;
+            bias[YA] = -weights[2] / p.c_2;
+        } else if p.front_mount == FrontMount::Compliant {
             // Axle balance 2 k_f (y_a - zbar) + 2 c_f (y_a' - zbar') = k_2 (y_F - y_a) + c_2 (y_F' - y_a')
             // solved for y_a'; substituted into the mount force F_f = -k_2 (y_F - y_a) - c_2 (y_F' - y_a').
             // The factors are formed directly (not as k_2 - k_2 c_2 / D) so that a stiff mount
@@ -248,13 +311,17 @@ impl System {
                 a[(3 + i, 3 + j)] = fv[(i, j)] / inertia[i];
             }
             a[(3 + i, YA)] = fya[i] / inertia[i];
+            bias[3 + i] = q0[i] / inertia[i];
             for j in 0..NU {
                 b0[(3 + i, j)] = qz[(i, j)] / inertia[i];
                 b1[(3 + i, j)] = qzd[(i, j)] / inertia[i];
             }
         }
         let b = b0 + a * b1;
-        let out = Self::output_map(p, &a, &b0, &b1, [g_rl, g_rr], g_f, s_f);
+        let mut out = Self::output_map(p, &a, &b0, &b1, [g_rl, g_rr], g_f, s_f);
+        if mask != support::ALL {
+            Self::lift_off_rows(&mut out, &bias, mask, weights);
+        }
         let mut x0u = MatXU::zeros();
         if p.front_mount == FrontMount::Compliant {
             for j in 0..NU {
@@ -267,6 +334,8 @@ impl System {
             b0,
             b1,
             b,
+            bias,
+            mask,
             fu: f.data.0,
             out,
             x0u,
@@ -358,6 +427,33 @@ impl System {
         m
     }
 
+    /// The output rows of the supports off the ground: no load, a dynamic force of minus the
+    /// weight share; the accelerations gain the constant forcing.
+    fn lift_off_rows(out: &mut OutputMap, bias: &VecX, mask: u8, weights: [f64; 3]) {
+        for i in 0..3 {
+            out.y0[3 * i + 2] = bias[3 + i];
+        }
+        let rows: [(u8, &[usize], f64); 3] = [
+            (support::RL, &[0], weights[0]),
+            (support::RR, &[1], weights[1]),
+            (support::F, &[2, 3], weights[2] / 2.0),
+        ];
+        for (bit, wheels, w) in rows {
+            if mask & bit != 0 {
+                continue;
+            }
+            for &k in wheels {
+                for r in [10 + k, 14 + k] {
+                    out.cx.row_mut(r).fill(0.0);
+                    out.du.row_mut(r).fill(0.0);
+                    out.dd.row_mut(r).fill(0.0);
+                }
+                out.y0[10 + k] = -w;
+                out.y0[14 + k] = 0.0;
+            }
+        }
+    }
+
     /// The parameters this system was assembled from.
     pub fn params(&self) -> &Params {
         &self.p
@@ -405,6 +501,30 @@ impl System {
             axpy(&mut y, &m.dd.data.0, &ud.data.0[0]);
         }
         Outputs::from_vector(&VecY::from_column_slice(&y))
+    }
+
+    /// The wheel loads [rl, rr, fl, fr] alone, as [`System::outputs_shifted`] computes them.
+    #[inline]
+    pub fn loads_shifted(&self, xi: &VecX, u: &VecU, ud: &VecU, ramp: bool) -> [f64; 4] {
+        let m = &self.out;
+        let mut n = [0.0; 4];
+        for (w, l) in n.iter_mut().enumerate() {
+            let r = 14 + w;
+            let mut v = m.y0[r];
+            for j in 0..NX {
+                v += m.cx[(r, j)] * xi[j];
+            }
+            for j in 0..NU {
+                v += self.fu[j][r] * u[j];
+            }
+            if ramp {
+                for j in 0..NU {
+                    v += m.dd[(r, j)] * ud[j];
+                }
+            }
+            *l = v;
+        }
+        n
     }
 
     /// All outputs from the physical state x, the inputs u and their slopes ud.

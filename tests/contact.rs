@@ -1,0 +1,263 @@
+//! Unilateral wheel contact against closed-form flight, and the properties the law promises:
+//! loads never below zero, a support off the ground carries nothing, free fall while every
+//! support is off, switch times located exactly, and answers independent of the step size.
+
+use mars_rover::model::units::G_MARS;
+use mars_rover::model::{input, support, Contact, Coupling, FrontMount, Params, Rover, Solver};
+
+fn unilateral(p: Params) -> Params {
+    Params {
+        contact: Contact::Unilateral,
+        ..p
+    }
+}
+
+/// A deterministic pseudo-random sequence in [0, 1) (xorshift), so the tests need no crate.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Every support's static compression W_s / k_s.
+fn static_compressions(p: &Params) -> [f64; 3] {
+    let w = p.static_loads();
+    [w[0] / p.k_r, w[1] / p.k_r, (w[2] + w[3]) / (2.0 * p.k_f)]
+}
+
+#[test]
+fn a_dropped_rover_falls_freely_and_touches_down_when_the_closed_form_says() {
+    // Dropped level from 5 cm above equilibrium: every support is off, y = y_0 - g t^2 / 2 until
+    // the wheel with the largest static compression (the rear-right one) reaches the ground.
+    let p = unilateral(Params {
+        y_0: 0.05,
+        ..Params::default()
+    });
+    let comp = static_compressions(&p);
+    assert!(comp[1] > comp[0] && comp[0] > comp[2]);
+    let t_touch = (2.0 * (p.y_0 - comp[1]) / p.g).sqrt();
+    let mut r = Rover::new(p.clone()).unwrap();
+    assert_eq!(r.contact_mask(), 0);
+    // A grid of 1 ms steps, then the exact remainder to 1e-10 s short of the touchdown.
+    let n = (t_touch / 0.001).floor() as usize;
+    for _ in 0..n {
+        r.step(0.001).unwrap();
+    }
+    let t = n as f64 * 0.001;
+    let o = r.outputs();
+    assert!((o.q[0] - (p.y_0 - 0.5 * p.g * t * t)).abs() < 1e-12);
+    assert!((o.qd[0] + p.g * t).abs() < 1e-12);
+    assert!((o.qdd[0] + p.g).abs() < 1e-12, "free fall: {}", o.qdd[0]);
+    assert_eq!(o.q[1], 0.0);
+    assert_eq!(o.loads, [0.0; 4]);
+    assert!(o.lift_off && o.contact == [false; 3]);
+    let mut before = r.clone();
+    before.step(t_touch - t - 1e-10).unwrap();
+    assert_eq!(before.contact_mask(), 0, "touched down too early");
+    let mut after = r.clone();
+    after.step(t_touch - t + 1e-10).unwrap();
+    assert_eq!(after.contact_mask(), support::RR, "not down 1e-10 s after");
+    // The impact: the damper's force jumps to c p' at once.
+    let o = after.outputs();
+    let v = p.g * t_touch;
+    assert!(
+        (o.loads[1] - p.c_r * v).abs() < 1e-6 * p.c_r * v,
+        "{}",
+        o.loads[1]
+    );
+    // Across the touchdown in one step the answer is the same as stepping to it.
+    let mut across = r.clone();
+    across.step(0.002).unwrap();
+    let mut split = r.clone();
+    split.step(t_touch - t).unwrap();
+    split.step(t + 0.002 - t_touch).unwrap();
+    let (a, b) = (across.state(), split.state());
+    assert!((a - b).amax() < 1e-12, "{:e}", (a - b).amax());
+}
+
+/// A held road under every wheel, sampled every 10 ms: pushing and pulling jumps, some while a
+/// wheel is in the air. Runs to 2 s with steps from `steps` and returns the states at the 10 ms
+/// points.
+fn sampled_road(
+    p: &Params,
+    steps: &mut dyn FnMut() -> f64,
+) -> (Vec<nalgebra::SVector<f64, 7>>, usize) {
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let road: Vec<[f64; 4]> = (0..200)
+        .map(|_| std::array::from_fn(|_| 0.03 * (rng.next() - 0.5)))
+        .collect();
+    let mut r = Rover::new(p.clone()).unwrap();
+    let mut out = Vec::new();
+    let mut airborne = 0;
+    for z in &road {
+        for (w, i) in [input::Z_RL, input::Z_RR, input::Z_FL, input::Z_FR]
+            .iter()
+            .enumerate()
+        {
+            r.set_input(*i, z[w]);
+        }
+        // Steps that land exactly on the next 10 ms point.
+        let mut left = 0.01;
+        while left > 0.0 {
+            let h = steps().min(left);
+            let h = if left - h < 1e-12 { left } else { h };
+            r.step(h).unwrap();
+            airborne += (r.contact_mask() != support::ALL) as usize;
+            left -= h;
+            if left < 1e-12 {
+                left = 0.0;
+            }
+        }
+        out.push(r.state());
+    }
+    (out, airborne)
+}
+
+#[test]
+fn the_answer_does_not_depend_on_the_communication_step() {
+    for p in [
+        unilateral(Params {
+            g: G_MARS,
+            ..Params::default()
+        }),
+        unilateral(Params {
+            coupling: Coupling::Full,
+            front_mount: FrontMount::Compliant,
+            ..Params::default()
+        }),
+    ] {
+        let (fine, airborne) = sampled_road(&p, &mut || 0.001);
+        // Wheels in the air at a good part of the 1 ms points.
+        assert!(airborne > 200, "{airborne}");
+        let (coarse, _) = sampled_road(&p, &mut || 0.01);
+        let mut rng = Rng(12345);
+        let (random, _) = sampled_road(&p, &mut || 0.0001 + 0.006 * rng.next());
+        let peak = fine.iter().map(|x| x.amax()).fold(0.0, f64::max);
+        let worst = fine
+            .iter()
+            .zip(&coarse)
+            .map(|(a, b)| (a - b).amax())
+            .fold(0.0, f64::max);
+        println!(
+            "airborne at {airborne} of 2000 points, peak {peak:.4e}, 1 ms vs 10 ms {worst:.2e}"
+        );
+        for (k, ((a, b), c)) in fine.iter().zip(&coarse).zip(&random).enumerate() {
+            assert!(
+                (a - b).amax() < 1e-9 * peak,
+                "10 ms at {k}: {:e}",
+                (a - b).amax()
+            );
+            assert!(
+                (a - c).amax() < 1e-9 * peak,
+                "random at {k}: {:e}",
+                (a - c).amax()
+            );
+        }
+    }
+}
+
+#[test]
+fn loads_never_pull_and_a_support_off_the_ground_carries_nothing() {
+    let p = unilateral(Params {
+        g: G_MARS,
+        ..Params::default()
+    });
+    let mut rng = Rng(7);
+    let mut r = Rover::new(p.clone()).unwrap();
+    let (mut off, mut flights) = (0usize, 0usize);
+    for k in 0..2000 {
+        // A rough road with slopes: first-order hold between 1 ms points.
+        if k % 10 == 0 {
+            for i in 0..4 {
+                r.set_input(i, 0.02 * (rng.next() - 0.5));
+            }
+        }
+        for i in 0..4 {
+            r.set_input_slope(i, 2.0 * (rng.next() - 0.5));
+        }
+        r.step(0.001).unwrap();
+        let o = r.outputs();
+        let stat = p.static_loads();
+        for w in 0..4 {
+            assert!(o.loads[w] >= 0.0, "load {w} = {} at step {k}", o.loads[w]);
+            let s = [0, 1, 2, 2][w];
+            if !o.contact[s] {
+                assert_eq!(o.loads[w], 0.0);
+                assert!((o.forces[w] + stat[w]).abs() < 1e-12 * stat[w].max(1.0));
+                off += 1;
+            }
+        }
+        if o.contact == [false; 3] {
+            flights += 1;
+            assert!((o.qdd[0] + p.g).abs() < 1e-12, "y'' = {}", o.qdd[0]);
+        }
+    }
+    assert!(off > 100, "the road lifted no wheel ({off})");
+    println!("wheel-steps off the ground {off}, all off {flights}");
+}
+
+#[test]
+fn bilateral_and_unilateral_agree_while_every_wheel_stays_down() {
+    // A small held step on Earth: no support leaves the ground, the laws are the same linear
+    // system (the unilateral one integrates it by the same exact map).
+    for solver in [Solver::Exact, Solver::Euler] {
+        let p = Params {
+            solver,
+            ..Params::default()
+        };
+        let mut a = Rover::new(p.clone()).unwrap();
+        let mut b = Rover::new(unilateral(p)).unwrap();
+        a.set_input(input::Z_FL, 0.002);
+        b.set_input(input::Z_FL, 0.002);
+        for _ in 0..500 {
+            a.step(0.001).unwrap();
+            b.step(0.001).unwrap();
+            assert_eq!(b.contact_mask(), support::ALL);
+            let (x, y) = (a.state(), b.state());
+            assert!((x - y).amax() < 1e-13, "{:e}", (x - y).amax());
+        }
+    }
+}
+
+#[test]
+fn a_pulling_jump_passes_no_impulse_and_a_pushing_one_only_its_compressed_part() {
+    let p = unilateral(Params::default());
+    let comp = static_compressions(&p);
+    // A 5 cm hole under the rear-left wheel: deeper than its compression, the wheel leaves the
+    // ground at once with no impulse, so the body's rates stay zero.
+    let mut r = Rover::new(p.clone()).unwrap();
+    r.set_input(input::Z_RL, -0.05);
+    assert_eq!(r.state().rows(3, 3).amax(), 0.0);
+    assert_eq!(r.contact_mask(), support::ALL & !support::RL);
+    // A wheel in the air (a 5 cm hole) that a 6 cm rise puts back on the ground: only the part
+    // of the rise made in contact is passed on, c (dz - gap) with gap the height above ground.
+    let mut q = r.clone();
+    q.step(0.001).unwrap();
+    let x0 = q.state();
+    let mut bil = Rover::new(Params::default()).unwrap();
+    let gap = -(comp[0] - (x0[0] + p.l_2 * x0[1] - p.a * x0[2] + 0.05));
+    assert!(gap > 0.0);
+    q.set_input(input::Z_RL, 0.01);
+    let dv = q.state() - x0;
+    bil.set_input(input::Z_RL, 0.06 - gap);
+    let dv_lin = bil.state() - Rover::new(Params::default()).unwrap().state();
+    assert!((dv - dv_lin).amax() < 1e-12, "{:e}", (dv - dv_lin).amax());
+}
+
+#[test]
+fn the_thesis_release_starts_with_the_front_wheels_in_the_air() {
+    let p = unilateral(Params {
+        y_0: 0.0124968,
+        theta_x_0: 0.016,
+        theta_z_0: 0.0293,
+        ..Params::default()
+    });
+    let r = Rover::new(p).unwrap();
+    assert_eq!(r.contact_mask() & support::F, 0);
+    let o = r.outputs();
+    assert_eq!((o.loads[2], o.loads[3]), (0.0, 0.0));
+}
