@@ -33,7 +33,7 @@
 mod host;
 
 use mars_rover::fmi2::Model;
-use mars_rover::model::{Discretisation, Params, Rover, Solver, System, VecU, NU, NX};
+use mars_rover::model::{units, Discretisation, Params, Rover, Solver, System, VecU, NU, NX};
 use mars_rover::rover::RoverFmu;
 use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
 use std::ffi::{c_char, c_int, c_void, CString};
@@ -277,6 +277,8 @@ struct Target {
     vr_out: [u32; 18],
     vr_ic: [u32; 3],
     vr_solver: u32,
+    vr_contact: u32,
+    vr_g: u32,
 }
 
 impl Target {
@@ -312,6 +314,37 @@ impl Target {
             vr_out,
             vr_ic,
             vr_solver: fmu.vr("solver"),
+            vr_contact: fmu.vr("contact"),
+            vr_g: fmu.vr("g"),
+        }
+    }
+
+    /// An instance under unilateral contact ready to step at t = 0: at rest on the held wheel
+    /// inputs (every wheel stays down), or on Mars for the switching scenario.
+    fn ready_unilateral(&self, mars: bool) -> Inst<'_> {
+        let c = self.instantiate();
+        let a = &self.api;
+        unsafe {
+            ok((a.set_integer)(c, &self.vr_contact, 1, &2), "contact");
+            if mars {
+                ok((a.set_real)(c, &self.vr_g, 1, &units::G_MARS), "g");
+            } else {
+                ok(
+                    (a.set_real)(c, self.vr_in.as_ptr(), 4, WHEELS.as_ptr()),
+                    "wheels",
+                );
+            }
+            ok((a.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0), "setup");
+            ok((a.enter_initialization_mode)(c), "enter");
+            ok((a.exit_initialization_mode)(c), "exit");
+        }
+        let mut s0: C = std::ptr::null_mut();
+        unsafe { ok((a.get_fmu_state)(c, &mut s0), "get state") };
+        Inst {
+            t: self,
+            c,
+            s0,
+            time: 0.0,
         }
     }
 
@@ -1280,7 +1313,37 @@ fn file_size(p: &std::path::Path) -> String {
 // One scenario for valgrind: K calls after the setup
 // ---------------------------------------------------------------------------------------------
 
-const SCENARIOS: [(&str, &str); 14] = [
+/// The switching scenario's road: every 50 steps the ground under the rear-left wheel drops by
+/// 3 cm (more than the wheel's static compression on Mars: it leaves the ground) or comes back
+/// (it lands with the damper's impulse).
+fn switching_road(k: usize) -> Option<f64> {
+    k.is_multiple_of(50).then(|| {
+        if (k / 50).is_multiple_of(2) {
+            -0.03
+        } else {
+            0.0
+        }
+    })
+}
+
+/// Switches per step of the switching scenario, from the linked model over the same road.
+fn switches_per_step(k: usize) -> f64 {
+    let p = Params {
+        contact: mars_rover::model::Contact::Unilateral,
+        g: units::G_MARS,
+        ..Params::default()
+    };
+    let mut r = Rover::new(p).unwrap();
+    for j in 0..k {
+        if let Some(z) = switching_road(j) {
+            r.set_input(0, z);
+        }
+        r.step(H).unwrap();
+    }
+    r.switches() as f64 / k as f64
+}
+
+const SCENARIOS: [(&str, &str); 16] = [
     ("bare_held", "bare update, held inputs (the held limit)"),
     ("bare", "bare update, ramp inputs (the ramp limit)"),
     ("rover", "Rover::step, fixed h (model, no FMI layer)"),
@@ -1290,6 +1353,11 @@ const SCENARIOS: [(&str, &str); 14] = [
     ("alternating", "fmi2DoStep, h alternating 1 / 0.5 ms"),
     ("roundrobin5", "fmi2DoStep, 5 sizes round robin"),
     ("euler", "fmi2DoStep, euler, h = 1 ms"),
+    ("unilateral", "fmi2DoStep, unilateral contact, no switch"),
+    (
+        "switching",
+        "fmi2DoStep, unilateral, Mars, wheel in and out of a hole",
+    ),
     ("cycle", "SetReal(4) + DoStep + GetReal(18)"),
     ("lifecycle", "instantiate+setup+init+free"),
     ("getset", "GetFMUstate (into a state) + SetFMUstate"),
@@ -1339,6 +1407,17 @@ fn one(t: &Target, name: &str, k: usize) {
                 for j in 2..k + 2 {
                     i.step(f(j));
                 }
+            }
+        }
+        "unilateral" | "switching" => {
+            let mut i = t.ready_unilateral(name == "switching");
+            for j in 0..k + 2 {
+                if name == "switching" {
+                    if let Some(z) = switching_road(j) {
+                        unsafe { ok((a.set_real)(i.c, &t.vr_in[0], 1, &z), "z_rl") };
+                    }
+                }
+                i.step(H);
             }
         }
         "cycle" => {
@@ -1485,6 +1564,12 @@ fn valgrind_report(quick: bool) -> Result<(), String> {
         );
     }
     let _ = std::fs::remove_file(&out_file);
+    let k = if quick { 2000 } else { 10000 };
+    println!(
+        "\nThe switching scenario makes {:.4} switches per step (the linked model over the same road):",
+        switches_per_step(k)
+    );
+    println!("the cost of a switch is (switching - unilateral Ir) / switches per step.");
     Ok(())
 }
 

@@ -2263,3 +2263,122 @@ fn two_instances_are_independent() {
     );
     assert!(alone[0] != alone[1]);
 }
+
+/// Unilateral contact through the FMU: the thesis release starts with the front pair in the
+/// air (contact_f false, its loads exactly zero, lift_off true); no load is ever below zero;
+/// a state saved in flight, serialized and restored in a second instance continues bit for bit;
+/// the directional derivatives are those of the present contact state (finite differences of
+/// pushing perturbations, which the dampers pass on while a wheel is down).
+#[test]
+fn unilateral_contact_through_the_fmu() {
+    let fmu = load();
+    let a = started(
+        &fmu,
+        "unilateral",
+        0.0,
+        None,
+        &THESIS_RUN,
+        &[("contact", 2)],
+    );
+    let (s, flags) = a.get_boolean(&["contact_rl", "contact_rr", "contact_f", "lift_off"]);
+    ok(&a, s, "fmi2GetBoolean");
+    assert_eq!(flags, [true, true, false, true]);
+    assert_eq!(a.reals(&["N_fl", "N_fr"]), [0.0, 0.0]);
+    let mut flights = 0;
+    for _ in 0..100 {
+        step(&a, 0.002);
+        let n = a.reals(&["N_rl", "N_rr", "N_fl", "N_fr"]);
+        assert!(n.iter().all(|&l| l >= 0.0), "{n:?}");
+        let (_, f) = a.get_boolean(&["contact_f"]);
+        flights += (!f[0]) as usize;
+    }
+    assert!(flights > 0);
+    let st = save(&a);
+    let bytes = a.serialize(st).expect("serialize");
+    let want = trajectory_with_flag(&a, 100, 0.003);
+    let b = instance(&fmu, "restored");
+    let (s, st2) = b.deserialize(&bytes);
+    ok(&b, s, "fmi2DeSerializeFMUstate");
+    restore(&b, st2);
+    assert!(trajectory_with_flag(&b, 100, 0.003) == want, "restored run");
+    ok(&a, a.free_state(st), "free");
+    ok(&b, b.free_state(st2), "free");
+
+    // Mid-run with the rear-left wheel in a hole (off the ground), the others down.
+    let c = started(&fmu, "jacobian", 0.0, None, &[], &[("contact", 2)]);
+    ok(&c, c.set_real(&["z_rl"], &[-0.05]), "a hole");
+    step_to(&c, 0.05, 0.01);
+    let (_, f) = c.get_boolean(&["contact_rl", "contact_rr", "contact_f"]);
+    assert_eq!(f, [false, true, true]);
+    let dd = jacobian(&c);
+    let fd = fd_jacobian(&c, true);
+    assert_jacobians_agree("unilateral, rear-left off", &INPUTS, &dd, &fd);
+    // The wheel in the air passes nothing of its ground's motion.
+    let col = &dd[0];
+    assert!(col.iter().all(|&d| d == 0.0), "d/dz_rl {col:?}");
+}
+
+/// Under bilateral contact a wheel load that goes below zero is reported once per run as a
+/// warning (logStatusWarning) naming the wheel and the unilateral law; the step is fmi2OK.
+#[test]
+fn bilateral_contact_warns_once_when_a_wheel_would_lift_off() {
+    let fmu = load();
+    let inst = fmu.instantiate("warn", true).expect("instantiate");
+    set_reals(&inst, &THESIS_RUN);
+    ok(&inst, inst.init(0.0), "init");
+    for _ in 0..200 {
+        step(&inst, 0.001);
+    }
+    let warnings: Vec<_> = inst
+        .messages()
+        .into_iter()
+        .filter(|(s, _, _)| *s == host::WARNING)
+        .collect();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    let (_, cat, msg) = &warnings[0];
+    assert_eq!(cat, "logStatusWarning");
+    assert!(
+        msg.contains("front-left wheel") && msg.contains("contact = unilateral"),
+        "{msg}"
+    );
+    ok(&inst, inst.reset(), "reset");
+    set_reals(&inst, &THESIS_RUN);
+    ok(&inst, inst.init(0.0), "init");
+    step(&inst, 0.001);
+    let n = inst
+        .messages()
+        .iter()
+        .filter(|(s, _, _)| *s == host::WARNING)
+        .count();
+    assert_eq!(n, 2, "a new run warns again");
+}
+
+/// The contact switch's bad values: out of range is refused where it is set; a compliant
+/// mount without mount damping is refused under unilateral contact at
+/// fmi2ExitInitializationMode, naming the parameters; the defaults then run.
+#[test]
+fn contact_values_the_law_cannot_take_are_refused() {
+    let fmu = load();
+    let inst = instance(&fmu, "contact");
+    refused(&inst, "contact = 3", &["contact"], || {
+        inst.set_integer(&["contact"], &[3])
+    });
+    assert_eq!(inst.get_integer(&["contact"]).1, [1]);
+    ok(&inst, inst.reset(), "reset after the error");
+    ok(
+        &inst,
+        inst.set_integer(&["contact", "front_mount"], &[2, 2]),
+        "set",
+    );
+    set_reals(&inst, &[("c_2", 0.0)]);
+    ok(&inst, inst.setup(0.0, None), "setup");
+    refused(
+        &inst,
+        "compliant, unilateral, c_2 = 0",
+        &["c_2", "front_mount", "contact", "unilateral"],
+        || inst.exit_init(),
+    );
+    ok(&inst, inst.reset(), "reset");
+    ok(&inst, inst.init(0.0), "init with the defaults");
+    step(&inst, 0.01);
+}

@@ -73,6 +73,8 @@ pub struct Rover {
     // Unilateral contact: the inputs the state has taken up (those of the last communication
     // point); a change since is an ideal step, whose impulse depends on the state.
     u_cp: VecU,
+    // Unilateral contact: how many switches the steps have located.
+    switches: u64,
 }
 
 impl Rover {
@@ -111,6 +113,7 @@ impl Rover {
             cache: Cache::default(),
             contact,
             u_cp: u,
+            switches: 0,
         })
     }
 
@@ -234,6 +237,11 @@ impl Rover {
         r
     }
 
+    /// Unilateral contact: how many switches between ground and air the steps have located.
+    pub fn switches(&self) -> u64 {
+        self.switches
+    }
+
     /// How many matrix exponentials have been computed (the cache's misses).
     pub fn exponentials(&self) -> u64 {
         self.cache.misses()
@@ -324,7 +332,7 @@ impl Rover {
             return Err(StepError::NonFinite);
         }
         let mut x = self.settled(&c);
-        c.advance(&mut self.cache, &mut x, (&self.u, &self.ud), h)?;
+        self.switches += c.advance(&mut self.cache, &mut x, (&self.u, &self.ud), h)? as u64;
         self.u = u_end;
         self.u_cp = u_end;
         self.xi = self.sys.shifted(&x, &u_end);
