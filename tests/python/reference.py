@@ -568,3 +568,472 @@ def modal_data(p=None):
             modes.append((r / (2.0 * math.pi), -lm.real / r))
     modes.sort()
     return modes
+
+
+# ---------------------------------------------------------------------------------------------
+# Unilateral wheel contact: wheels that push and never pull
+# ---------------------------------------------------------------------------------------------
+# Three supports: the rear-left wheel, the rear-right wheel and the front pair (one support: with
+# the pinned axle its two loads stay equal; with the compliant mount it is the pair below the
+# axle).  Support s has rate k_s, damping c_s and static load W_s; its compression from the free
+# length is p_s = W_s/k_s - d_s (d_s the deflection of the bilateral model; for the compliant
+# mount measured at the pin, d_f = y_a - zbar).  In contact its load is N_s = k_s p_s + c_s p_s'
+# (= W_s + F_s, the bilateral load); off the ground N_s = 0, i.e. its dynamic force on the body is
+# -W_s (with the thesis coupling in every equation it enters, the rear wheels without their
+# dropped cross terms).  With the compliant mount and the pair off the ground the mount carries
+# no load: W_f - k_2 (y_F - y_a) - c_2 (y_F' - y_a') = 0 sets y_a'.
+#
+# Switching: a support in contact leaves when min(p_s, N_s) reaches zero from above; a support
+# off the ground touches down when min(p_s, k_s p_s + c_s p_s') becomes positive (p_s' from the
+# free motion).  One event function per support, g_s = min(p_s, k_s p_s + c_s p_s') with p_s'
+# from the present contact state, says both: in contact it is min(p_s, N_s), off the ground the
+# touchdown test.  p_s' depends on the velocities (and, compliant, on the pin's own rule), never
+# on the other supports' states; with the compliant mount the two load functions of the pair are
+# positive multiples of each other (N_free = N_contact (2 c_f + c_2)/c_2), so the decision does
+# not depend on the state it is evaluated in.
+#
+# Ideal input steps: at a communication point where support s's ground jumps by dz_s (front pair:
+# the mean of its two inputs) the damper impulse is c_s min(dz_s, p_s after the jump) for
+# dz_s > 0 and p_s after the jump > 0, nothing otherwise (the limit of a steep ramp: the damper
+# pushes only from the moment of contact, a pulling ramp lifts the support at once).  With the
+# compliant mount the pair's compression is read at the pin before the pin moves, and the
+# effective jump passes the two dampers in series as in the bilateral model.  After the inputs,
+# the slopes and the impulse, every support's state is decided afresh by the touchdown test
+# (exactly zero counts as off).
+SUPPORTS = ("rl", "rr", "f")
+ALL_ON = (True, True, True)
+ALL_OFF = (False, False, False)
+CONTACT_FLAGS = ("contact_rl", "contact_rr", "contact_f")
+
+
+def support_constants(p=None) -> dict:
+    """{support: (k_s, c_s, W_s)}: rear wheels k_r, c_r and their static loads; the front pair as
+    one support with 2 k_f, 2 c_f and the pair's static load."""
+    p = _params(p)
+    N0 = static_loads(p)
+    return {
+        "rl": (p["k_r"], p["c_r"], N0["N_rl"]),
+        "rr": (p["k_r"], p["c_r"], N0["N_rr"]),
+        "f": (2.0 * p["k_f"], 2.0 * p["c_f"], N0["N_fl"] + N0["N_fr"]),
+    }
+
+
+def _unilateral_rates(p, x, u, ud, on):
+    """(x', info) for the contact state on = (rl, rr, f) (True: on the ground).
+
+    info: per support s the compression p_s, its rate pd_s (in this contact state) and the load
+    function L_s = k_s p_s + c_s pd_s; the load N_s (L_s in contact, 0 off); the wheel forces
+    F_rl, F_rr, F_fl, F_fr, the loads N_rl..N_fr and y_a."""
+    m, Ixx, Izz = p["m_r"], p["I_xx"], p["I_zz"]
+    a, b, l1, l2, h, g = p["a"], p["b"], p["l_1"], p["l_2"], p["h"], p["g"]
+    k_r, c_r, k_f, c_f = p["k_r"], p["c_r"], p["k_f"], p["c_f"]
+    sc = support_constants(p)
+    W_rl, W_rr, W_f = sc["rl"][2], sc["rr"][2], sc["f"][2]
+    on_rl, on_rr, on_f = on
+    y, tx, tz, yd, txd, tzd = x[:6]
+    z_rl, z_rr, z_fl, z_fr, F_y, M_x, M_z = u
+    z_rld, z_rrd, z_fld, z_frd = ud[:4]
+    zbar = 0.5 * (z_fl + z_fr)
+    zbard = 0.5 * (z_fld + z_frd)
+
+    # rear wheels: complete deflections (vertical equation, compressions, outputs) and the
+    # thesis's partial ones (roll equation without theta_z, pitch equation without theta_x)
+    d_rr, dd_rr = y - l1 * tx - a * tz - z_rr, yd - l1 * txd - a * tzd - z_rrd
+    d_rl, dd_rl = y + l2 * tx - a * tz - z_rl, yd + l2 * txd - a * tzd - z_rld
+    if p["coupling"] == "thesis":
+        roll_rr = (y - l1 * tx - z_rr, yd - l1 * txd - z_rrd)
+        roll_rl = (y + l2 * tx - z_rl, yd + l2 * txd - z_rld)
+        pitch_rr = (y - a * tz - z_rr, yd - a * tzd - z_rrd)
+        pitch_rl = (y - a * tz - z_rl, yd - a * tzd - z_rld)
+    else:
+        roll_rr = pitch_rr = (d_rr, dd_rr)
+        roll_rl = pitch_rl = (d_rl, dd_rl)
+
+    def rear(on_s, W_s, d):
+        return -(k_r * d[0] + c_r * d[1]) if on_s else -W_s
+
+    F_rr, F_rl = rear(on_rr, W_rr, (d_rr, dd_rr)), rear(on_rl, W_rl, (d_rl, dd_rl))
+    F_rr_roll, F_rl_roll = rear(on_rr, W_rr, roll_rr), rear(on_rl, W_rl, roll_rl)
+    F_rr_pitch, F_rl_pitch = rear(on_rr, W_rr, pitch_rr), rear(on_rl, W_rl, pitch_rl)
+
+    yF, yFd = y + b * tz, yd + b * tzd
+    yad = None
+    if p["front_mount"] == "pinned":
+        ya = yF
+        d_f, dd_f = yF - zbar, yFd - zbard
+        F_f = -2.0 * (k_f * d_f + c_f * dd_f) if on_f else -W_f
+    else:
+        ya = x[6]
+        if on_f:
+            yad = _axle_rate(p, yF, yFd, ya, zbar, zbard)
+            F_f = -p["k_2"] * (yF - ya) - p["c_2"] * (yFd - yad)
+        else:
+            if not p["c_2"] > 0.0:
+                raise ValueError("unilateral contact with the compliant mount needs c_2 > 0 (the "
+                                 "axle would be algebraic in the air)")
+            # the mount carries no load: W_f - k_2 (y_F - y_a) - c_2 (y_F' - y_a') = 0
+            yad = yFd - (W_f - p["k_2"] * (yF - ya)) / p["c_2"]
+            F_f = -W_f
+        d_f, dd_f = ya - zbar, yad - zbard
+
+    W = m * g
+    ydd = (F_rr + F_rl + F_f + F_y) / m
+    txdd = (-l1 * F_rr_roll + l2 * F_rl_roll + W * h * tx + M_x) / Ixx
+    tzdd = (-a * (F_rr_pitch + F_rl_pitch) + b * F_f + W * h * tz + M_z) / Izz
+    rates = [yd, txd, tzd, ydd, txdd, tzdd]
+    if yad is not None:
+        rates.append(yad)
+
+    info = {"y_a": ya, "F_rl": F_rl, "F_rr": F_rr, "F_fl": 0.5 * F_f, "F_fr": 0.5 * F_f}
+    for s, d, dd, F_s, on_s in (("rl", d_rl, dd_rl, F_rl, on_rl), ("rr", d_rr, dd_rr, F_rr, on_rr),
+                                ("f", d_f, dd_f, F_f, on_f)):
+        k_s, c_s, W_s = sc[s]
+        comp, comp_d = W_s / k_s - d, -dd
+        info["p_" + s] = comp
+        info["pd_" + s] = comp_d
+        info["L_" + s] = k_s * comp + c_s * comp_d
+        # in contact the load is W_s + F_s (= k_s p_s + c_s p_s'); off the ground exactly zero
+        info["N_" + s] = W_s + F_s if on_s else 0.0
+    info["N_fl"] = info["N_fr"] = 0.5 * info["N_f"]
+    return np.array(rates, dtype=float), info
+
+
+def _switching_values(p, x, u, ud, on):
+    """(g_rl, g_rr, g_f): g_s = min(p_s, k_s p_s + c_s p_s') in the contact state `on`."""
+    _, info = _unilateral_rates(p, x, u, ud, on)
+    return tuple(min(info["p_" + s], info["L_" + s]) for s in SUPPORTS)
+
+
+def decide_contact(p, x, u, ud):
+    """The contact state by the touchdown test (p_s' from the free motion; exactly zero is off)."""
+    g = _switching_values(_params(p), x, u, ud, ALL_OFF)
+    return tuple(bool(v > 0.0) for v in g)
+
+
+def contact_outputs(p, x, u, ud, on, bilateral=False) -> dict:
+    """Every interface output (scalars) for state x, inputs u, slopes ud, contact state `on`;
+    with bilateral=True the linear model (all supports on, lift_off from the linear loads)."""
+    p = _params(p)
+    rates, info = _unilateral_rates(p, x, u, ud, ALL_ON if bilateral else on)
+    out = {
+        "y": x[0], "theta_x": x[1], "theta_z": x[2],
+        "y_dot": x[3], "theta_x_dot": x[4], "theta_z_dot": x[5],
+        "y_ddot": rates[3], "theta_x_ddot": rates[4], "theta_z_ddot": rates[5],
+    }
+    for key in ("y_a", "F_rl", "F_rr", "F_fl", "F_fr", "N_rl", "N_rr", "N_fl", "N_fr"):
+        out[key] = info[key]
+    if bilateral:
+        for flag in CONTACT_FLAGS:
+            out[flag] = True
+        out["lift_off"] = any(info[n] < 0.0 for n in ("N_rl", "N_rr", "N_fl", "N_fr"))
+    else:
+        for flag, on_s in zip(CONTACT_FLAGS, on):
+            out[flag] = bool(on_s)
+        out["lift_off"] = not all(on)
+    return out
+
+
+def _affine_parts(fun, n):
+    """(f0, Fx, Fu, Fud) with fun(x, u, ud) = f0 + Fx x + Fu u + Fud ud (fun is affine)."""
+    zx, zu = np.zeros(n), np.zeros(7)
+    f0 = np.asarray(fun(zx, zu, zu), float)
+    Fx = np.column_stack([np.asarray(fun(e, zu, zu), float) - f0 for e in np.eye(n)])
+    Fu = np.column_stack([np.asarray(fun(zx, e, zu), float) - f0 for e in np.eye(7)])
+    Fud = np.column_stack([np.asarray(fun(zx, zu, e), float) - f0 for e in np.eye(7)])
+    return f0, Fx, Fu, Fud
+
+
+@dataclass
+class ContactSystem:
+    """x' = A x + B0 u + B1 u' + e and the switching rows (p_s, L_s per support, in SUPPORTS
+    order) = G0 + Gx x + Gu u + Gud u' of one contact state (read off _unilateral_rates)."""
+
+    on: tuple
+    A: np.ndarray
+    B0: np.ndarray
+    B1: np.ndarray
+    e: np.ndarray
+    G0: np.ndarray
+    Gx: np.ndarray
+    Gu: np.ndarray
+    Gud: np.ndarray
+
+
+def contact_system(p, on) -> ContactSystem:
+    p = _params(p)
+    n = n_states(p)
+    e, A, B0, B1 = _affine_parts(lambda x, u, ud: _unilateral_rates(p, x, u, ud, on)[0], n)
+
+    def rows(x, u, ud):
+        info = _unilateral_rates(p, x, u, ud, on)[1]
+        return [info[k + s] for s in SUPPORTS for k in ("p_", "L_")]
+
+    G0, Gx, Gu, Gud = _affine_parts(rows, n)
+    return ContactSystem(tuple(on), A, B0, B1, e, G0, Gx, Gu, Gud)
+
+
+def unilateral_impulse(p, x, u_before, u_after):
+    """(x after the ideal input step u_before -> u_after, {support: (dz_s, effective jump)}).
+
+    The damper of support s transmits c_s min(dz_s, p_s after the jump) for a pushing jump
+    (dz_s > 0) onto a support compressed after it, nothing otherwise; the displacements stay."""
+    p = _params(p)
+    a, b, l1, l2 = p["a"], p["b"], p["l_1"], p["l_2"]
+    du = np.asarray(u_after, float) - np.asarray(u_before, float)
+    dz = {"rl": du[I_ZRL], "rr": du[I_ZRR], "f": 0.5 * (du[I_ZFL] + du[I_ZFR])}
+    # compressions with the new ground and the state before the jump (compliant: at the pin
+    # before it moves)
+    zero = np.zeros(7)
+    _, info = _unilateral_rates(p, x, np.asarray(u_after, float), zero, ALL_ON)
+    gen = np.zeros(3)
+    P = {"rr": np.array([1.0, -l1, -a]), "rl": np.array([1.0, l2, -a]),
+         "f": np.array([1.0, 0.0, b])}
+    sc = support_constants(p)
+    x_new = np.array(x, float)
+    used = {}
+    for s in SUPPORTS:
+        comp = info["p_" + s]
+        eff = min(dz[s], comp) if (dz[s] > 0.0 and comp > 0.0) else 0.0
+        used[s] = (float(dz[s]), float(eff))
+        if eff == 0.0:
+            continue
+        c_s = sc[s][1]
+        if s == "f" and p["front_mount"] == "compliant":
+            c_2 = p["c_2"]
+            # the pair's damper and the mount's in series; the pin moves by its share
+            x_new[6] += c_s / (c_s + c_2) * eff
+            c_s = c_s * c_2 / (c_s + c_2)
+        gen += c_s * eff * P[s]
+    x_new[3:6] += gen / np.array([p["m_r"], p["I_xx"], p["I_zz"]])
+    return x_new, used
+
+
+def unloaded_pin(p, x):
+    """y_a where the compliant mount carries no load (its spring at its free length)."""
+    p = _params(p)
+    W_f = support_constants(p)["f"][2]
+    return x[0] + p["b"] * x[2] - W_f / p["k_2"]
+
+
+@dataclass
+class Segment:
+    """The motion over [t0, t1] inside communication step k in contact state `on`."""
+
+    t0: float
+    t1: float
+    k: int
+    on: tuple
+    x0: np.ndarray
+    sol: object
+
+
+@dataclass
+class ContactRun:
+    """What a master sees of a run, and what happened inside the steps.
+
+    before[name][k]: outputs at times[k] when the step ending there returns (the inputs of the
+    previous step extrapolated, before the master sets those of times[k]); after[name][k]: once
+    the inputs of times[k] are set (after the impulse and the contact decision).  Both hold the
+    contact flags and lift_off as boolean arrays.  switches: (t, support, on) located inside the
+    steps; decisions: (t_k, support, on) changes decided at communication points; impulses:
+    (t_k, support, dz_s, effective jump) for every support whose ground jumped."""
+
+    p: dict
+    times: np.ndarray
+    values: np.ndarray
+    slopes: np.ndarray
+    bilateral: bool
+    initial_contact: tuple
+    before: dict
+    after: dict
+    switches: list
+    decisions: list
+    impulses: list
+    segments: list
+
+    def history(self):
+        """[(t, contact state from t on)], from the start through every change."""
+        out = [(float(self.times[0]), self.initial_contact)]
+        events = sorted([(t, s, on) for t, s, on in self.switches]
+                        + [(t, s, on) for t, s, on in self.decisions], key=lambda e: e[0])
+        state = list(self.initial_contact)
+        for t, s, on in events:
+            state[SUPPORTS.index(s)] = on
+            out.append((float(t), tuple(state)))
+        return out
+
+    def contact_at(self, t):
+        """The contact state at time t inside a step (for t at a switch: the state after it)."""
+        state = self.initial_contact
+        for t_c, on in self.history():
+            if t_c <= t:
+                state = on
+        return state
+
+    def outputs_at(self, ts) -> dict:
+        """Outputs at times ts inside the steps (at a switch or communication time: the value at
+        the end of the segment that ends there)."""
+        ts = np.asarray(ts, float)
+        rows = []
+        for t in ts:
+            seg = next((sg for sg in self.segments if sg.t0 < t <= sg.t1), None)
+            if seg is None:
+                seg = self.segments[0]
+            x = seg.x0 if t == seg.t0 else seg.sol(t)
+            k = seg.k
+            u = self.values[k] + self.slopes[k] * (t - self.times[k])
+            rows.append(contact_outputs(self.p, x, u, self.slopes[k], seg.on, self.bilateral))
+        return {name: np.array([r[name] for r in rows]) for name in rows[0]} | {"t": ts}
+
+    def describe(self) -> str:
+        lines = [f"start: {dict(zip(SUPPORTS, self.initial_contact))}"]
+        events = [(t, s, on, "inside a step") for t, s, on in self.switches]
+        events += [(t, s, on, "at a communication point") for t, s, on in self.decisions]
+        for t, s, on, where in sorted(events, key=lambda e: e[0]):
+            lines.append(f"t = {t:.15f} s: {s} {'touches down' if on else 'leaves'} ({where})")
+        return "\n".join(lines)
+
+
+def simulate_contact(p=None, times=None, values=None, slopes=None, q0=(0.0, 0.0, 0.0),
+                     qd0=(0.0, 0.0, 0.0), contact="unilateral", method=None, rtol=1e-12,
+                     atol=1e-15, max_step=np.inf) -> ContactRun:
+    """A co-simulation master's run under the unilateral (or bilateral) contact law.
+
+    times   communication points t_0 < t_1 < ... (the run starts at t_0)
+    values  values[k]: the 7 inputs the master sets at times[k] (values[0] are the start values)
+    slopes  slopes[k]: their derivatives set with them (first-order hold over the step; default
+            zero: held); the inputs over [t_k, t_k+1] are values[k] + slopes[k] (t - t_k)
+    Each step is integrated with solve_ivp, restarted at every contact switch it locates (event
+    functions g_s, see above); at each communication point the inputs' jump gives the damper
+    impulse and the contact state is decided afresh.
+    """
+    p = _params(p)
+    if contact not in ("unilateral", "bilateral"):
+        raise ValueError(f"contact must be 'unilateral' or 'bilateral', not {contact!r}")
+    bilateral = contact == "bilateral"
+    compliant = p["front_mount"] == "compliant"
+    if compliant and not bilateral and not p["c_2"] > 0.0:
+        raise ValueError("unilateral contact with the compliant mount needs c_2 > 0")
+    times = np.asarray(times, float)
+    nt = len(times)
+    values = np.asarray(values, float).reshape(nt, 7)
+    slopes = np.zeros((nt, 7)) if slopes is None else np.asarray(slopes, float).reshape(nt, 7)
+    if np.any(np.diff(times) <= 0.0):
+        raise ValueError("communication times must increase")
+    n = n_states(p)
+    systems = {}
+
+    def system(on):
+        if on not in systems:
+            systems[on] = contact_system(p, on)
+        return systems[on]
+
+    if method is None:
+        ev = np.linalg.eigvals(system(ALL_ON).A)
+        method = "Radau" if np.max(np.abs(ev)) > 1e4 else "DOP853"
+    J = step_jump_matrix(p)
+
+    # start: the touchdown test on the initial state (compliant: the pin unloaded); a pair on
+    # the ground starts with its pin at the static force balance
+    x = np.zeros(n)
+    x[:3], x[3:6] = q0, qd0
+    if bilateral:
+        x = initial_state(p, q0, qd0, values[0])
+        on = ALL_ON
+    else:
+        if compliant:
+            x[6] = unloaded_pin(p, x)
+        on = decide_contact(p, x, values[0], slopes[0])
+        if compliant and on[2]:
+            x[6] = initial_state(p, q0, qd0, values[0])[6]
+    initial_contact = on
+
+    def outputs(xx, u, ud, onn):
+        return contact_outputs(p, xx, u, ud, onn, bilateral)
+
+    first = outputs(x, values[0], slopes[0], on)
+    before = {name: [val] for name, val in first.items()}
+    after = {name: [val] for name, val in first.items()}
+    switches, decisions, impulses, segments = [], [], [], []
+
+    for k in range(nt - 1):
+        t_k, t_next = float(times[k]), float(times[k + 1])
+        u_k, s_k = values[k], slopes[k]
+        t_cur = t_k
+        stalls = 0
+        while True:
+            sysm = system(on)
+            c0 = sysm.B0 @ u_k + sysm.B1 @ s_k + sysm.e
+            c1 = sysm.B0 @ s_k
+            g0 = sysm.G0 + sysm.Gu @ u_k + sysm.Gud @ s_k
+            g1 = sysm.Gu @ s_k
+
+            def rhs(t, xx, A=sysm.A, c0=c0, c1=c1):
+                return A @ xx + c0 + c1 * (t - t_k)
+
+            events = []
+            if not bilateral:
+                for i in range(3):
+                    def ev(t, xx, i=i, Gx=sysm.Gx, g0=g0, g1=g1):
+                        tau = t - t_k
+                        r0 = Gx[2 * i] @ xx + g0[2 * i] + g1[2 * i] * tau
+                        r1 = Gx[2 * i + 1] @ xx + g0[2 * i + 1] + g1[2 * i + 1] * tau
+                        return min(r0, r1)
+
+                    ev.terminal = True
+                    ev.direction = -1.0 if on[i] else 1.0
+                    events.append(ev)
+            kwargs = {"jac": sysm.A} if method in ("Radau", "BDF") else {}
+            sol = scipy.integrate.solve_ivp(rhs, (t_cur, t_next), x, method=method, rtol=rtol,
+                                            atol=atol, dense_output=True, events=events or None,
+                                            max_step=max_step, **kwargs)
+            if not sol.success:
+                raise RuntimeError(f"solve_ivp failed on [{t_cur}, {t_next}]: {sol.message}")
+            t_stop = float(sol.t[-1])
+            segments.append(Segment(t_cur, t_stop, k, on, x.copy(), sol.sol))
+            x = sol.y[:, -1].copy()
+            if sol.status != 1:
+                break
+            fired = [i for i in range(len(events)) if len(sol.t_events[i])]
+            i = fired[0]
+            t_e = float(sol.t_events[i][0])
+            x = np.asarray(sol.y_events[i][0], float).copy()
+            new = list(on)
+            new[i] = not on[i]
+            on = tuple(new)
+            switches.append((t_e, SUPPORTS[i], on[i]))
+            stalls = stalls + 1 if t_e <= t_cur else 0
+            if stalls > 10:
+                raise RuntimeError(f"contact switches without progress at t = {t_e}")
+            t_cur = t_e
+            if t_cur >= t_next:
+                break
+
+        # the step ends: what the master reads before it sets the next inputs
+        u_end = u_k + s_k * (t_next - t_k)
+        for name, val in outputs(x, u_end, s_k, on).items():
+            before[name].append(val)
+        # the master sets the inputs of t_next: impulse, then the contact state afresh
+        u_new, s_new = values[k + 1], slopes[k + 1]
+        if np.any(u_new != u_end):
+            if bilateral:
+                x = x + J @ (u_new - u_end)
+            else:
+                x, used = unilateral_impulse(p, x, u_end, u_new)
+                for s, (dz, eff) in used.items():
+                    if dz != 0.0:
+                        impulses.append((t_next, s, dz, eff))
+        if not bilateral:
+            new = decide_contact(p, x, u_new, s_new)
+            for s, old_s, new_s in zip(SUPPORTS, on, new):
+                if old_s != new_s:
+                    decisions.append((t_next, s, new_s))
+            on = new
+        for name, val in outputs(x, u_new, s_new, on).items():
+            after[name].append(val)
+
+    before = {name: np.array(v) for name, v in before.items()}
+    after = {name: np.array(v) for name, v in after.items()}
+    before["t"] = after["t"] = times
+    return ContactRun(p, times, values, slopes, bilateral, initial_contact, before, after,
+                      switches, decisions, impulses, segments)
