@@ -133,6 +133,36 @@ def rough_road(t_end, h, seed=7, amp=0.012):
     return times, values
 
 
+def iso8608_road(road_class, speed, t_end, h, seed=1):
+    """An ISO 8608 road of class D, E or F (displacement PSD G_d(n) = G_d(n_0) (n/n_0)^-2,
+    n_0 = 0.1 cycle/m, the class's geometric mean G_d(n_0)), as a sum of 60 sines with random
+    phases over 0.05..3 cycles/m, independent tracks; at `speed` the master sets value and slope
+    at every communication point (a first-order hold)."""
+    gd0 = {"D": 1024e-6, "E": 4096e-6, "F": 16384e-6}[road_class]
+    rng = np.random.default_rng(seed)
+    n = np.linspace(0.05, 3.0, 60)
+    dn = n[1] - n[0]
+    amp = np.sqrt(2.0 * gd0 * (n / 0.1) ** -2 * dn)
+    phases = rng.uniform(0, 2 * math.pi, size=(3, len(n)))
+    w = 2 * math.pi * n
+
+    def z(track, x):
+        arg = w * x + phases[track]
+        return float(np.sum(amp * np.sin(arg))), float(np.sum(amp * w * np.cos(arg)))
+
+    times = ref.communication_times(t_end, h)
+    values, slopes = np.zeros((len(times), 7)), np.zeros((len(times), 7))
+    for k, t in enumerate(times):
+        xf, xr = 5.0 + speed * t, 5.0 + speed * t - WHEELBASE
+        for j, (track, x) in enumerate(((0, xr), (1, xr), (0, xf), (2, xf))):
+            zz, dz = z(track, x)
+            values[k, j], slopes[k, j] = zz, dz * speed
+    # the ground under each wheel measured from where it stands at the start
+    offset = values[0].copy()
+    values -= offset
+    return times, values, slopes
+
+
 def _scenarios():
     iv = ref.input_vector
     mars = {"g": MARS_G}
@@ -287,8 +317,7 @@ def test_outputs_and_contact_flags_match_the_reference(slaves, name):
     for side, got, refo in (("before", got_b, run.before), ("after", got_a, run.after)):
         assert_close(got, refo, f"{name} ({side} setting the inputs)")
         assert_flags(got, refo, run, f"{name} ({side})", skip_near_switch=(side == "before"))
-        for w in ("N_rl", "N_rr", "N_fl", "N_fr"):
-            assert np.min(got[w]) >= 0.0, f"{name}: {w} below zero: {np.min(got[w])}"
+        assert_contact_properties(got, scen, f"{name} ({side})")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -318,6 +347,48 @@ def test_switch_times_within_1e9_s(slaves, name):
         if have != want:
             bad.append(f"t_switch = {t_s:.12f} s, at {t_p - t_s:+.0e} s: FMU {have}, ref {want}")
     assert not bad, f"{name}: {len(bad)} of {len(expected)} probes wrong:\n" + "\n".join(bad)
+
+
+# ----------------------------------------------------------------------------------------------
+# 2b. properties over ISO 8608 roads on Mars (and the reference there too)
+# ----------------------------------------------------------------------------------------------
+def assert_contact_properties(got, scen, label):
+    """No load below zero; a support off the ground carries exactly zero (its dynamic force is
+    minus its static load); while every support is off the c.g. falls freely, y'' = -g."""
+    p = ref.default_params(**{k: v for k, v in scen.params.items() if k in REF_PARAMS})
+    W0 = ref.static_loads(p)
+    for w, flag in (("rl", "contact_rl"), ("rr", "contact_rr"), ("fl", "contact_f"),
+                    ("fr", "contact_f")):
+        N, F, on = got["N_" + w], got["F_" + w], got[flag].astype(bool)
+        assert np.min(N) >= 0.0, f"{label}: N_{w} below zero: {np.min(N)}"
+        assert np.all(N[~on] == 0.0), f"{label}: N_{w} not zero off the ground"
+        assert np.max(np.abs(F[~on] + W0["N_" + w]), initial=0.0) <= 1e-12 * W0["N_" + w], (
+            f"{label}: F_{w} off the ground is not minus its static load")
+    assert np.array_equal(got["lift_off"].astype(bool),
+                          ~(got["contact_rl"] & got["contact_rr"] & got["contact_f"]).astype(bool))
+    flying = ~(got["contact_rl"] | got["contact_rr"] | got["contact_f"]).astype(bool)
+    g = p["g"]
+    assert np.max(np.abs(got["y_ddot"][flying] + g), initial=0.0) <= 1e-12 * g, (
+        f"{label}: y'' is not -g while every support is off")
+    return int(np.sum(flying))
+
+
+ISO_CASES = [("D", 2.0), ("E", 1.0), ("E", 2.0), ("F", 1.0)]
+
+
+@pytest.mark.parametrize("road_class,speed", ISO_CASES)
+def test_iso8608_roads_on_mars(slaves, road_class, speed):
+    t, v, s = iso8608_road(road_class, speed, 2.0, 0.005, seed=ISO_CASES.index((road_class,
+                                                                                  speed)))
+    scen = Scenario(dict(g=MARS_G), t, v, s, foh=True)
+    run = scen.reference()
+    assert len(run.switches) >= 4, f"class {road_class} at {speed} m/s: hardly any switch"
+    got_b, got_a, _ = run_fmu(slaves(), scen)
+    label = f"ISO 8608 class {road_class} at {speed} m/s"
+    for side, got, refo in (("before", got_b, run.before), ("after", got_a, run.after)):
+        assert_contact_properties(got, scen, f"{label} ({side})")
+        assert_close(got, refo, f"{label} ({side})")
+        assert_flags(got, refo, run, f"{label} ({side})", skip_near_switch=(side == "before"))
 
 
 # ----------------------------------------------------------------------------------------------
