@@ -42,6 +42,10 @@ continuous, but the dampers transmit an impulse.  Integrating the equations of m
                                         + P_f 2 c_f c_2 / (2 c_f + c_2) dzbar.
   External loads F_y, M_x, M_z cause no jump.  (In first-order form the jump is B1 du; the
   self-test checks both, and the limit of ever faster ramps.)
+
+Unilateral wheel contact (wheels that push and never pull): the section at the end of this file;
+`simulate_contact` drives it as a co-simulation master would, with solve_ivp event location at
+every contact switch.
 """
 
 from __future__ import annotations

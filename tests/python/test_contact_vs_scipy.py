@@ -224,11 +224,11 @@ def set_inputs(s, scen, k):
         s.set_derivatives(**{n: float(scen.slopes[k, ref.INPUTS.index(n)]) for n in Z_INPUTS})
 
 
-def run_fmu(s, scen, contact=UNILATERAL, probes=None, times=None):
+def run_fmu(s, scen, contact=UNILATERAL, probes=None):
     """The master loop; returns (before, after) as {name: array} over the communication points,
     and, for probes {k: [t, ...]}, the flags read after fmi2DoStep from the state of point k
     (restored after each) to every t: {t: flags}."""
-    times = scen.times if times is None else times
+    times = scen.times
     params = dict(scen.params)
     if contact is not None:
         params["contact"] = contact

@@ -199,18 +199,22 @@ def test_dropped_heave_matches_closed_form(g):
         assert abs(t_s - t_lo) <= 1e-11, (t_s, t_lo)
     # the state on the grid: free fall, oscillator, free flight
     yy_lo, vv_lo = _sdof_state(tau_lo, y_free, v_td, wn, zeta)
-    t_next = t_lo + 2 * (vv_lo + 0.0) / g  # back at lift-off height after the parabola (if)
+    # the second flight ends at the next touchdown the run reports (checked up to there)
+    t_back = sw[6][0] if len(sw) > 6 else times[-1]
+    checked = 0
     for t, y in zip(times, run.before["y"]):
         if t <= t_td:
             y_ex = y0 - 0.5 * g * t * t
         elif t <= t_lo:
             y_ex = _sdof_state(t - t_td, y_free, v_td, wn, zeta)[0]
-        elif t <= min(t_next, 0.5) and y > y_free - 1e-9:
+        elif t <= t_back:
             tau = t - t_lo
             y_ex = yy_lo + vv_lo * tau - 0.5 * g * tau * tau
         else:
             break
+        checked += 1
         assert abs(y - y_ex) <= 1e-11, (t, y, y_ex)
+    assert checked >= 10
 
 
 def test_launched_heave_touches_down_at_the_quadratic_root():
