@@ -84,21 +84,29 @@ fn a_dropped_rover_falls_freely_and_touches_down_when_the_closed_form_says() {
 /// points.
 fn sampled_road(
     p: &Params,
+    ramps: bool,
     steps: &mut dyn FnMut() -> f64,
 ) -> (Vec<nalgebra::SVector<f64, 7>>, usize) {
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
     let road: Vec<[f64; 4]> = (0..200)
         .map(|_| std::array::from_fn(|_| 0.03 * (rng.next() - 0.5)))
         .collect();
+    // With ramps: a first-order hold with a slope of its own at every point.
+    let slopes: Vec<[f64; 4]> = (0..200)
+        .map(|_| std::array::from_fn(|_| if ramps { 0.6 * (rng.next() - 0.5) } else { 0.0 }))
+        .collect();
     let mut r = Rover::new(p.clone()).unwrap();
     let mut out = Vec::new();
     let mut airborne = 0;
-    for z in &road {
+    for (z, dz) in road.iter().zip(&slopes) {
         for (w, i) in [input::Z_RL, input::Z_RR, input::Z_FL, input::Z_FR]
             .iter()
             .enumerate()
         {
             r.set_input(*i, z[w]);
+            if ramps {
+                r.set_input_slope(*i, dz[w]);
+            }
         }
         // Steps that land exactly on the next 10 ms point.
         let mut left = 0.01;
@@ -130,32 +138,34 @@ fn the_answer_does_not_depend_on_the_communication_step() {
             ..Params::default()
         }),
     ] {
-        let (fine, airborne) = sampled_road(&p, &mut || 0.001);
-        // Wheels in the air at a good part of the 1 ms points.
-        assert!(airborne > 200, "{airborne}");
-        let (coarse, _) = sampled_road(&p, &mut || 0.01);
-        let mut rng = Rng(12345);
-        let (random, _) = sampled_road(&p, &mut || 0.0001 + 0.006 * rng.next());
-        let peak = fine.iter().map(|x| x.amax()).fold(0.0, f64::max);
-        let worst = fine
-            .iter()
-            .zip(&coarse)
-            .map(|(a, b)| (a - b).amax())
-            .fold(0.0, f64::max);
-        println!(
-            "airborne at {airborne} of 2000 points, peak {peak:.4e}, 1 ms vs 10 ms {worst:.2e}"
+        for ramps in [false, true] {
+            let (fine, airborne) = sampled_road(&p, ramps, &mut || 0.001);
+            // Wheels in the air at a good part of the 1 ms points.
+            assert!(airborne > 200, "{airborne}");
+            let (coarse, _) = sampled_road(&p, ramps, &mut || 0.01);
+            let mut rng = Rng(12345);
+            let (random, _) = sampled_road(&p, ramps, &mut || 0.0001 + 0.006 * rng.next());
+            let peak = fine.iter().map(|x| x.amax()).fold(0.0, f64::max);
+            let worst = fine
+                .iter()
+                .zip(&coarse)
+                .map(|(a, b)| (a - b).amax())
+                .fold(0.0, f64::max);
+            println!(
+            "ramps {ramps}: airborne at {airborne} of 2000 points, peak {peak:.4e}, 1 ms vs 10 ms {worst:.2e}"
         );
-        for (k, ((a, b), c)) in fine.iter().zip(&coarse).zip(&random).enumerate() {
-            assert!(
-                (a - b).amax() < 1e-9 * peak,
-                "10 ms at {k}: {:e}",
-                (a - b).amax()
-            );
-            assert!(
-                (a - c).amax() < 1e-9 * peak,
-                "random at {k}: {:e}",
-                (a - c).amax()
-            );
+            for (k, ((a, b), c)) in fine.iter().zip(&coarse).zip(&random).enumerate() {
+                assert!(
+                    (a - b).amax() < 1e-9 * peak,
+                    "10 ms at {k}: {:e}",
+                    (a - b).amax()
+                );
+                assert!(
+                    (a - c).amax() < 1e-9 * peak,
+                    "random at {k}: {:e}",
+                    (a - c).amax()
+                );
+            }
         }
     }
 }

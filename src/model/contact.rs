@@ -294,7 +294,7 @@ impl ContactModel {
         let cubic = Hermite::new(g0, d0, g1, d1, len);
         let sys = self.system(mask);
         let eval = |tau: f64| -> (f64, f64, VecX) {
-            let xt = propagate(sys, x0, &(u0 + ud * tau), ud, tau);
+            let xt = propagate(sys, x0, u0, ud, tau);
             let (g, dg) = self.switching(mask, &xt, &(u0 + ud * tau), ud);
             (g[s][f], dg[s][f], xt)
         };
