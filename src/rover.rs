@@ -58,29 +58,15 @@ impl RoverFmu {
         }
     }
 
-    /// Bilateral contact: after a step, the first wheel load of the run below zero is reported
-    /// once (the linear model pulls at the ground there; unilateral contact models it).
-    #[inline]
-    fn watch_loads(&mut self) {
-        if self.warned {
-            return;
-        }
-        if let Some(r) = &self.rover {
-            if let Some(w) = r.negative_load() {
-                self.report_negative_load(w);
-            }
-        }
-    }
-
+    /// Bilateral contact: the first wheel load of the run below zero that the outputs show is
+    /// reported once (the linear model pulls at the ground there; unilateral contact models it).
     #[cold]
     #[inline(never)]
-    fn report_negative_load(&mut self, wheel: usize) {
+    fn report_negative_load(&mut self) {
         const WHEELS: [&str; 4] = ["rear-left", "rear-right", "front-left", "front-right"];
         self.warned = true;
-        let load = self
-            .rover
-            .as_ref()
-            .map_or(0.0, |r| r.outputs().loads[wheel]);
+        let wheel = self.out.loads.iter().position(|&l| l < 0.0).unwrap_or(0);
+        let load = self.out.loads[wheel];
         self.warning = Some(format!(
             "the {} wheel's load is {} N, below zero: the wheel would leave the ground, and the \
              linear (bilateral) model pulls it to the ground instead; contact = unilateral \
@@ -130,7 +116,6 @@ impl RoverFmu {
         *rover = r;
         self.pending = false;
         self.out_valid = false;
-        self.watch_loads();
         Ok(())
     }
 
@@ -623,6 +608,10 @@ impl Model for RoverFmu {
         if !self.out_valid {
             self.out = self.rover()?.outputs();
             self.out_valid = true;
+            // Where the loads are computed anyway: the step itself carries no check.
+            if !self.warned && self.out.lift_off && self.params.contact == Contact::Bilateral {
+                self.report_negative_load();
+            }
         }
         Ok(())
     }
@@ -644,7 +633,6 @@ impl Model for RoverFmu {
         match self.rover.as_mut().map(|r| r.step(h)) {
             Some(Ok(())) => {
                 self.out_valid = false;
-                self.watch_loads();
                 Ok(())
             }
             Some(Err(e)) => Err(refused(e)),

@@ -2318,8 +2318,9 @@ fn unilateral_contact_through_the_fmu() {
     assert!(col.iter().all(|&d| d == 0.0), "d/dz_rl {col:?}");
 }
 
-/// Under bilateral contact a wheel load that goes below zero is reported once per run as a
-/// warning (logStatusWarning) naming the wheel and the unilateral law; the step is fmi2OK.
+/// Under bilateral contact a wheel load below zero in the outputs a master reads is reported
+/// once per run as a warning (logStatusWarning) naming the wheel and the unilateral law; the
+/// calls are fmi2OK.
 #[test]
 fn bilateral_contact_warns_once_when_a_wheel_would_lift_off() {
     let fmu = load();
@@ -2328,6 +2329,8 @@ fn bilateral_contact_warns_once_when_a_wheel_would_lift_off() {
     ok(&inst, inst.init(0.0), "init");
     for _ in 0..200 {
         step(&inst, 0.001);
+        let (s, _) = inst.get_real(&["N_fl"]);
+        ok(&inst, s, "fmi2GetReal");
     }
     let warnings: Vec<_> = inst
         .messages()
@@ -2345,6 +2348,7 @@ fn bilateral_contact_warns_once_when_a_wheel_would_lift_off() {
     set_reals(&inst, &THESIS_RUN);
     ok(&inst, inst.init(0.0), "init");
     step(&inst, 0.001);
+    inst.reals(&["N_fl"]);
     let n = inst
         .messages()
         .iter()

@@ -526,7 +526,11 @@ impl<M: Model> Instance<M> {
         self.now
             .model
             .update()
-            .map_err(|e| error(format!("{function}: {e}")))
+            .map_err(|e| error(format!("{function}: {e}")))?;
+        if let Some(w) = self.now.model.take_warning() {
+            self.log(Status::Warning, &format!("{function}: {w}"));
+        }
+        Ok(())
     }
 
     /// fmi2GetReal.
@@ -924,9 +928,6 @@ impl<M: Model> Instance<M> {
                 .unwrap_or_else(|| step_failed(t, e)));
         }
         self.now.time = end;
-        if let Some(w) = self.now.model.take_warning() {
-            self.log(Status::Warning, &format!("{function}: {w}"));
-        }
         Ok(())
     }
 

@@ -219,8 +219,11 @@ impl ContactModel {
         let n = n as u64;
         let mut xc = *x;
         let mut t = 0.0;
-        let (g, _) = self.switching(support::ALL, &xc, u0, ud);
+        // The switching functions' signs do not depend on the system they are evaluated under,
+        // their rates do: the start's evaluation is reused when its system is the one in force.
+        let (g, dg) = self.switching(support::ALL, &xc, u0, ud);
         let mut signs = signs_of(&g);
+        let mut here = Some((support::ALL, g, dg));
         let mut switches = 0u32;
         for k in 0..n {
             let t_end = if k + 1 == n { h } else { (k + 1) as f64 * dt };
@@ -237,7 +240,10 @@ impl ContactModel {
                 if !x_end.iter().all(|v| v.is_finite()) {
                     return Err(StepError::NonFinite);
                 }
-                let (g0, d0) = self.switching(mask, &xc, &ut, ud);
+                let (g0, d0) = match here.take() {
+                    Some((m, g, d)) if m == mask => (g, d),
+                    _ => self.switching(mask, &xc, &ut, ud),
+                };
                 let (g1, d1) = self.switching(mask, &x_end, &(u0 + ud * t_end), ud);
                 let mut first: Option<(f64, usize, VecX)> = None;
                 for s in 0..NS {
@@ -258,6 +264,7 @@ impl ContactModel {
                     None => {
                         xc = x_end;
                         t = t_end;
+                        here = Some((mask, g1, d1));
                         break;
                     }
                     Some((tau, i, xt)) => {
@@ -291,6 +298,11 @@ impl ContactModel {
         // At the start the function is on its side by definition (it may sit at zero, having
         // just crossed).
         let g0 = if side(g0) { g0 } else { 0.0 };
+        // Both ends well on the side: the cubic stays there (|h10|, |h11| <= 4/27 bound the
+        // rate terms of the Hermite basis), the usual case, decided without the cubic.
+        if side(g1) && g0.abs().min(g1.abs()) > 4.0 / 27.0 * (d0.abs() + d1.abs()) * len {
+            return None;
+        }
         let cubic = Hermite::new(g0, d0, g1, d1, len);
         let sys = self.system(mask);
         let eval = |tau: f64| -> (f64, f64, VecX) {

@@ -126,6 +126,9 @@ impl Rover {
     /// the last communication point.
     fn settled(&self, c: &ContactModel) -> VecX {
         let before = self.sys.physical(&self.xi, &self.u_cp);
+        if self.u == self.u_cp {
+            return before;
+        }
         c.impulse(&before, &self.u_cp, &self.u)
     }
 
@@ -212,18 +215,6 @@ impl Rover {
                 o
             }
         }
-    }
-
-    /// Bilateral contact: the first wheel (rl, rr, fl, fr) whose linear load is below zero now.
-    #[inline]
-    pub fn negative_load(&self) -> Option<usize> {
-        if self.contact.is_some() {
-            return None;
-        }
-        let n = self
-            .sys
-            .loads_shifted(&self.xi, &self.u, &self.ud, self.ramp);
-        n.iter().position(|&l| l < 0.0)
     }
 
     /// The time derivatives of the Real outputs (in the present contact state).
@@ -326,12 +317,12 @@ impl Rover {
     #[cold]
     #[inline(never)]
     fn step_unilateral(&mut self, h: f64) -> Result<(), StepError> {
-        let c = self.contact.clone().expect("unilateral");
         let u_end = self.u + self.ud * h;
         if !all_finite(&u_end) {
             return Err(StepError::NonFinite);
         }
-        let mut x = self.settled(&c);
+        let c = self.contact.as_deref().expect("unilateral");
+        let mut x = self.settled(c);
         self.switches += c.advance(&mut self.cache, &mut x, (&self.u, &self.ud), h)? as u64;
         self.u = u_end;
         self.u_cp = u_end;

@@ -503,30 +503,6 @@ impl System {
         Outputs::from_vector(&VecY::from_column_slice(&y))
     }
 
-    /// The wheel loads [rl, rr, fl, fr] alone, as [`System::outputs_shifted`] computes them.
-    #[inline]
-    pub fn loads_shifted(&self, xi: &VecX, u: &VecU, ud: &VecU, ramp: bool) -> [f64; 4] {
-        let m = &self.out;
-        let mut n = [0.0; 4];
-        for (w, l) in n.iter_mut().enumerate() {
-            let r = 14 + w;
-            let mut v = m.y0[r];
-            for j in 0..NX {
-                v += m.cx[(r, j)] * xi[j];
-            }
-            for j in 0..NU {
-                v += self.fu[j][r] * u[j];
-            }
-            if ramp {
-                for j in 0..NU {
-                    v += m.dd[(r, j)] * ud[j];
-                }
-            }
-            *l = v;
-        }
-        n
-    }
-
     /// All outputs from the physical state x, the inputs u and their slopes ud.
     pub fn outputs(&self, x: &VecX, u: &VecU, ud: &VecU) -> Outputs {
         let m = &self.out;
