@@ -533,7 +533,11 @@ impl<M: Model> Instance<M> {
         self.now
             .model
             .update()
-            .map_err(|e| error(format!("{function}: {e}")))
+            .map_err(|e| error(format!("{function}: {e}")))?;
+        if let Some(w) = self.now.model.take_warning() {
+            self.log(Status::Warning, &format!("{function}: {w}"));
+        }
+        Ok(())
     }
 
     /// fmi2GetReal.
