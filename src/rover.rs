@@ -273,7 +273,7 @@ static INFO: ModelInfo = ModelInfo {
     units: &UNITS,
     enumerations: &ENUMS,
     default_experiment: (0.0, 2.0, 0.001),
-    documentation_html: include_str!("rover_doc.html"),
+    documentation: include_str!("../docs/rover.md"),
 };
 
 macro_rules! param {
@@ -515,6 +515,13 @@ fn read_vec<const N: usize>(r: &mut Reader) -> Result<nalgebra::SVector<f64, N>,
 impl Model for RoverFmu {
     fn info() -> &'static ModelInfo {
         &INFO
+    }
+
+    fn parameter_rules() -> Vec<(&'static str, String)> {
+        crate::model::RULES
+            .iter()
+            .map(|r| (r.name, r.text()))
+            .collect()
     }
 
     fn variables() -> &'static [Variable<Self>] {

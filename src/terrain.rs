@@ -5,6 +5,7 @@
 
 use crate::fmi2::serial::{Reader, Writer};
 use crate::fmi2::Model;
+use crate::model::Rule;
 use crate::variables::Causality::{Output, Parameter};
 use crate::variables::Initial::{Calculated, Exact};
 use crate::variables::Variability::{Continuous, Fixed};
@@ -142,26 +143,27 @@ pub struct TerrainFmu {
     roads_key: Option<(i32, i32)>,
 }
 
+/// A validity rule: the parameter's name, how to read it, its rule.
+pub type TerrainRule = (&'static str, fn(&TerrainParams) -> f64, Rule);
+
+/// The terrain's validity rules, checked in this order; the documentation lists the same table.
+pub static RULES: [TerrainRule; 6] = [
+    ("speed", |p| p.speed, Rule::NonNegative),
+    ("wheelbase", |p| p.wheelbase, Rule::Positive),
+    ("x_start", |p| p.x_start, Rule::Finite),
+    ("height", |p| p.height, Rule::Finite),
+    ("length", |p| p.length, Rule::Positive),
+    ("feature_start", |p| p.feature_start, Rule::Finite),
+];
+
 impl TerrainFmu {
     fn validate(&self) -> Result<(), String> {
-        let p = &self.p;
-        for (name, v) in [
-            ("speed", p.speed),
-            ("x_start", p.x_start),
-            ("height", p.height),
-            ("feature_start", p.feature_start),
-        ] {
-            if !v.is_finite() {
-                return Err(format!("parameter {name} = {v} must be finite"));
+        for (name, get, rule) in &RULES {
+            let v = get(&self.p);
+            if !rule.admits(v) {
+                let rule = if v.is_finite() { *rule } else { Rule::Finite };
+                return Err(format!("parameter {name} = {v} {rule}"));
             }
-        }
-        for (name, v) in [("wheelbase", p.wheelbase), ("length", p.length)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("parameter {name} = {v} must be > 0"));
-            }
-        }
-        if p.speed < 0.0 {
-            return Err(format!("parameter speed = {} must be >= 0", p.speed));
         }
         Ok(())
     }
@@ -383,7 +385,7 @@ static INFO: ModelInfo = ModelInfo {
     units: &UNITS,
     enumerations: &ENUMS,
     default_experiment: (0.0, 2.0, 0.001),
-    documentation_html: include_str!("terrain_doc.html"),
+    documentation: include_str!("../docs/terrain.md"),
 };
 
 macro_rules! real {
@@ -576,6 +578,13 @@ static VARS: [Variable<TerrainFmu>; 15] = [
 impl Model for TerrainFmu {
     fn info() -> &'static ModelInfo {
         &INFO
+    }
+
+    fn parameter_rules() -> Vec<(&'static str, String)> {
+        RULES
+            .iter()
+            .map(|(name, _, rule)| (*name, format!("{name} {rule}")))
+            .collect()
     }
 
     fn variables() -> &'static [Variable<Self>] {

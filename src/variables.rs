@@ -174,8 +174,9 @@ pub struct ModelInfo {
     pub enumerations: &'static [EnumType],
     /// Default experiment: start, stop, step.
     pub default_experiment: (f64, f64, f64),
-    /// Longer documentation in HTML (equations, references), for documentation/index.html.
-    pub documentation_html: &'static str,
+    /// The model's documentation in Markdown (quick start, physics: docs/ in the repository),
+    /// rendered into documentation/index.html.
+    pub documentation: &'static str,
 }
 
 impl ModelInfo {

@@ -40,9 +40,9 @@ if [ "$sum1" != "$sum2" ]; then
   exit 1
 fi
 echo "rebuilt FMU is byte-identical: sha256 $sum1"
-if ! git diff --quiet -- modelDescription/ 2>/dev/null; then
-  echo "modelDescription/modelDescription.xml changed when rebuilt: commit the generated file" >&2
-  git --no-pager diff --stat -- modelDescription/ >&2
+if ! git diff --quiet -- modelDescription/ docs/variables.md 2>/dev/null; then
+  echo "modelDescription/ or docs/variables.md changed when rebuilt: commit the generated files" >&2
+  git --no-pager diff --stat -- modelDescription/ docs/variables.md >&2
   exit 1
 fi
 

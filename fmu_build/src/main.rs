@@ -1,12 +1,13 @@
 //! Builds MarsRover.fmu and Terrain.fmu: compiles each FMU's shared library in release mode, writes
-//! modelDescription.xml and documentation/index.html from the variable table, checks that the
+//! modelDescription.xml and documentation/index.html from the variable table (and the checked-in
+//! copies: modelDescription/ and docs/variables.md), checks that the
 //! library accepts the description's GUID, and zips the archive deterministically (the same
 //! sources give the same bytes).
 //!
 //! ```text
 //! cargo run --release -p fmu_build              # build target/fmu/MarsRover.fmu
 //! cargo run --release -p fmu_build -- --demo    # ... and run the thesis experiment through it
-//! cargo run --release -p fmu_build -- --check   # fail if modelDescription/ is not current
+//! cargo run --release -p fmu_build -- --check   # fail if modelDescription/ or docs/variables.md is stale
 //! ```
 
 #[path = "../../tests/common/host.rs"]
@@ -40,9 +41,14 @@ fn run() -> Result<(), String> {
         .unwrap_or_else(|| root.join("target"));
     let rover_xml = root.join("modelDescription/modelDescription.xml");
     let terrain_xml = root.join("modelDescription/Terrain/modelDescription.xml");
+    let variables_md = root.join("docs/variables.md");
     if args.iter().any(|a| a == "--check") {
-        check::<RoverFmu>(&rover_xml)?;
-        return check::<TerrainFmu>(&terrain_xml);
+        check(&rover_xml, &description::model_description::<RoverFmu>())?;
+        check(
+            &terrain_xml,
+            &description::model_description::<TerrainFmu>(),
+        )?;
+        return check(&variables_md, &description::variables_markdown());
     }
     let cargo = !args.iter().any(|a| a == "--no-cargo");
     // Each model's library is built in a target directory of its own (the exported model is a
@@ -64,15 +70,17 @@ fn run() -> Result<(), String> {
     )?;
     let rover_dir = package::<RoverFmu>(&target, &rover_lib, &rover_xml)?;
     package::<TerrainFmu>(&target, &terrain_lib, &terrain_xml)?;
+    write(&variables_md, description::variables_markdown().as_bytes())?;
+    println!("wrote {}", variables_md.display());
     if args.iter().any(|a| a == "--demo") {
         thesis::demo(&rover_dir)?;
     }
     Ok(())
 }
 
-fn check<M: Model>(checked_in: &Path) -> Result<(), String> {
+fn check(checked_in: &Path, generated: &str) -> Result<(), String> {
     let current = std::fs::read_to_string(checked_in).unwrap_or_default();
-    if current != description::model_description::<M>() {
+    if current != generated {
         return Err(format!(
             "{} is not current: run `cargo run --release -p fmu_build`",
             checked_in.display()

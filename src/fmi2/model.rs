@@ -10,6 +10,9 @@ pub trait Model: Clone + Send + Sized + 'static {
     fn info() -> &'static ModelInfo;
     /// The variable table.
     fn variables() -> &'static [Variable<Self>];
+    /// The parameters' validity rules as a user reads them, (parameter name, rule), from the
+    /// table the model's validation checks: for the documentation.
+    fn parameter_rules() -> Vec<(&'static str, String)>;
     /// The GUID of the model description (derived from its content, computed once).
     fn guid() -> &'static str;
     /// Start-value assignments (by variable name) that cover the model's structural variants,

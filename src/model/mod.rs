@@ -19,7 +19,7 @@ pub mod system;
 
 pub use discrete::{Cache, Discretisation};
 pub use modal::Modal;
-pub use params::{units, Coupling, FrontMount, ParamError, Params, Rule, Solver};
+pub use params::{units, Coupling, FrontMount, ParamError, ParamRule, Params, Rule, Solver, RULES};
 pub use system::{input, Outputs, System, VecU, VecX, NU, NX};
 
 use std::fmt;

@@ -1,4 +1,5 @@
-//! Vehicle parameters, their thesis defaults (model.md section 6) and their validation.
+//! Vehicle parameters, their thesis defaults and their validation (one rule table, [`RULES`],
+//! that both [`Params::validate`] and the generated documentation read).
 
 use std::fmt;
 
@@ -18,7 +19,7 @@ pub mod units {
     pub const G_MARS: f64 = 3.720_76;
 }
 
-/// How the roll and pitch equations are coupled (model.md section 2).
+/// How the roll and pitch equations are coupled (docs/rover.md, "Coupling").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Coupling {
     /// Equations (15) of the thesis, the Appendix A listing: no roll-pitch cross terms.
@@ -168,6 +169,19 @@ pub enum Rule {
     AxleDamping,
 }
 
+impl Rule {
+    /// Whether a value keeps the rule on its own (every rule implies finiteness);
+    /// [`Rule::AxleDamping`] also needs the other parameters: see [`Params::validate`].
+    pub fn admits(self, value: f64) -> bool {
+        value.is_finite()
+            && match self {
+                Rule::Finite | Rule::AxleDamping => true,
+                Rule::Positive => value > 0.0,
+                Rule::NonNegative => value >= 0.0,
+            }
+    }
+}
+
 impl fmt::Display for Rule {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
@@ -179,6 +193,74 @@ impl fmt::Display for Rule {
             }
         })
     }
+}
+
+/// One validity rule of the table: a parameter (by its name in the FMU's variable table), how
+/// to read it, its rule, and whether it applies only with the compliant front mount.
+#[derive(Clone, Copy, Debug)]
+pub struct ParamRule {
+    /// The parameter's name.
+    pub name: &'static str,
+    /// Reads its value.
+    pub value: fn(&Params) -> f64,
+    /// The rule.
+    pub rule: Rule,
+    /// Checked only with `front_mount = compliant`.
+    pub compliant_only: bool,
+}
+
+impl ParamRule {
+    /// The rule as a user reads it, e.g. "m_r must be > 0" or "with front_mount = compliant:
+    /// k_2 must be > 0".
+    pub fn text(&self) -> String {
+        match (self.rule, self.compliant_only) {
+            (Rule::AxleDamping, _) => Rule::AxleDamping.to_string(),
+            (rule, true) => format!("with front_mount = compliant, {} {rule}", self.name),
+            (rule, false) => format!("{} {rule}", self.name),
+        }
+    }
+}
+
+macro_rules! rules {
+    ($($name:literal $field:ident $rule:ident $($compliant:ident)?),* $(,)?) => {
+        /// Every validity rule of the parameters, in the order they are checked.
+        pub static RULES: &[ParamRule] = &[$(ParamRule {
+            name: $name,
+            value: |p| p.$field,
+            rule: Rule::$rule,
+            compliant_only: rules!(@c $($compliant)?),
+        }),*];
+    };
+    (@c) => { false };
+    (@c compliant) => { true };
+}
+
+rules! {
+    "m_r" m_r Positive,
+    "I_xx" i_xx Positive,
+    "I_zz" i_zz Positive,
+    "a" a Positive,
+    "b" b Positive,
+    "l_1" l_1 Positive,
+    "l_2" l_2 Positive,
+    "h" h Positive,
+    "g" g NonNegative,
+    "k_r" k_r NonNegative,
+    "k_f" k_f NonNegative,
+    "c_r" c_r NonNegative,
+    "c_f" c_f NonNegative,
+    "k_2" k_2 NonNegative,
+    "c_2" c_2 NonNegative,
+    "solver_step" solver_step Positive,
+    "y_0" y_0 Finite,
+    "theta_x_0" theta_x_0 Finite,
+    "theta_z_0" theta_z_0 Finite,
+    "y_dot_0" y_dot_0 Finite,
+    "theta_x_dot_0" theta_x_dot_0 Finite,
+    "theta_z_dot_0" theta_z_dot_0 Finite,
+    // The mount's spring and the axle's damping make y_a a well-posed first-order state.
+    "k_2" k_2 Positive compliant,
+    "c_2" c_2 AxleDamping compliant,
 }
 
 /// A parameter that breaks a rule: its name (as in the FMU's variable table), value and the rule.
@@ -201,58 +283,22 @@ impl fmt::Display for ParamError {
 impl std::error::Error for ParamError {}
 
 impl Params {
-    /// Checks every rule; the first broken one is returned, naming the parameter.
+    /// Checks every rule of [`RULES`]; the first broken one is returned, naming the parameter.
     pub fn validate(&self) -> Result<(), ParamError> {
-        use Rule::*;
-        let checks: [(&'static str, f64, Rule); 22] = [
-            ("m_r", self.m_r, Positive),
-            ("I_xx", self.i_xx, Positive),
-            ("I_zz", self.i_zz, Positive),
-            ("a", self.a, Positive),
-            ("b", self.b, Positive),
-            ("l_1", self.l_1, Positive),
-            ("l_2", self.l_2, Positive),
-            ("h", self.h, Positive),
-            ("g", self.g, NonNegative),
-            ("k_r", self.k_r, NonNegative),
-            ("k_f", self.k_f, NonNegative),
-            ("c_r", self.c_r, NonNegative),
-            ("c_f", self.c_f, NonNegative),
-            ("k_2", self.k_2, NonNegative),
-            ("c_2", self.c_2, NonNegative),
-            ("solver_step", self.solver_step, Positive),
-            ("y_0", self.y_0, Finite),
-            ("theta_x_0", self.theta_x_0, Finite),
-            ("theta_z_0", self.theta_z_0, Finite),
-            ("y_dot_0", self.y_dot_0, Finite),
-            ("theta_x_dot_0", self.theta_x_dot_0, Finite),
-            ("theta_z_dot_0", self.theta_z_dot_0, Finite),
-        ];
-        for (name, value, rule) in checks {
-            let broken = !value.is_finite()
-                || match rule {
-                    Positive => value <= 0.0,
-                    NonNegative => value < 0.0,
-                    _ => false,
+        let compliant = self.front_mount == FrontMount::Compliant;
+        for r in RULES.iter().filter(|r| compliant || !r.compliant_only) {
+            let value = (r.value)(self);
+            let axle_damped = r.rule != Rule::AxleDamping || self.c_2 + 2.0 * self.c_f > 0.0;
+            if !(r.rule.admits(value) && axle_damped) {
+                let rule = if value.is_finite() {
+                    r.rule
+                } else {
+                    Rule::Finite
                 };
-            if broken {
-                let rule = if value.is_finite() { rule } else { Finite };
-                return Err(ParamError { name, value, rule });
-            }
-        }
-        if self.front_mount == FrontMount::Compliant {
-            if self.k_2 <= 0.0 {
                 return Err(ParamError {
-                    name: "k_2",
-                    value: self.k_2,
-                    rule: Positive,
-                });
-            }
-            if self.c_2 + 2.0 * self.c_f <= 0.0 {
-                return Err(ParamError {
-                    name: "c_2",
-                    value: self.c_2,
-                    rule: AxleDamping,
+                    name: r.name,
+                    value,
+                    rule,
                 });
             }
         }
@@ -281,7 +327,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn defaults_are_the_exact_conversions_of_model_md() {
+    fn defaults_are_the_exact_conversions_of_the_thesis_values() {
         let p = Params::default();
         let close = |x: f64, y: f64| (x - y).abs() <= 1e-15 * y.abs();
         assert!(close(p.m_r, 22.18273246455367));
@@ -343,6 +389,65 @@ mod tests {
             ..Params::default()
         };
         assert_eq!(p.validate().unwrap_err().rule, Rule::AxleDamping);
+    }
+
+    #[test]
+    fn every_rule_of_the_table_refuses_its_bad_values() {
+        // A value breaking each rule, written into the field through the variable-table name.
+        let set = |p: &mut Params, name: &str, v: f64| match name {
+            "m_r" => p.m_r = v,
+            "I_xx" => p.i_xx = v,
+            "I_zz" => p.i_zz = v,
+            "a" => p.a = v,
+            "b" => p.b = v,
+            "l_1" => p.l_1 = v,
+            "l_2" => p.l_2 = v,
+            "h" => p.h = v,
+            "g" => p.g = v,
+            "k_r" => p.k_r = v,
+            "k_f" => p.k_f = v,
+            "c_r" => p.c_r = v,
+            "c_f" => p.c_f = v,
+            "k_2" => p.k_2 = v,
+            "c_2" => p.c_2 = v,
+            "solver_step" => p.solver_step = v,
+            "y_0" => p.y_0 = v,
+            "theta_x_0" => p.theta_x_0 = v,
+            "theta_z_0" => p.theta_z_0 = v,
+            "y_dot_0" => p.y_dot_0 = v,
+            "theta_x_dot_0" => p.theta_x_dot_0 = v,
+            "theta_z_dot_0" => p.theta_z_dot_0 = v,
+            _ => panic!("no parameter {name}"),
+        };
+        for r in RULES.iter().filter(|r| r.rule != Rule::AxleDamping) {
+            let bad: &[f64] = match r.rule {
+                Rule::Positive => &[0.0, -1.0, f64::NAN],
+                Rule::NonNegative => &[-1e-9, f64::NEG_INFINITY],
+                _ => &[f64::NAN, f64::INFINITY],
+            };
+            for &v in bad {
+                let mut p = Params::default();
+                if r.compliant_only {
+                    p.front_mount = FrontMount::Compliant;
+                }
+                set(&mut p, r.name, v);
+                let e = p.validate().unwrap_err();
+                assert_eq!(e.name, r.name, "{} = {v}", r.name);
+                // The read-back goes through the table's own accessor.
+                assert!((r.value)(&p).to_bits() == v.to_bits());
+            }
+            // The boundary value a NonNegative rule allows.
+            if r.rule == Rule::NonNegative {
+                let mut p = Params::default();
+                set(&mut p, r.name, 0.0);
+                assert!(p.validate().is_ok(), "{} = 0", r.name);
+            }
+        }
+        assert_eq!(
+            RULES.iter().map(|r| r.text()).collect::<Vec<_>>()[0],
+            "m_r must be > 0"
+        );
+        assert_eq!(RULES.last().unwrap().text(), Rule::AxleDamping.to_string());
     }
 
     #[test]
