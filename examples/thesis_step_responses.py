@@ -11,8 +11,8 @@ and reads the thesis's figures off the 0.02 s printout as the thesis did:
 
 - the ratio of the first two peaks of the vertical response (thesis: Xn/Xn+1 = 2.1),
 - the periods of oscillation (first return to a peak) of the vertical, pitch and roll responses
-  (thesis: 0.2 s vertical and pitch, 0.24 s roll; model.md notes that the listing does not give
-  the 0.24 s roll period stated in the prose).
+  (thesis: 0.2 s vertical and pitch, 0.24 s roll; the thesis's own listing does not give the
+  0.24 s roll period stated in its prose).
 
 Writes DIR/fig14_vertical_step_response.png and DIR/fig15_roll_pitch_step_response.png (DIR
 defaults to target/examples).  --quick changes nothing but the figures' resolution (the run takes
@@ -106,7 +106,8 @@ def plot(euler, exact, out: Path, dpi: int):
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="lower-resolution figures")
+    ap.add_argument("--quick", action="store_true",
+                    help="only lower-resolution figures (70 dpi); the same simulations")
     ap.add_argument("--out", default=None, help="directory for the PNGs (target/examples)")
     args = ap.parse_args(argv)
     out = rc.out_dir(args.out)

@@ -3,7 +3,7 @@
 //!
 //! Every value that is checked is checked against a reference that does not come from the FMU
 //! itself: closed-form solutions of the symmetric vehicle (whose vertical, roll and pitch motions
-//! decouple into three damped oscillators), e^{A t} of the system assembled from model.md for the
+//! decouple into three damped oscillators), e^{A t} of the system assembled from the documented equations (docs/rover.md) for the
 //! asymmetric default vehicle, an independent forward-Euler recursion, finite differences, the
 //! same FMU run without the call under test, and the rules of the standard.
 //!
@@ -21,10 +21,10 @@ use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 
 // ---------------------------------------------------------------------------------------------
-// Variables and constants of the contract (interface.md, model.md)
+// Variables and constants of the interface (docs/variables.md, docs/rover.md)
 // ---------------------------------------------------------------------------------------------
 
-/// Every Real output and every input, in the order of interface.md.
+/// Every Real output and every input, in the order of the interface table (docs/variables.md).
 use host::{INPUTS, REAL_OUTPUTS as OUTPUTS};
 
 /// The physical state as outputs: displacements, then rates.
@@ -56,14 +56,14 @@ const PENDING_STATUS: c_int = 1;
 const LAST_SUCCESSFUL_TIME: c_int = 2;
 const TERMINATED: c_int = 3;
 
-/// The thesis run (model.md, notes): y = 0.041 ft, theta_x = 0.016 rad, theta_z = 0.0293 rad.
+/// The thesis run (its Figures 14 and 15): y = 0.041 ft, theta_x = 0.016 rad, theta_z = 0.0293 rad.
 const THESIS_RUN: [(&str, f64); 3] = [
     ("y_0", 0.041 * 0.3048),
     ("theta_x_0", 0.016),
     ("theta_z_0", 0.0293),
 ];
 
-/// Defaults of model.md section 6 used to check derived outputs.
+/// The documented defaults (docs/rover.md, "Parameters") used to check derived outputs.
 const B_DEFAULT: f64 = 0.88265;
 const A_DEFAULT: f64 = 0.56515;
 const L1_DEFAULT: f64 = 0.5334;
@@ -384,7 +384,7 @@ impl Sym {
     }
 
     /// Every Real output (OUTPUTS order) from the motion [q, q', q''] per DOF and the ground
-    /// z, z' under [rl, rr, fl, fr], by model.md section 2 and 5 (pinned axle).
+    /// z, z' under [rl, rr, fl, fr], by docs/rover.md, "Wheels" and "Outputs" (pinned axle).
     fn outputs(&self, dof: [[f64; 3]; 3], z: [f64; 4], zd: [f64; 4]) -> Vec<f64> {
         let (a, l) = (self.a, self.l);
         let [y, tx, tz] = dof;
@@ -462,8 +462,8 @@ fn try_instantiate(
 /// setupExperiment(0, 2), initialization, a doStep loop to 2.0, every output read; the status
 /// functions (last successful time, terminated = false, the others fmi2Discard); fmi2CancelStep
 /// with no step in progress is an fmi2Error; terminate, reset, the same run again bit for bit;
-/// free. The outputs at 2.0 satisfy the identities of model.md (y_a = y + b theta_z when pinned,
-/// N = static share + F, F_fl = F_fr), with the static shares from model.md's defaults.
+/// free. The outputs at 2.0 satisfy the documented identities (docs/rover.md: y_a = y + b theta_z when pinned,
+/// N = static share + F, F_fl = F_fr), with the static shares from the documented defaults.
 #[test]
 fn lifecycle_runs_twice_identically_and_every_function_answers() {
     let fmu = load();
@@ -536,7 +536,7 @@ fn lifecycle_runs_twice_identically_and_every_function_answers() {
     let (first, _) = run("first run");
     assert!(first.iter().all(|v| v.is_finite()), "{first:?}");
     let o = |n: &str| first[OUTPUTS.iter().position(|x| *x == n).unwrap()];
-    // y_a = y + b theta_z (pinned), F_fl = F_fr, N = static share + F (model.md section 5).
+    // y_a = y + b theta_z (pinned), F_fl = F_fr, N = static share + F (docs/rover.md, "Outputs").
     assert!((o("y_a") - (o("y") + B_DEFAULT * o("theta_z"))).abs() < 1e-15);
     assert_eq!(o("F_fl"), o("F_fr"));
     let rear = W_DEFAULT * B_DEFAULT / (A_DEFAULT + B_DEFAULT);
@@ -827,7 +827,7 @@ fn start_values_give_the_closed_form_symmetric_vehicle() {
     }
 }
 
-/// The thesis's vehicle in SI (model.md section 6), for references built from model.md alone.
+/// The thesis's vehicle in SI (docs/rover.md, "Parameters"), for references built from the documented equations alone.
 const M_R: f64 = 22.18273246455367;
 const I_XX: f64 = 5.057200947276123;
 const I_ZZ: f64 = 9.043305715370439;
@@ -836,7 +836,7 @@ const G: f64 = 9.825789473684212;
 const K_WHEEL: f64 = 4348.983075287496;
 const C_WHEEL: f64 = 29.187805874412724;
 
-/// The free motion x' = A x, x = [q, q'], of model.md section 2 for the default vehicle
+/// The free motion x' = A x, x = [q, q'], of the documented equations for the default vehicle
 /// (pinned axle), assembled from the wheel geometry: K = sum k g g^T - w_r h on the roll and
 /// pitch diagonal, C = sum c g g^T; the thesis coupling drops the roll-pitch entries of both.
 fn default_system(coupling: i32) -> SMatrix<f64, 6, 6> {
@@ -870,8 +870,8 @@ fn default_system(coupling: i32) -> SMatrix<f64, 6, 6> {
 }
 
 /// coupling (fmi2SetInteger) acts on the default, asymmetric vehicle (l_1 != l_2, a != b) as
-/// model.md section 2 prescribes: for both couplings the thesis run's free motion equals
-/// e^{A t} x0 of the system assembled from model.md (to 1e-9 of the peak at t = 0.5, 1, 2), the
+/// The documentation prescribes (docs/rover.md, "Coupling"): for both couplings the thesis run's free motion equals
+/// e^{A t} x0 of the system assembled from the documented equations (to 1e-9 of the peak at t = 0.5, 1, 2), the
 /// modal data are the damped eigenvalue pairs of A (f = |lambda|/2pi, zeta = -Re/|lambda|,
 /// ascending, to 1e-9), and the two couplings give measurably different motions.
 #[test]
@@ -1548,7 +1548,7 @@ fn directional_derivatives_match_finite_differences() {
             "front_mount",
         );
         ok(&init, init.setup(0.0, Some(2.0)), "setup + enter init");
-        // The initial rates are the start values whatever the inputs (model.md section 3).
+        // The initial rates are the start values whatever the inputs (docs/rover.md).
         assert_eq!(init.reals(&STATE[3..]), vec![0.0; 3]);
         let dd = jacobian(&init);
         let fd = fd_jacobian(&init, false);

@@ -1,4 +1,5 @@
-//! The assembled linear system x' = A x + B0 u + B1 u' (model.md sections 2 and 3).
+//! The assembled linear system x' = A x + B0 u + B1 u' (docs/rover.md: wheels, equations of motion, inputs
+//! between communication points).
 //!
 //! State x = [y, theta_x, theta_z, y', theta_x', theta_z', y_a]: the pin state y_a is always
 //! present so every variant has one shape; when the axle is pinned its row is zero and it is
@@ -274,7 +275,7 @@ impl System {
         }
     }
 
-    /// Rows of the output map, from the wheel deflections of model.md section 2.
+    /// Rows of the output map, from the wheel deflections (docs/rover.md, "Wheels").
     fn output_map(
         p: &Params,
         a: &MatX,

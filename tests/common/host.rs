@@ -30,7 +30,7 @@ pub struct Callbacks {
 /// One logged message: status, category, text.
 pub type Log = Mutex<Vec<(i32, String, String)>>;
 
-/// Every Real output of the interface contract (interface.md), in its order.
+/// Every Real output of the interface (docs/variables.md), in its order.
 pub const REAL_OUTPUTS: [&str; 18] = [
     "y",
     "y_dot",

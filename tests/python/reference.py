@@ -1,9 +1,9 @@
 """Independent numpy/scipy reference implementation of the rover ride model.
 
-Written from the model specification (model.md) (physics) and the interface specification (interface.md) (names) only; it
+Written from the documented physics (docs/rover.md) and the interface (docs/variables.md) only; it
 shares no code with the Rust model and is what the Python tests compare the Rust model against.
 
-State and conventions (model.md section 1):
+State and conventions (docs/rover.md, "Frame and signs"):
     q   = (y, theta_x, theta_z)      displacements from static equilibrium
     q'  = (y_dot, theta_x_dot, theta_z_dot)
     y_a = front axle pin displacement (an extra first-order state with front_mount = 'compliant')
@@ -12,7 +12,7 @@ State and conventions (model.md section 1):
 The first-order system is  x' = A x + B0 u + B1 u'  with x = (q, q'[, y_a]).
 
 Two independent assemblies of the equations are kept:
-  * ``_direct_rates``: evaluates the wheel deflections and forces of model.md section 2 term by term
+  * ``_direct_rates``: evaluates the wheel deflections and forces (docs/rover.md, "Wheels") term by term
     for one state and input, and the equations of motion from them (the "physics" path);
   * ``second_order_matrices``: the mass, damping, stiffness and input matrices built from the
     wheels' deflection gradients (pinned mount), used to cross-check the first path and the
@@ -20,7 +20,7 @@ Two independent assemblies of the equations are kept:
 The state matrices used for simulation are read off ``_direct_rates`` column by column (it is
 linear, so this is exact).
 
-Ideal input steps (model.md section 3).  Over a step of the inputs at t0 the displacements q stay
+Ideal input steps (docs/rover.md, "Inputs between communication points").  Over a step of the inputs at t0 the displacements q stay
 continuous, but the dampers transmit an impulse.  Integrating the equations of motion over
 [t0-, t0+]:
 
@@ -54,7 +54,7 @@ import scipy.integrate
 import scipy.linalg
 
 # ---------------------------------------------------------------------------------------------
-# Parameters (model.md section 6; SI values are exact conversions)
+# Parameters (docs/rover.md, "Parameters"; SI values are exact conversions)
 # ---------------------------------------------------------------------------------------------
 FT = 0.3048
 IN = 0.0254
@@ -75,12 +75,12 @@ OUTPUTS = (
 
 
 def default_params(**overrides) -> dict:
-    """The SI defaults of model.md section 6, keyed by the interface.md names.
+    """The documented SI defaults, keyed by the FMU's variable names.
 
     k_2, c_2 (used only with front_mount='compliant') default to Appendix-B-like values chosen
     here (the interface leaves them to the project); pass them explicitly in tests.
     """
-    # the SI column of model.md section 6, as written there (exact conversions of the thesis
+    # the thesis's values converted exactly to SI, written out independently (exact conversions of the thesis
     # values; test_reference.py checks them against the conversions)
     p = {
         "m_r": 22.18273246455367,       # 1.52 slug
@@ -123,10 +123,10 @@ def n_states(p) -> int:
 
 
 # ---------------------------------------------------------------------------------------------
-# Physics path: wheel deflections and forces term by term (model.md section 2)
+# Physics path: wheel deflections and forces term by term (docs/rover.md, "Wheels")
 # ---------------------------------------------------------------------------------------------
 def _axle_rate(p, yF, yFd, ya, zbar, zbard):
-    """y_a' from the massless-axle balance of Appendix B (model.md section 2)."""
+    """y_a' from the massless-axle balance of Appendix B (docs/rover.md, "Front mount")."""
     k_f, c_f, k_2, c_2 = p["k_f"], p["c_f"], p["k_2"], p["c_2"]
     # 2 k_f (y_a - zbar) + 2 c_f (y_a' - zbar') = k_2 (y_F - y_a) + c_2 (y_F' - y_a')
     return (k_2 * (yF - ya) + c_2 * yFd - 2.0 * k_f * (ya - zbar) + 2.0 * c_f * zbard) / (
@@ -334,7 +334,7 @@ def step_jump_matrix(p=None):
 
 
 def initial_state(p, q0=(0.0, 0.0, 0.0), qd0=(0.0, 0.0, 0.0), u0=None, ya0=None):
-    """x(0): displacements q0, physical rates qd0 (model.md section 3: whatever the inputs are);
+    """x(0): displacements q0, physical rates qd0 (docs/rover.md: whatever the inputs are);
     for the compliant mount y_a at the static force balance (k_2 y_F + 2 k_f zbar)/(2 k_f + k_2)."""
     p = _params(p)
     x = np.zeros(n_states(p))
@@ -488,7 +488,7 @@ def integrate_linear(A, B0, B1, x0, pieces, t_eval, jump=None, method="DOP853", 
 
 
 def static_loads(p=None) -> dict:
-    """Static wheel loads (model.md section 5): rear pair W b/(a+b), front pair W a/(a+b); the
+    """Static wheel loads (docs/rover.md, "Outputs"): rear pair W b/(a+b), front pair W a/(a+b); the
     rear-right wheel takes l_2/(l_1+l_2) of the rear load, the rear-left l_1/(l_1+l_2)."""
     p = _params(p)
     W = p["m_r"] * p["g"]
@@ -504,7 +504,7 @@ def static_loads(p=None) -> dict:
 
 
 def outputs_from_state(p, X, U, UD) -> dict:
-    """All interface outputs (dict of arrays) from states and inputs (model.md section 5)."""
+    """All interface outputs (dict of arrays) from states and inputs (docs/rover.md, "Outputs")."""
     p = _params(p)
     N0 = static_loads(p)
     cols = {name: np.empty(len(X)) for name in OUTPUTS}

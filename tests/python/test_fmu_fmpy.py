@@ -1,11 +1,11 @@
 """The built MarsRover.fmu through fmpy (FMI 2.0 co-simulation) against reference.py.
 
-reference.py is the independent numpy/scipy model of the model specification (model.md); these tests check that
-the FMU honours the interface specification (interface.md) (names, units, causalities, capabilities) and the
-co-simulation semantics of model.md section 3, through fmpy's simulate_fmu and through its
+reference.py is the independent numpy/scipy model of the documented physics (docs/rover.md); these tests check that
+the FMU honours its interface (docs/variables.md: names, units, causalities, capabilities) and the
+co-simulation semantics of docs/rover.md (inputs between communication points), through fmpy's simulate_fmu and through its
 low-level FMU2Slave API.
 
-How a master's calls map onto reference.py (model.md section 3): the inputs a master sets at the
+How a master's calls map onto reference.py (docs/rover.md): the inputs a master sets at the
 communication points t_k are the pieces of `ref.sampled_input` (held, or linear with their
 derivatives); a change at t_k is an ideal step (the dampers' impulse makes the velocities jump).
 Outputs read at t_k *after* the master set the new inputs are the values after the jump; fmpy's
@@ -67,7 +67,7 @@ INPUTS = list(ref.INPUTS)
 MODAL = ["f_1", "f_2", "f_3", "zeta_1", "zeta_2", "zeta_3"]
 
 # ----------------------------------------------------------------------------------------------
-# The contract (the interface specification (interface.md))
+# The contract (the interface, docs/variables.md)
 # ----------------------------------------------------------------------------------------------
 PARAMETERS = {  # name: (unit, variability)
     "m_r": ("kg", "fixed"), "I_xx": ("kg.m2", "fixed"), "I_zz": ("kg.m2", "fixed"),
@@ -380,9 +380,9 @@ def test_variables_of_the_interface(md):
     check("lift_off", "output", "Boolean", None, "discrete")
     for name, unit in CALCULATED_UNITS.items():
         check(name, "calculatedParameter", "Real", unit)
-    assert not problems, "interface.md mismatches:\n  " + "\n  ".join(problems)
+    assert not problems, "interface mismatches:\n  " + "\n  ".join(problems)
 
-    # start values (interface.md; model.md section 6)
+    # start values (docs/variables.md, docs/rover.md)
     starts = {}
     for name, value in PARAMETER_STARTS.items():
         s = by_name[name].start
@@ -999,7 +999,7 @@ TUNABLE_CASES = {
 
 @pytest.mark.parametrize("name", list(TUNABLE_CASES))
 def test_tunable_change_keeps_the_physical_state(slaves, name):
-    """model.md section 3: a tunable parameter changed at a communication point keeps q, q'
+    """docs/rover.md, inputs between communication points: a tunable parameter changed at a communication point keeps q, q'
     and y_a continuous; the new values act from that point on."""
     case, inputs, change = TUNABLE_CASES[name]
     _, _, _, start = split_case(case)

@@ -1,5 +1,5 @@
 """The Rust model (through its `simulate` example program) against reference.py, the independent
-numpy/scipy implementation of the model specification (model.md).
+numpy/scipy implementation of the documented model (docs/rover.md).
 
 The program is built by `cargo build --release --examples`; its path is $MARS_ROVER_SIMULATE or
 target/release/examples/simulate.  These tests fail (they do not skip) when it is missing: CI
@@ -264,7 +264,7 @@ def test_exact_solver_states_match_solve_ivp(name):
 
 @pytest.mark.parametrize("name", _case_ids(CASES))
 def test_exact_solver_further_outputs_match_solve_ivp(name):
-    """Accelerations, pin displacement, wheel forces and loads (model.md section 5)."""
+    """Accelerations, pin displacement, wheel forces and loads (docs/rover.md, "Outputs")."""
     case = CASES[name]
     t_end, h = 2.0, 0.001
     rust = rust_run(case, t_end, h)

@@ -104,7 +104,7 @@ def test_thesis_assembly_equals_listing(overrides):
 
 
 def test_listing_examples_of_model_md():
-    """The spot values model.md quotes: A11 = -4c/m_r, B12 = (l_1-l_2)k/m_r, ..."""
+    """Spot values of the thesis listing's coefficients: A11 = -4c/m_r, B12 = (l_1-l_2)k/m_r, ..."""
     p = ref.default_params()
     L = ref.listing_coefficients(p)
     k, c, m = p["k_r"], p["c_r"], p["m_r"]
