@@ -1490,8 +1490,28 @@ fn valgrind_report(quick: bool) -> Result<(), String> {
 
 // ---------------------------------------------------------------------------------------------
 
+const USAGE: &str = "\
+Usage: bench [--quick] [--valgrind]
+       bench --one SCENARIO K [--linked]
+
+Benchmarks of the built MarsRover FMU (target/fmu/MarsRover, from
+`cargo run --release -p fmu_build`): per-call times of the FMI calls a master makes against the
+bare arithmetic, heap allocations per call, memory per instance, the FMU's size (BENCHMARKS.md).
+
+Options:
+  --quick          fewer repetitions and calls: a few seconds, no thresholds (CI)
+  --valgrind       instruction counts (callgrind) and heap allocations (memcheck) per call
+  --one SCENARIO K run one scenario K times on the loaded library (--linked: the linked copy),
+                   for valgrind by hand
+  -h, --help       print this help
+";
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "-h" || a == "--help") {
+        print!("{USAGE}");
+        return;
+    }
     let quick = args.iter().any(|a| a == "--quick");
     let dir = host::default_dir();
     let fmu = host::Fmu::load(&dir).unwrap_or_else(|e| {

@@ -14,7 +14,10 @@ out on Earth (g = 9.80665 m/s^2) unloads a wheel below zero under Mars gravity (
 `lift_off` (the FMU's Boolean output) turns true.
 
 Prints the peak accelerations, the smallest load of each wheel and whether, when and which wheels
-lift off; writes DIR/bump_traverse.png.  --quick only lowers the figure's resolution.
+lift off; writes DIR/bump_traverse.png (ground, y'', theta'' and wheel loads on separate axes).
+The model's wheels are bilateral (the thesis's linear model): a load below zero is marked in the
+figure as not physical, since the wheel would have left the ground.  --quick shortens nothing but
+the figure's resolution (70 instead of 130 dpi); the simulations are the same.
 """
 
 from __future__ import annotations
@@ -62,7 +65,7 @@ def plot(runs, terrain, out: Path, dpi: int):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8.5), sharex=True)
+    fig, axes = plt.subplots(4, 1, figsize=(8, 10.5), sharex=True)
     ax = axes[0]
     any_run = next(iter(runs.values()))[0]
     ax.plot(any_run["t"], any_run["z_fl"] * 100, label="ground under the front wheels")
@@ -71,15 +74,22 @@ def plot(runs, terrain, out: Path, dpi: int):
     ax.set_title(f"Bump traverse: {terrain['height'] * 100:g} cm x {terrain['length']:g} m "
                  f"half-sine at {terrain['speed']:g} m/s")
     ax.legend(fontsize=8)
+    # Linear and angular accelerations on axes of their own: their units differ.
     ax = axes[1]
     for (name, (run, res)), ls in zip(runs.items(), ("-", "--")):
         ax.plot(run["t"], run["y_ddot"], ls, color="C0",
-                label=f"y'' [m/s^2] {name} (peak {res['peak_y_ddot']:.2f})")
-        ax.plot(run["t"], run["theta_z_ddot"], ls, color="C3", alpha=0.7,
-                label=f"theta_z'' [rad/s^2] {name} (peak {res['peak_theta_z_ddot']:.2f})")
-    ax.set_ylabel("m/s^2, rad/s^2")
+                label=f"y'' {name} (peak {res['peak_y_ddot']:.2f})")
+    ax.set_ylabel("y'' [m/s^2]")
     ax.legend(fontsize=8, ncol=2)
     ax = axes[2]
+    for (name, (run, res)), ls in zip(runs.items(), ("-", "--")):
+        ax.plot(run["t"], run["theta_z_ddot"], ls, color="C3",
+                label=f"theta_z'' {name} (peak {res['peak_theta_z_ddot']:.2f})")
+        ax.plot(run["t"], run["theta_x_ddot"], ls, color="C4", alpha=0.7,
+                label=f"theta_x'' {name} (peak {res['peak_theta_x_ddot']:.2f})")
+    ax.set_ylabel("theta'' [rad/s^2]")
+    ax.legend(fontsize=8, ncol=2)
+    ax = axes[3]
     colors = {"N_rl": "C0", "N_rr": "C1", "N_fl": "C2", "N_fr": "C3"}
     for (name, (run, res)), ls in zip(runs.items(), ("-", "--")):
         for w in ("N_rl", "N_rr", "N_fl"):
@@ -89,17 +99,26 @@ def plot(runs, terrain, out: Path, dpi: int):
         if np.any(lift):
             ax.fill_between(run["t"], 0, 1, where=lift, transform=ax.get_xaxis_transform(),
                             color="red", alpha=0.15, label=f"lift_off ({name})")
+    # The model's wheels are bilateral: a load below zero is what the linear model computes, not
+    # what a wheel does (it would leave the ground).
+    lo = min(min(res["min_load"].values()) for _, res in runs.values())
+    if lo < 0.0:
+        ax.axhspan(1.15 * lo, 0.0, facecolor="none", edgecolor="0.5", hatch="//", lw=0.0,
+                   label="not physical: the wheel would have left the ground")
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_ylabel("wheel load [N]")
     ax.set_xlabel("time [s]")
-    ax.legend(fontsize=7, ncol=3)
-    return rc.save_figure(fig, out, "bump_traverse.png", dpi)
+    ax.legend(fontsize=7, ncol=2)
+    labels = [a.get_ylabel() for a in axes]
+    legend = [t.get_text() for t in axes[3].get_legend().get_texts()]
+    return rc.save_figure(fig, out, "bump_traverse.png", dpi), labels, legend
 
 
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="lower-resolution figure")
+    ap.add_argument("--quick", action="store_true",
+                    help="only a lower-resolution figure (70 dpi); the same simulations")
     ap.add_argument("--out", default=None, help="directory for the PNG (target/examples)")
     ap.add_argument("--speed", type=float, default=1.0, help="m/s (1.0)")
     ap.add_argument("--height", type=float, default=0.02, help="bump height, m (0.02)")
@@ -134,10 +153,11 @@ def main(argv=None) -> dict:
                   f"{', '.join(res['lift_off_wheels'])}")
         else:
             print(f"  {name}: every wheel stays loaded")
-    p = plot(runs, terrain, out, dpi=70 if args.quick else 130)
+    p, labels, legend = plot(runs, terrain, out, dpi=70 if args.quick else 130)
     print(f"wrote {p}")
     return {"results": {n: res for n, (_, res) in runs.items()},
-            "runs": {n: run for n, (run, _) in runs.items()}, "terrain": terrain, "png": str(p)}
+            "runs": {n: run for n, (run, _) in runs.items()}, "terrain": terrain, "png": str(p),
+            "axes": labels, "load_legend": legend}
 
 
 if __name__ == "__main__":

@@ -9,7 +9,8 @@ Every point of an NK x NC grid of wheel rates k (k_r = k_f) and damping coeffici
 0.3 m at 1 m/s, Mars gravity by default; 1 ms communication step with the terrain's output
 derivatives as the rover's input derivatives; examples/rover_cosim.py).  Metrics of each point:
 the peak vertical acceleration |y''|, the peak pitch angle |theta_z|, and whether any wheel lifts
-off.  Writes DIR/design_sweep.png (three heat maps) and prints the throughput in simulations per
+off.  Writes DIR/design_sweep.png (three maps) and DIR/design_sweep.csv (one row per grid point:
+k, c and the three metrics, the data of the maps) and prints the throughput in simulations per
 second.
 
 The points run on a Dask cluster: by default a LocalCluster of --workers processes (default 2)
@@ -17,7 +18,8 @@ with one thread each on this machine; --scheduler ADDRESS (e.g. tcp://10.0.0.5:8
 existing cluster instead, whose workers need Python with numpy and fmpy and a linux64 platform
 (the FMUs' bytes and examples/rover_cosim.py are sent to them; no shared file system is needed).
 
-Grids: --quick runs 3x3; the default is 20x20; the 10,000-point sweep is
+Grids: the default is 20x20 (the picture in the README); --quick shortens the run to a 3x3 grid
+(unless --grid is given) and writes the figure at a lower resolution; the 10,000-point sweep is
 
     python examples/design_sweep.py --grid 100x100 --workers 2
 
@@ -29,6 +31,7 @@ thesis's k = 4349 N/m (298 lbf/ft) and c = 29.2 N s/m (2 lbf s/ft).
 from __future__ import annotations
 
 import argparse
+import csv
 import sys
 import time
 from pathlib import Path
@@ -93,29 +96,56 @@ def run_sweep(client, ks, cs, g, terrain=TERRAIN, h=0.001, progress=True):
     return ordered, elapsed
 
 
+CSV_COLUMNS = ("k", "c", "peak_y_ddot", "peak_theta_z", "lift_off")
+LIFT_COLOURS = {False: "#4c9be8", True: "#e8554c"}
+
+
+def write_csv(points, out: Path) -> Path:
+    """The sweep's data, one row per grid point (k, c in N/m, N s/m; peak |y''| in m/s^2, peak
+    |theta_z| in rad; lift_off 0 or 1), in grid order: the numbers the maps show."""
+    p = out / "design_sweep.csv"
+    with p.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(CSV_COLUMNS)
+        for pt in points:
+            w.writerow([repr(float(pt["k"])), repr(float(pt["c"])), repr(float(pt["peak_y_ddot"])),
+                        repr(float(pt["peak_theta_z"])), int(bool(pt["lift_off"]))])
+    return p
+
+
 def plot(ks, cs, metrics, g_name, terrain, out: Path, dpi: int):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.patches import Patch
 
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
-    panels = [("peak_y_ddot", "peak |y''| [m/s^2]", "viridis"),
-              ("peak_theta_z", "peak |theta_z| [deg]", "viridis"),
-              ("lift_off", "lift-off (1 = a wheel leaves the ground)", "coolwarm")]
-    for ax, (key, title, cmap) in zip(axes, panels):
+    panels = [("peak_y_ddot", "peak |y''| [m/s^2]"),
+              ("peak_theta_z", "peak |theta_z| [deg]"),
+              ("lift_off", "lift-off")]
+    for ax, (key, title) in zip(axes, panels):
         z = metrics[key].astype(float)
         if key == "peak_theta_z":
             z = np.degrees(z)
-        kw = {"vmin": 0.0, "vmax": 1.0} if key == "lift_off" else {}
-        m = ax.pcolormesh(cs, ks, z, shading="nearest", cmap=cmap, **kw)
-        fig.colorbar(m, ax=ax)
+        if key == "lift_off":
+            # Two categories, two colours and a legend (a 0..1 colour bar would suggest a scale).
+            cmap = ListedColormap([LIFT_COLOURS[False], LIFT_COLOURS[True]])
+            ax.pcolormesh(cs, ks, z, shading="nearest", cmap=cmap,
+                          norm=BoundaryNorm([-0.5, 0.5, 1.5], 2))
+        else:
+            m = ax.pcolormesh(cs, ks, z, shading="nearest", cmap="viridis")
+            fig.colorbar(m, ax=ax)
         ax.plot([29.187805874412724], [4348.983075287496], "w*", ms=10, mec="k",
                 label="thesis vehicle")
         ax.set_xlabel("c = c_r = c_f [N s/m]")
         ax.set_ylabel("k = k_r = k_f [N/m]")
         ax.set_title(title, fontsize=10)
     axes[0].legend(fontsize=8, loc="upper right")
+    axes[2].legend(handles=[Patch(color=LIFT_COLOURS[False], label="every wheel stays loaded"),
+                            Patch(color=LIFT_COLOURS[True], label="a wheel lifts off"),
+                            axes[2].lines[0]], fontsize=8, loc="upper right")
     fig.suptitle(f"Design sweep: {terrain['height'] * 100:g} cm x {terrain['length']:g} m bump at "
                  f"{terrain['speed']:g} m/s, {g_name} gravity, "
                  f"{len(ks)} x {len(cs)} co-simulations")
@@ -125,8 +155,11 @@ def plot(ks, cs, metrics, g_name, terrain, out: Path, dpi: int):
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="a 3x3 grid (unless --grid is given)")
-    ap.add_argument("--out", default=None, help="directory for the PNG (target/examples)")
+    ap.add_argument("--quick", action="store_true",
+                    help="shorter: a 3x3 grid instead of 20x20 (unless --grid is given) and a "
+                         "lower-resolution figure")
+    ap.add_argument("--out", default=None,
+                    help="directory for the PNG and the CSV (target/examples)")
     ap.add_argument("--grid", type=parse_grid, default=None,
                     help="NKxNC points, k by c (default 20x20; 100x100 is 10,000 points)")
     ap.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (2)")
@@ -195,9 +228,11 @@ def main(argv=None) -> dict:
     p = plot(ks, cs, metrics, args.gravity.capitalize(), terrain, out,
              dpi=70 if args.quick else 130)
     print(f"wrote {p}")
+    data = write_csv(points, out)
+    print(f"wrote {data}")
     return {"ks": ks, "cs": cs, "g": g, "terrain": terrain, "points": points,
             "metrics": metrics, "throughput": throughput, "elapsed": elapsed,
-            "n_workers": n_workers, "png": str(p)}
+            "n_workers": n_workers, "png": str(p), "csv": str(data)}
 
 
 if __name__ == "__main__":

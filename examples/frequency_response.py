@@ -165,7 +165,8 @@ def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true",
-                    help="0.5 cps apart, 3.5 s settling (instead of 0.1 cps, 5 s)")
+                    help="shorter: frequencies 0.5 cps apart, 3.5 s settling, 1 s window "
+                         "(instead of 0.1 cps, 5 s, 2 s) and a lower-resolution figure")
     ap.add_argument("--out", default=None, help="directory for the PNG (target/examples)")
     args = ap.parse_args(argv)
     out = rc.out_dir(args.out)

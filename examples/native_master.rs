@@ -12,7 +12,22 @@ mod host;
 #[path = "../tests/common/thesis.rs"]
 mod thesis;
 
+const USAGE: &str = "\
+Usage: native_master [FMU_DIR]
+
+Loads the unpacked MarsRover FMU in FMU_DIR (default: target/fmu/MarsRover, written by
+`cargo run --release -p fmu_build`) with libloading and runs the thesis's release experiment
+through its FMI 2.0 calls, printing the peak ratio and periods next to the thesis's numbers.
+
+Options:
+  -h, --help  print this help
+";
+
 fn main() {
+    if std::env::args().any(|a| a == "-h" || a == "--help") {
+        print!("{USAGE}");
+        return;
+    }
     let dir = std::env::args()
         .nth(1)
         .map(std::path::PathBuf::from)

@@ -58,7 +58,32 @@ impl Signal {
     }
 }
 
+const USAGE: &str = "\
+Usage: simulate [NAME=VALUE ...]
+
+Runs the ride model (the Rust library, no FMI layer) and prints the outputs at every
+communication point as CSV on stdout.
+
+  PARAMETER=X      a Real parameter of the FMU by its name (m_r, k_r, y_0, ...; not the
+                   c.g. height h: here h is the step)
+  coupling=thesis|full, front_mount=pinned|compliant, solver=exact|euler
+  h=H              communication step, s (0.001)
+  t_end=T          stop time, s (2)
+  INPUT=SIGNAL     z_rl, z_rr, z_fl, z_fr, F_y, M_x, M_z, with SIGNAL one of
+                   const:V, step:T0:V, ramp:SLOPE (with its slope),
+                   sine:AMP:HZ (sampled and held), sined:AMP:HZ (sampled with its slope)
+
+Example: simulate coupling=full y_0=0.0125 h=0.0137 t_end=2 z_rr=step:0.5:0.01
+
+Options:
+  -h, --help       print this help
+";
+
 fn main() {
+    if std::env::args().any(|a| a == "-h" || a == "--help") {
+        print!("{USAGE}");
+        return;
+    }
     if let Err(e) = run() {
         eprintln!("simulate: {e}");
         std::process::exit(2);

@@ -8,7 +8,7 @@ subprocesses.
 What the model gives against the thesis (found here; the assertions below follow it):
 - Figures 14/15: the euler run read off the 0.02 s printout has a first-two-peak ratio of 2.09
   (thesis 2.1) and a vertical period of 0.20 s (thesis 0.2); pitch 0.18 s (thesis 0.2), roll
-  0.28 s (the prose's 0.24 s is not produced by the listing, model.md).
+  0.28 s (the prose's 0.24 s is not produced by the thesis's own listing).
 - Figure 13: the rear-pair curve peaks at 4.14 cps (thesis measured 4.0, +3.5 %); the front-pair
   curve has two peaks, 4.05 and 5.39 cps, the higher at 5.39 cps where the thesis measured
   6.5 cps (-17 %).  So the rear peak is checked against the thesis (10 %), and every peak of both
@@ -65,9 +65,24 @@ def test_help(name):
     assert "usage:" in res.stdout
     if name != "make_ssp":
         assert "--quick" in res.stdout and "--out" in res.stdout
+        # --quick says what it shortens (or that it shortens nothing but the figure)
+        quick = res.stdout[res.stdout.index("  --quick"):res.stdout.index("  --out")]
+        assert any(w in quick for w in ("instead of", "only")), quick
     if name == "design_sweep":
         # the 10,000-point configuration is documented
         assert "--grid 100x100" in res.stdout and "--scheduler" in res.stdout
+        assert "3x3 grid instead of 20x20" in " ".join(res.stdout.split())
+
+
+@pytest.mark.parametrize("name", ["simulate", "print_description", "native_master", "bench"])
+def test_rust_example_help(name):
+    """Each Rust example answers --help with its usage and exit status 0 (and does not take
+    --help for a file or a scenario)."""
+    res = subprocess.run(["cargo", "run", "--release", "-q", "--example", name, "--", "--help"],
+                         capture_output=True, text=True, timeout=900, cwd=str(REPO))
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.startswith(f"Usage: {name}"), res.stdout[:200]
+    assert "-h, --help" in res.stdout
 
 
 def test_thesis_step_responses_command_line(tmp_path):
@@ -164,6 +179,10 @@ def test_bump_traverse_lifts_off_on_mars_not_on_earth(tmp_path, capsys):
     assert 0.3 * 9.80665 < e["peak_y_ddot"] < 0.6 * 9.80665
     assert f"{e['peak_y_ddot']:12.3f}" in printed
     assert_png(out["png"])
+    # m/s^2 and rad/s^2 on axes of their own; loads below zero marked as not physical
+    assert out["axes"] == ["z [cm]", "y'' [m/s^2]", "theta'' [rad/s^2]", "wheel load [N]"]
+    assert min(res["Mars"]["min_load"].values()) < 0.0
+    assert "not physical: the wheel would have left the ground" in out["load_legend"]
 
 
 def test_design_sweep_on_a_two_worker_cluster_equals_direct_runs(tmp_path, capsys, fmu_path,
@@ -191,3 +210,17 @@ def test_design_sweep_on_a_two_worker_cluster_equals_direct_runs(tmp_path, capsy
     assert np.all(np.diff(acc, axis=1) < 0)
     assert_png(out["png"])
     assert math.isclose(out["g"], 3.72076)
+    # The CSV beside the PNG holds the plotted data: every grid point, in grid order, the same
+    # numbers (k, c, peak |y''| m/s^2, peak |theta_z| rad, lift_off 0/1).
+    csv_path = Path(out["csv"])
+    assert csv_path.parent == Path(out["png"]).parent and csv_path.name == "design_sweep.csv"
+    assert f"wrote {csv_path}" in printed
+    lines = csv_path.read_text().splitlines()
+    assert lines[0] == "k,c,peak_y_ddot,peak_theta_z,lift_off"
+    rows = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
+    assert rows.shape == (9, 5)
+    kk, cc = np.meshgrid(ks, cs, indexing="ij")
+    np.testing.assert_array_equal(rows[:, 0], kk.ravel())
+    np.testing.assert_array_equal(rows[:, 1], cc.ravel())
+    for col, key in ((2, "peak_y_ddot"), (3, "peak_theta_z"), (4, "lift_off")):
+        np.testing.assert_array_equal(rows[:, col], out["metrics"][key].astype(float).ravel())
