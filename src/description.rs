@@ -864,8 +864,8 @@ fn start_text<M: Model>(v: &Variable<M>) -> String {
     }
 }
 
-/// A variable's FMI type, and the values it takes where they are restricted (a switch's named
-/// values).
+/// A variable's type as modelDescription.xml declares it (tests/docs.rs checks the two agree),
+/// and the values it takes where they are restricted (a switch's named values).
 fn type_text<M: Model>(v: &Variable<M>) -> (&'static str, String) {
     match v.access {
         Access::Real(..) => ("Real", String::new()),
@@ -878,7 +878,7 @@ fn type_text<M: Model>(v: &Variable<M>) -> (&'static str, String) {
                 .iter()
                 .map(|i| format!("{} = {}", i.value, i.name))
                 .collect();
-            ("Integer", items.join(", "))
+            ("Enumeration", items.join(", "))
         }
     }
 }
@@ -957,7 +957,10 @@ pub fn interface_markdown<M: Model>() -> String {
     }
     let switches = switch_items::<M>();
     if !switches.is_empty() {
-        out.push_str("\n### Switches\n\nInteger parameters; any other value is refused.\n\n");
+        out.push_str(
+            "\n### Switches\n\nParameters whose values are named; set them by their number (any \
+other value is refused with fmi2Error, naming the variable).\n\n",
+        );
         for (name, items) in switches {
             out.push_str(&format!("- `{name}`:\n"));
             for (value, item, desc) in items {

@@ -2,7 +2,9 @@
 //! and rule tables generate, every variable is in it and in the FMU's index.html, and the
 //! hand-written physics (docs/rover.md, docs/terrain.md) names every variable of its FMU.
 
-use mars_rover::description::{documentation_html, markdown_to_html, variables_markdown};
+use mars_rover::description::{
+    documentation_html, markdown_to_html, model_description, variables_markdown,
+};
 use mars_rover::fmi2::Model;
 use mars_rover::rover::RoverFmu;
 use mars_rover::terrain::TerrainFmu;
@@ -27,6 +29,7 @@ fn every_variable_documented<M: Model>(physics: &str) {
     let md = read("docs/variables.md");
     let html = documentation_html::<M>();
     let physics = read(physics);
+    let xml = model_description::<M>();
     for v in M::variables() {
         let row = md
             .lines()
@@ -44,6 +47,20 @@ fn every_variable_documented<M: Model>(physics: &str) {
         assert!(
             physics.contains(&format!("`{}`", v.name)),
             "{} is not explained in the physics documentation",
+            v.name
+        );
+        // The type column is the type the description declares.
+        let at = xml
+            .find(&format!("<ScalarVariable name=\"{}\"", v.name))
+            .expect("declared");
+        let element = xml[at..]
+            .split('<')
+            .nth(2)
+            .and_then(|e| e.split([' ', '/', '>']).next())
+            .expect("a type element");
+        assert!(
+            row.contains(&format!("| {element} |")),
+            "{}: docs/variables.md's type is not the description's {element}",
             v.name
         );
         if v.causality == Causality::Parameter {
