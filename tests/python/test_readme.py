@@ -139,3 +139,16 @@ def test_the_documented_fmpy_caveat_holds(tmp_path, fmu_path):
     assert res.returncode != 0
     quoted = "The start values for the following variables could not be set: y0"
     assert quoted in res.stderr and quoted in README
+
+
+def test_the_documented_input_derivative_caveat_holds(fmu_path):
+    """fmpy 0.3.32's simulate_fmu(set_input_derivatives=True) fails on MarsRover.fmu's seven Real
+    inputs with the error the README quotes (when fmpy fixes it, the README must change)."""
+    from fmpy import simulate_fmu
+
+    signal = np.array([(0.0, 0.0), (1.0, 0.01)], dtype=[("time", float), ("z_fl", float)])
+    with pytest.raises(ValueError) as err:
+        simulate_fmu(str(fmu_path), stop_time=0.1, output_interval=0.01, input=signal,
+                     output=["y"], set_input_derivatives=True)
+    assert str(err.value) == "Can only assign sequence of same size"
+    assert f"ValueError: {err.value}" in " ".join(README.split())
