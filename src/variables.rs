@@ -227,6 +227,7 @@ pub struct ModelInfo {
     pub units: &'static [Unit],
     /// Default experiment: start, stop, step.
     pub default_experiment: (f64, f64, f64),
-    /// Longer documentation in HTML (equations, references), for documentation/index.html.
-    pub documentation_html: &'static str,
+    /// The model's documentation in Markdown (quick start, physics: docs/ in the repository),
+    /// rendered into documentation/index.html.
+    pub documentation: &'static str,
 }

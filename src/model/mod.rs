@@ -20,9 +20,10 @@ pub mod system;
 
 pub use discrete::{Cache, Discretisation};
 pub use modal::Modal;
-pub use params::{units, Contact, Coupling, FrontMount, ParamError, Params, Rule, Solver};
-
 pub use contact::ContactModel;
+pub use params::{
+    units, Contact, Coupling, FrontMount, ParamError, ParamRule, Params, Rule, Solver, RULES,
+};
 pub use system::{input, support, Outputs, System, VecU, VecX, NU, NX};
 
 use std::fmt;
