@@ -13,11 +13,14 @@ dynamic forces do not depend on g, the static loads do, so the same bump that th
 out on Earth (g = 9.80665 m/s^2) unloads a wheel below zero under Mars gravity (3.72076 m/s^2):
 `lift_off` (the FMU's Boolean output) turns true.
 
-Prints the peak accelerations, the smallest load of each wheel and whether, when and which wheels
-lift off; writes DIR/bump_traverse.png (ground, y'', theta'' and wheel loads on separate axes).
-The model's wheels are bilateral (the thesis's linear model): a load below zero is marked in the
-figure as not physical, since the wheel would have left the ground.  --quick shortens nothing but
-the figure's resolution (70 instead of 130 dpi); the simulations are the same.
+Mars is run under both contact laws: `contact = 1` (bilateral, the thesis's linear wheels, which
+pull at the ground when their load would fall below zero) and `contact = 2` (unilateral: wheels
+push and never pull, leave the ground and land again).  Prints the peak accelerations, the
+smallest load of each wheel, when and which wheels lift off, the time each support spends in the
+air, and how far the bilateral answer is off once a wheel is in the air; writes
+DIR/bump_traverse.png (ground, y'', theta'' and wheel loads on separate axes, the flight phases
+shaded, bilateral loads below zero marked as not physical).  --quick shortens nothing but the
+figure's resolution (70 instead of 130 dpi); the simulations are the same.
 """
 
 from __future__ import annotations
@@ -33,15 +36,18 @@ import rover_cosim as rc  # noqa: E402
 
 LOADS = ("N_rl", "N_rr", "N_fl", "N_fr")
 OUTPUTS = ("y", "theta_z", "y_ddot", "theta_x_ddot", "theta_z_ddot") + LOADS
-GRAVITY = {"Earth": rc.G_EARTH, "Mars": rc.G_MARS}
+SUPPORTS = ("contact_rl", "contact_rr", "contact_f")
+# The runs: (gravity, contact law). Earth under the bilateral law: every wheel stays down there.
+CASES = {"Earth": (rc.G_EARTH, 1), "Mars": (rc.G_MARS, 1), "Mars unilateral": (rc.G_MARS, 2)}
 
 
-def traverse(g, terrain, h=0.001, rover_fmu=None, terrain_fmu=None, extra=None):
-    """One bump traverse; returns the recorded run and its figures."""
+def traverse(g, terrain, h=0.001, rover_fmu=None, terrain_fmu=None, extra=None, contact=1):
+    """One bump traverse under a contact law; returns the recorded run and its figures."""
     t_end = rc.bump_times(terrain)[-1] + 0.75
     run = rc.run_pair(rover_fmu or rc.rover_fmu_path(), terrain_fmu or rc.terrain_fmu_path(),
-                      rover=dict(extra or {}, g=g), terrain=terrain, t_end=t_end, h=h,
-                      derivatives=True, outputs=OUTPUTS, booleans=("lift_off",), read="after")
+                      rover=dict(extra or {}, g=g, contact=contact), terrain=terrain, t_end=t_end,
+                      h=h, derivatives=True, outputs=OUTPUTS, booleans=("lift_off",) + SUPPORTS,
+                      read="after")
     lift = run["lift_off"]
     off = {w: bool(np.any(run[w] < 0.0)) for w in LOADS}
     res = {
@@ -55,8 +61,25 @@ def traverse(g, terrain, h=0.001, rover_fmu=None, terrain_fmu=None, extra=None):
         "first_lift_off": float(run["t"][np.argmax(lift)]) if np.any(lift) else None,
         "lift_off_time": float(np.sum(lift) * h),
         "static_load": {w: float(run[w][0]) for w in LOADS},
+        # time off the ground of each support (unilateral; always 0 under the bilateral law)
+        "air_time": {c: float(np.sum(~run[c]) * h) for c in SUPPORTS},
     }
     return run, res
+
+
+def bilateral_error(bil, uni):
+    """How far the bilateral answer is off once a wheel is in the air: the peaks of |y''| and
+    |theta_z| over the rest of the run under each law, and the largest difference."""
+    (rb, _), (ru, resu) = bil, uni
+    if resu["first_lift_off"] is None:
+        return None
+    k = int(np.argmax(ru["lift_off"]))
+    out = {"from": float(ru["t"][k])}
+    for n in ("y_ddot", "theta_z"):
+        out[n] = {"bilateral": float(np.max(np.abs(rb[n][k:]))),
+                  "unilateral": float(np.max(np.abs(ru[n][k:]))),
+                  "max_difference": float(np.max(np.abs(rb[n][k:] - ru[n][k:])))}
+    return out
 
 
 def plot(runs, terrain, out: Path, dpi: int):
@@ -75,32 +98,40 @@ def plot(runs, terrain, out: Path, dpi: int):
                  f"half-sine at {terrain['speed']:g} m/s")
     ax.legend(fontsize=8)
     # Linear and angular accelerations on axes of their own: their units differ.
+    styles = {"Earth": (":", 1.0), "Mars": ("--", 1.0), "Mars unilateral": ("-", 1.4)}
     ax = axes[1]
-    for (name, (run, res)), ls in zip(runs.items(), ("-", "--")):
-        ax.plot(run["t"], run["y_ddot"], ls, color="C0",
+    for name, (run, res) in runs.items():
+        ls, lw = styles[name]
+        ax.plot(run["t"], run["y_ddot"], ls, lw=lw, color="C0",
                 label=f"y'' {name} (peak {res['peak_y_ddot']:.2f})")
     ax.set_ylabel("y'' [m/s^2]")
     ax.legend(fontsize=8, ncol=2)
     ax = axes[2]
-    for (name, (run, res)), ls in zip(runs.items(), ("-", "--")):
-        ax.plot(run["t"], run["theta_z_ddot"], ls, color="C3",
+    for name, (run, res) in runs.items():
+        ls, lw = styles[name]
+        ax.plot(run["t"], run["theta_z_ddot"], ls, lw=lw, color="C3",
                 label=f"theta_z'' {name} (peak {res['peak_theta_z_ddot']:.2f})")
-        ax.plot(run["t"], run["theta_x_ddot"], ls, color="C4", alpha=0.7,
+        ax.plot(run["t"], run["theta_x_ddot"], ls, lw=lw, color="C4", alpha=0.7,
                 label=f"theta_x'' {name} (peak {res['peak_theta_x_ddot']:.2f})")
     ax.set_ylabel("theta'' [rad/s^2]")
-    ax.legend(fontsize=8, ncol=2)
+    ax.legend(fontsize=7, ncol=2)
     ax = axes[3]
     colors = {"N_rl": "C0", "N_rr": "C1", "N_fl": "C2", "N_fr": "C3"}
-    for (name, (run, res)), ls in zip(runs.items(), ("-", "--")):
+    for name in ("Mars", "Mars unilateral"):
+        run, res = runs[name]
+        ls, lw = styles[name]
+        law = "bilateral" if name == "Mars" else "unilateral"
         for w in ("N_rl", "N_rr", "N_fl"):
-            lab = f"{w} {name}" if w != "N_fl" else f"N_fl = N_fr {name}"
-            ax.plot(run["t"], run[w], ls, color=colors[w], label=lab)
-        lift = run["lift_off"]
-        if np.any(lift):
-            ax.fill_between(run["t"], 0, 1, where=lift, transform=ax.get_xaxis_transform(),
-                            color="red", alpha=0.15, label=f"lift_off ({name})")
-    # The model's wheels are bilateral: a load below zero is what the linear model computes, not
-    # what a wheel does (it would leave the ground).
+            lab = f"{w} Mars {law}" if w != "N_fl" else f"N_fl = N_fr Mars {law}"
+            ax.plot(run["t"], run[w], ls, lw=lw, color=colors[w], label=lab)
+    # The flight phases of the unilateral run: some support off the ground.
+    run = runs["Mars unilateral"][0]
+    for ax_ in axes[1:]:
+        ax_.fill_between(run["t"], 0, 1, where=run["lift_off"],
+                         transform=ax_.get_xaxis_transform(), color="red", alpha=0.12,
+                         label="a wheel in the air (unilateral)" if ax_ is axes[3] else None)
+    # A bilateral load below zero is what the linear model computes, not what a wheel does (it
+    # would leave the ground).
     lo = min(min(res["min_load"].values()) for _, res in runs.values())
     if lo < 0.0:
         ax.axhspan(1.15 * lo, 0.0, facecolor="none", edgecolor="0.5", hatch="//", lw=0.0,
@@ -128,22 +159,24 @@ def main(argv=None) -> dict:
     rc.check_fmus(rc.rover_fmu_path(), rc.terrain_fmu_path())
     terrain = {"speed": args.speed, "height": args.height, "length": args.length,
                "feature_start": 0.5}
-    runs = {name: traverse(g, terrain) for name, g in GRAVITY.items()}
+    runs = {name: traverse(g, terrain, contact=c) for name, (g, c) in CASES.items()}
     print(f"Bump traverse: {args.height * 100:g} cm x {args.length:g} m half-sine bump at "
           f"{args.speed:g} m/s, Terrain.fmu -> MarsRover.fmu (1 ms, input derivatives)")
-    print("\n                               " + "".join(f"{n:>12s}" for n in runs))
-    rows = [("peak |y''| [m/s^2]", lambda r: f"{r['peak_y_ddot']:12.3f}"),
-            ("peak |y''| [g_n]", lambda r: f"{r['peak_y_ddot'] / rc.G_EARTH:12.3f}"),
-            ("peak |theta_z''| [rad/s^2]", lambda r: f"{r['peak_theta_z_ddot']:12.3f}"),
-            ("peak |theta_x''| [rad/s^2]", lambda r: f"{r['peak_theta_x_ddot']:12.3f}"),
-            ("peak |theta_z| [deg]", lambda r: f"{np.degrees(r['peak_theta_z']):12.3f}")]
+    print("\n                               " + "".join(f"{n:>16s}" for n in runs))
+    rows = [("peak |y''| [m/s^2]", lambda r: f"{r['peak_y_ddot']:16.3f}"),
+            ("peak |y''| [g_n]", lambda r: f"{r['peak_y_ddot'] / rc.G_EARTH:16.3f}"),
+            ("peak |theta_z''| [rad/s^2]", lambda r: f"{r['peak_theta_z_ddot']:16.3f}"),
+            ("peak |theta_x''| [rad/s^2]", lambda r: f"{r['peak_theta_x_ddot']:16.3f}"),
+            ("peak |theta_z| [deg]", lambda r: f"{np.degrees(r['peak_theta_z']):16.3f}")]
 
     def loads(w):
-        return lambda r: f"{r['static_load'][w]:5.1f}->{r['min_load'][w]:6.1f}"
+        return lambda r: f"{r['static_load'][w]:9.1f}->{r['min_load'][w]:6.1f}"
 
     for w in LOADS:
         rows.append((f"{w}: static -> min [N]", loads(w)))
-    rows.append(("lift_off", lambda r: f"{'yes' if r['lift_off'] else 'no':>12s}"))
+    rows.append(("lift_off", lambda r: f"{'yes' if r['lift_off'] else 'no':>16s}"))
+    for c in SUPPORTS:
+        rows.append((f"in the air, {c[8:]} [ms]", lambda r, c=c: f"{r['air_time'][c] * 1000:16.0f}"))
     for label, fmt in rows:
         print(f"  {label:28s} " + "".join(fmt(res) for _, res in runs.values()))
     for name, (_, res) in runs.items():
@@ -153,9 +186,17 @@ def main(argv=None) -> dict:
                   f"{', '.join(res['lift_off_wheels'])}")
         else:
             print(f"  {name}: every wheel stays loaded")
+    err = bilateral_error(runs["Mars"], runs["Mars unilateral"])
+    if err:
+        print(f"  Mars, once a wheel is in the air (t >= {err['from']:.3f} s), the bilateral "
+              f"answer is off by up to {err['y_ddot']['max_difference']:.3f} m/s^2 in y'' (peak "
+              f"{err['y_ddot']['bilateral']:.3f} bilateral, {err['y_ddot']['unilateral']:.3f} "
+              f"unilateral) and {np.degrees(err['theta_z']['max_difference']):.3f} deg in pitch "
+              f"(peak {np.degrees(err['theta_z']['bilateral']):.3f} bilateral, "
+              f"{np.degrees(err['theta_z']['unilateral']):.3f} unilateral)")
     p, labels, legend = plot(runs, terrain, out, dpi=70 if args.quick else 130)
     print(f"wrote {p}")
-    return {"results": {n: res for n, (_, res) in runs.items()},
+    return {"results": {n: res for n, (_, res) in runs.items()}, "bilateral_error": err,
             "runs": {n: run for n, (run, _) in runs.items()}, "terrain": terrain, "png": str(p),
             "axes": labels, "load_legend": legend}
 

@@ -2,15 +2,19 @@
 
     python examples/design_sweep.py [--quick] [--out DIR] [--grid NKxNC] [--workers N]
                                     [--scheduler ADDRESS] [--k-range LO,HI] [--c-range LO,HI]
-                                    [--gravity mars|earth] [--height H] [--no-progress]
+                                    [--gravity mars|earth] [--contact unilateral|bilateral]
+                                    [--height H] [--no-progress]
 
 Every point of an NK x NC grid of wheel rates k (k_r = k_f) and damping coefficients c
 (c_r = c_f) is one co-simulation of Terrain.fmu -> MarsRover.fmu over a half-sine bump (1 cm x
 0.3 m at 1 m/s, Mars gravity by default; 1 ms communication step with the terrain's output
 derivatives as the rover's input derivatives; examples/rover_cosim.py).  Metrics of each point:
-the peak vertical acceleration |y''|, the peak pitch angle |theta_z|, and whether any wheel lifts
-off.  Writes DIR/design_sweep.png (three maps) and DIR/design_sweep.csv (one row per grid point:
-k, c and the three metrics, the data of the maps) and prints the throughput in simulations per
+the peak vertical acceleration |y''|, the peak pitch angle |theta_z|, whether any wheel lifts
+off, and the time a wheel spends in the air.  The wheels follow the unilateral contact law
+(--contact unilateral, the default: they push and never pull, leave the ground and land again);
+--contact bilateral runs the thesis's linear wheels (which pull at the ground instead; no time in
+the air).  Writes DIR/design_sweep.png (the maps) and DIR/design_sweep.csv (one row per grid
+point: k, c and the metrics, the data of the maps) and prints the throughput in simulations per
 second.
 
 The points run on a Dask cluster: by default a LocalCluster of --workers processes (default 2)
@@ -61,7 +65,7 @@ def grid_values(lo, hi, n):
     return np.array([lo]) if n == 1 else np.linspace(lo, hi, n)
 
 
-def run_sweep(client, ks, cs, g, terrain=TERRAIN, h=0.001, progress=True):
+def run_sweep(client, ks, cs, g, terrain=TERRAIN, h=0.001, progress=True, contact=2):
     """All points on the Dask client; returns (list of metric dicts in grid order, seconds)."""
     from dask.distributed import as_completed
 
@@ -76,7 +80,7 @@ def run_sweep(client, ks, cs, g, terrain=TERRAIN, h=0.001, progress=True):
     for i, k in enumerate(ks):
         for j, c in enumerate(cs):
             fut = client.submit(rc.bump_point, rover_f, terrain_f, float(k), float(c), g,
-                                terrain, h, pure=False)
+                                terrain, h, None, contact, pure=False)
             futures[fut] = (i, j)
     results = {}
     iterator = as_completed(futures)
@@ -96,20 +100,23 @@ def run_sweep(client, ks, cs, g, terrain=TERRAIN, h=0.001, progress=True):
     return ordered, elapsed
 
 
-CSV_COLUMNS = ("k", "c", "peak_y_ddot", "peak_theta_z", "lift_off")
+CSV_COLUMNS = ("k", "c", "peak_y_ddot", "peak_theta_z", "lift_off", "air_time")
+CONTACT = {"unilateral": 2, "bilateral": 1}
 LIFT_COLOURS = {False: "#4c9be8", True: "#e8554c"}
 
 
 def write_csv(points, out: Path) -> Path:
     """The sweep's data, one row per grid point (k, c in N/m, N s/m; peak |y''| in m/s^2, peak
-    |theta_z| in rad; lift_off 0 or 1), in grid order: the numbers the maps show."""
+    |theta_z| in rad; lift_off 0 or 1; air_time in s), in grid order: the numbers the maps
+    show."""
     p = out / "design_sweep.csv"
     with p.open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(CSV_COLUMNS)
         for pt in points:
             w.writerow([repr(float(pt["k"])), repr(float(pt["c"])), repr(float(pt["peak_y_ddot"])),
-                        repr(float(pt["peak_theta_z"])), int(bool(pt["lift_off"]))])
+                        repr(float(pt["peak_theta_z"])), int(bool(pt["lift_off"])),
+                        repr(float(pt["air_time"]))])
     return p
 
 
@@ -121,14 +128,18 @@ def plot(ks, cs, metrics, g_name, terrain, out: Path, dpi: int):
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
 
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
     panels = [("peak_y_ddot", "peak |y''| [m/s^2]"),
               ("peak_theta_z", "peak |theta_z| [deg]"),
               ("lift_off", "lift-off")]
+    if metrics["air_time"].any():
+        panels.append(("air_time", "time with a wheel in the air [ms]"))
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.4 * len(panels), 4.2))
     for ax, (key, title) in zip(axes, panels):
         z = metrics[key].astype(float)
         if key == "peak_theta_z":
             z = np.degrees(z)
+        if key == "air_time":
+            z = 1000.0 * z
         if key == "lift_off":
             # Two categories, two colours and a legend (a 0..1 colour bar would suggest a scale).
             cmap = ListedColormap([LIFT_COLOURS[False], LIFT_COLOURS[True]])
@@ -170,6 +181,8 @@ def main(argv=None) -> dict:
     ap.add_argument("--c-range", type=parse_range, default=(10.0, 120.0),
                     help="LO,HI of c in N s/m (10,120)")
     ap.add_argument("--gravity", choices=sorted(GRAVITY), default="mars")
+    ap.add_argument("--contact", choices=sorted(CONTACT), default="unilateral",
+                    help="the wheels' contact law (unilateral: they may leave the ground)")
     ap.add_argument("--height", type=float, default=TERRAIN["height"],
                     help=f"bump height, m ({TERRAIN['height']})")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -198,13 +211,14 @@ def main(argv=None) -> dict:
         t_ready = time.perf_counter()
         terrain = dict(TERRAIN, height=args.height)
         points, elapsed = run_sweep(client, ks, cs, g, terrain=terrain,
-                                    progress=not args.no_progress)
+                                    progress=not args.no_progress,
+                                    contact=CONTACT[args.contact])
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
     metrics = {key: np.array([p[key] for p in points]).reshape(nk, nc)
-               for key in ("peak_y_ddot", "peak_theta_z", "lift_off")}
+               for key in ("peak_y_ddot", "peak_theta_z", "lift_off", "air_time")}
     throughput = len(points) / elapsed
     print(f"Design sweep: {nk} x {nc} = {len(points)} traverses of a {args.height * 100:g} cm bump "
           f"on {where} ({n_workers} workers), {args.gravity} gravity")
@@ -214,17 +228,22 @@ def main(argv=None) -> dict:
           f"{metrics['peak_y_ddot'].max():.3f} m/s^2; peak |theta_z| from "
           f"{np.degrees(metrics['peak_theta_z'].min()):.3f} to "
           f"{np.degrees(metrics['peak_theta_z'].max()):.3f} deg; lift-off at "
-          f"{int(metrics['lift_off'].sum())} of {len(points)} points")
+          f"{int(metrics['lift_off'].sum())} of {len(points)} points ({args.contact} contact)")
+    if args.contact == "unilateral":
+        print(f"  time with a wheel in the air from {1000 * metrics['air_time'].min():.0f} to "
+              f"{1000 * metrics['air_time'].max():.0f} ms per traverse")
     ok = ~metrics["lift_off"]
     if ok.any():
         i, j = np.unravel_index(np.argmin(np.where(ok, metrics["peak_y_ddot"], np.inf)), ok.shape)
         print(f"  smoothest ride without lift-off: k = {ks[i]:.0f} N/m, c = {cs[j]:.1f} N s/m, "
               f"peak |y''| = {metrics['peak_y_ddot'][i, j]:.3f} m/s^2")
     if nk * nc <= 16:
-        print("\n       k [N/m]   c [N s/m]   peak|y''| [m/s^2]  peak|theta_z| [rad]  lift_off")
+        print("\n       k [N/m]   c [N s/m]   peak|y''| [m/s^2]  peak|theta_z| [rad]  lift_off"
+              "  in the air [ms]")
         for p in points:
             print(f"  {p['k']:12.1f} {p['c']:11.2f} {p['peak_y_ddot']:19.6f} "
-                  f"{p['peak_theta_z']:20.6e}  {p['lift_off']}")
+                  f"{p['peak_theta_z']:20.6e}  {str(p['lift_off']):8s}  "
+                  f"{1000 * p['air_time']:14.0f}")
     p = plot(ks, cs, metrics, args.gravity.capitalize(), terrain, out,
              dpi=70 if args.quick else 130)
     print(f"wrote {p}")

@@ -363,18 +363,23 @@ def save_figure(fig, out: Path, name: str, dpi: int) -> Path:
     return p
 
 
-def bump_point(rover_fmu, terrain_fmu, k, c, g=G_MARS, terrain=None, h=0.001, t_end=None):
+def bump_point(rover_fmu, terrain_fmu, k, c, g=G_MARS, terrain=None, h=0.001, t_end=None,
+               contact=2):
     """One design point of a sweep: a bump traverse (input derivatives on) with every wheel's
-    rate k and damping c.  The FMUs may be paths or archive bytes (a Dask worker receives the
-    bytes once and extracts them once per process).  Returns the metrics as plain floats."""
+    rate k and damping c, under the unilateral contact law (contact = 2, wheels that leave the
+    ground) or the bilateral one (1).  The FMUs may be paths or archive bytes (a Dask worker
+    receives the bytes once and extracts them once per process).  Returns the metrics as plain
+    floats: peak |y''|, peak |theta_z|, whether a wheel lifts off, and the time some support
+    spends in the air (communication points with lift_off, times h; 0 when bilateral)."""
     terrain = dict(TERRAIN_DEFAULTS, **(terrain or {}))
     if t_end is None:
         t_end = bump_times(terrain)[-1] + 0.75
-    rover = {"g": g, "k_r": k, "k_f": k, "c_r": c, "c_f": c}
+    rover = {"g": g, "k_r": k, "k_f": k, "c_r": c, "c_f": c, "contact": contact}
     run = run_pair(rover_fmu, terrain_fmu, rover=rover, terrain=terrain, t_end=t_end, h=h,
                    derivatives=True, outputs=("y_ddot", "theta_z"), booleans=("lift_off",),
                    read="after")
     return {"k": float(k), "c": float(c),
             "peak_y_ddot": float(np.max(np.abs(run["y_ddot"]))),
             "peak_theta_z": float(np.max(np.abs(run["theta_z"]))),
-            "lift_off": bool(np.any(run["lift_off"]))}
+            "lift_off": bool(np.any(run["lift_off"])),
+            "air_time": float(np.sum(run["lift_off"]) * h) if contact == 2 else 0.0}

@@ -153,7 +153,7 @@ def test_frequency_response(tmp_path, capsys):
     assert_png(out["png"])
 
 
-def test_bump_traverse_lifts_off_on_mars_not_on_earth(tmp_path, capsys):
+def test_bump_traverse_lifts_off_on_mars_not_on_earth_under_both_laws(tmp_path, capsys):
     out = example("bump_traverse").main(["--quick", "--out", str(tmp_path)])
     printed = capsys.readouterr().out
     res, runs = out["results"], out["runs"]
@@ -183,6 +183,26 @@ def test_bump_traverse_lifts_off_on_mars_not_on_earth(tmp_path, capsys):
     assert out["axes"] == ["z [cm]", "y'' [m/s^2]", "theta'' [rad/s^2]", "wheel load [N]"]
     assert min(res["Mars"]["min_load"].values()) < 0.0
     assert "not physical: the wheel would have left the ground" in out["load_legend"]
+    # Mars under the unilateral law: loads never below zero, a support in the air carries
+    # nothing, the same answer as the bilateral law until the first wheel leaves the ground
+    uni, bil = runs["Mars unilateral"], runs["Mars"]
+    assert min(res["Mars unilateral"]["min_load"].values()) >= 0.0
+    for flag, wheels in (("contact_rl", ["N_rl"]), ("contact_rr", ["N_rr"]),
+                         ("contact_f", ["N_fl", "N_fr"])):
+        for w in wheels:
+            assert np.all(uni[w][~uni[flag]] == 0.0)
+    air = res["Mars unilateral"]["air_time"]
+    assert air["contact_f"] > 0.01 and air["contact_rl"] > 0.01
+    assert all(v == 0.0 for v in res["Mars"]["air_time"].values())
+    k = int(np.argmax(uni["lift_off"]))
+    np.testing.assert_allclose(uni["y_ddot"][:k], bil["y_ddot"][:k], rtol=0, atol=1e-12)
+    err = out["bilateral_error"]
+    assert err["from"] == pytest.approx(uni["t"][k])
+    assert err["y_ddot"]["max_difference"] == pytest.approx(
+        np.max(np.abs(bil["y_ddot"][k:] - uni["y_ddot"][k:])))
+    assert err["y_ddot"]["max_difference"] > 0.05 * err["y_ddot"]["bilateral"]
+    assert "the bilateral answer is off by up to" in printed
+    assert "a wheel in the air (unilateral)" in out["load_legend"]
 
 
 def test_design_sweep_on_a_two_worker_cluster_equals_direct_runs(tmp_path, capsys, fmu_path,
@@ -216,11 +236,17 @@ def test_design_sweep_on_a_two_worker_cluster_equals_direct_runs(tmp_path, capsy
     assert csv_path.parent == Path(out["png"]).parent and csv_path.name == "design_sweep.csv"
     assert f"wrote {csv_path}" in printed
     lines = csv_path.read_text().splitlines()
-    assert lines[0] == "k,c,peak_y_ddot,peak_theta_z,lift_off"
+    assert lines[0] == "k,c,peak_y_ddot,peak_theta_z,lift_off,air_time"
     rows = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
-    assert rows.shape == (9, 5)
+    assert rows.shape == (9, 6)
     kk, cc = np.meshgrid(ks, cs, indexing="ij")
     np.testing.assert_array_equal(rows[:, 0], kk.ravel())
     np.testing.assert_array_equal(rows[:, 1], cc.ravel())
-    for col, key in ((2, "peak_y_ddot"), (3, "peak_theta_z"), (4, "lift_off")):
+    for col, key in ((2, "peak_y_ddot"), (3, "peak_theta_z"), (4, "lift_off"), (5, "air_time")):
         np.testing.assert_array_equal(rows[:, col], out["metrics"][key].astype(float).ravel())
+    # Under the unilateral law (the default) the time in the air is reported per design: a
+    # whole number of 1 ms communication points, nonzero exactly where a wheel lifts off.
+    air = out["metrics"]["air_time"]
+    assert np.array_equal(air > 0.0, lift)
+    np.testing.assert_allclose(air * 1000.0, np.round(air * 1000.0), atol=1e-9)
+    assert "time with a wheel in the air from" in printed
