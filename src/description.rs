@@ -847,15 +847,13 @@ fn switch_items<M: Model>() -> Vec<Switch> {
     M::variables()
         .iter()
         .filter_map(|v| match v.access {
-            Access::Enumeration(e, _, _) => {
-                Some((
-                    v.name,
-                    e.items
-                        .iter()
-                        .map(|i| (i.value, i.name, i.description))
-                        .collect(),
-                ))
-            }
+            Access::Enumeration(e, _, _) => Some((
+                v.name,
+                e.items
+                    .iter()
+                    .map(|i| (i.value, i.name, i.description))
+                    .collect(),
+            )),
             _ => None,
         })
         .collect()

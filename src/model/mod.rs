@@ -18,9 +18,9 @@ pub mod modal;
 pub mod params;
 pub mod system;
 
+pub use contact::ContactModel;
 pub use discrete::{Cache, Discretisation};
 pub use modal::Modal;
-pub use contact::ContactModel;
 pub use params::{
     units, Contact, Coupling, FrontMount, ParamError, ParamRule, Params, Rule, Solver, RULES,
 };
