@@ -235,7 +235,7 @@ impl ParamRule {
     /// k_2 must be > 0".
     pub fn text(&self) -> String {
         match (self.rule, self.compliant_only) {
-            (Rule::AxleDamping, _) => Rule::AxleDamping.to_string(),
+            (r @ (Rule::AxleDamping | Rule::AirborneAxleDamping), _) => r.to_string(),
             (rule, true) => format!("with front_mount = compliant, {} {rule}", self.name),
             (rule, false) => format!("{} {rule}", self.name),
         }
@@ -446,7 +446,10 @@ mod tests {
             "theta_z_dot_0" => p.theta_z_dot_0 = v,
             _ => panic!("no parameter {name}"),
         };
-        for r in RULES.iter().filter(|r| r.rule != Rule::AxleDamping) {
+        for r in RULES
+            .iter()
+            .filter(|r| !matches!(r.rule, Rule::AxleDamping | Rule::AirborneAxleDamping))
+        {
             let bad: &[f64] = match r.rule {
                 Rule::Positive => &[0.0, -1.0, f64::NAN],
                 Rule::NonNegative => &[-1e-9, f64::NEG_INFINITY],
@@ -474,7 +477,18 @@ mod tests {
             RULES.iter().map(|r| r.text()).collect::<Vec<_>>()[0],
             "m_r must be > 0"
         );
-        assert_eq!(RULES.last().unwrap().text(), Rule::AxleDamping.to_string());
+        let n = RULES.len();
+        assert_eq!(RULES[n - 2].text(), Rule::AxleDamping.to_string());
+        assert_eq!(RULES[n - 1].text(), Rule::AirborneAxleDamping.to_string());
+        // The mount damping needed in the air under unilateral contact only.
+        let mut p = Params {
+            front_mount: FrontMount::Compliant,
+            c_2: 0.0,
+            ..Params::default()
+        };
+        assert!(p.validate().is_ok());
+        p.contact = Contact::Unilateral;
+        assert_eq!(p.validate().unwrap_err().rule, Rule::AirborneAxleDamping);
     }
 
     #[test]
