@@ -77,3 +77,35 @@ fn documentation_lists_every_variable_with_its_default() {
     assert!(html.contains("4348.983075287496 (298 lbf/ft)"));
     assert!(html.contains("Ryder"));
 }
+
+#[test]
+fn start_values_print_as_the_si_decimals_of_the_parameter_table() {
+    // The vehicle's defaults as the model specification's parameter table writes them in SI
+    // (exact conversions of the thesis's inches, slugs, lbf/ft).
+    let table = [
+        ("m_r", "22.18273246455367"),
+        ("I_xx", "5.057200947276123"),
+        ("I_zz", "9.043305715370439"),
+        ("a", "0.56515"),
+        ("b", "0.88265"),
+        ("l_1", "0.5334"),
+        ("l_2", "0.5842"),
+        ("h", "0.254"),
+        ("g", "9.825789473684212"),
+        ("k_r", "4348.983075287496"),
+        ("k_f", "4348.983075287496"),
+        ("c_r", "29.187805874412724"),
+        ("c_f", "29.187805874412724"),
+    ];
+    let xml = model_description::<RoverFmu>();
+    for (name, decimal) in table {
+        let at = xml
+            .find(&format!("name=\"{name}\""))
+            .unwrap_or_else(|| panic!("{name} is not in the description"));
+        let rest = &xml[at..];
+        let s = rest.find("start=\"").unwrap() + 7;
+        let e = rest[s..].find('"').unwrap() + s;
+        assert_eq!(&rest[s..e], decimal, "start value of {name}");
+    }
+}
+

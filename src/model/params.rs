@@ -119,25 +119,29 @@ pub struct Params {
 }
 
 impl Default for Params {
-    /// The 0.4-scale vehicle as the thesis ran it (Appendix A listing), in exact SI conversions.
+    /// The 0.4-scale vehicle as the thesis ran it (Appendix A listing), written as the SI decimals
+    /// of the exact conversions (so the description prints them as they are written here); the
+    /// tests check each against its customary value times the conversion factor.
     fn default() -> Self {
-        use units::*;
-        let m_r = 1.52 * SLUG;
         Params {
-            m_r,
-            i_xx: 3.73 * SLUG * FT * FT,
-            i_zz: 6.67 * SLUG * FT * FT,
-            a: 22.25 * IN,
-            b: 34.75 * IN,
-            l_1: 21.0 * IN,
-            l_2: 23.0 * IN,
-            h: 10.0 * IN,
+            // 1.52 slug
+            m_r: 22.18273246455367,
+            // 3.73 and 6.67 slug ft^2
+            i_xx: 5.057200947276123,
+            i_zz: 9.043305715370439,
+            // 22.25, 34.75, 21.0, 23.0 and 10.0 in
+            a: 0.56515,
+            b: 0.88265,
+            l_1: 0.5334,
+            l_2: 0.5842,
+            h: 0.254,
             // The listing's sprung weight w_r = 49 lbf on m_r = 1.52 slug.
-            g: 49.0 * LBF / m_r,
-            k_r: 298.0 * LBF / FT,
-            k_f: 298.0 * LBF / FT,
-            c_r: 2.0 * LBF / FT,
-            c_f: 2.0 * LBF / FT,
+            g: 9.825789473684212,
+            // 298 lbf/ft and 2.0 lbf s/ft per wheel
+            k_r: 4348.983075287496,
+            k_f: 4348.983075287496,
+            c_r: 29.187805874412724,
+            c_f: 29.187805874412724,
             // A stiff rubber mount: about ten times the front pair's rate, lightly damped.
             k_2: 40_000.0,
             c_2: 200.0,
@@ -281,16 +285,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn defaults_are_the_exact_conversions_of_model_md() {
+    fn defaults_are_the_exact_conversions_of_the_thesis_values() {
+        use units::*;
         let p = Params::default();
-        let close = |x: f64, y: f64| (x - y).abs() <= 1e-15 * y.abs();
-        assert!(close(p.m_r, 22.18273246455367));
-        assert!(close(p.i_xx, 5.057200947276123));
-        assert!(close(p.i_zz, 9.043305715370439));
-        assert!(close(p.g, 9.825789473684212));
-        assert!(close(p.k_r, 4348.983075287496));
-        assert!(close(p.c_r, 29.187805874412724));
-        assert!(close(p.a, 0.56515) && close(p.b, 0.88265) && close(p.h, 0.254));
+        // Each SI decimal is the customary value times the exact factor, to the last bit or two
+        // (22.25 * 0.0254 rounds to the double below 0.56515).
+        let close = |x: f64, y: f64| (x - y).abs() <= 4.0 * f64::EPSILON * y.abs();
+        assert!(close(p.m_r, 1.52 * SLUG));
+        assert!(close(p.i_xx, 3.73 * SLUG * FT * FT));
+        assert!(close(p.i_zz, 6.67 * SLUG * FT * FT));
+        assert!(close(p.a, 22.25 * IN) && close(p.b, 34.75 * IN));
+        assert!(close(p.l_1, 21.0 * IN) && close(p.l_2, 23.0 * IN) && close(p.h, 10.0 * IN));
+        assert!(close(p.g, 49.0 * LBF / (1.52 * SLUG)));
+        assert!(close(p.k_r, 298.0 * LBF / FT) && p.k_f == p.k_r);
+        assert!(close(p.c_r, 2.0 * LBF / FT) && p.c_f == p.c_r);
+        // ... and the decimals themselves, not the products' roundings.
+        assert_eq!((p.a, p.b, p.l_2), (0.56515, 0.88265, 0.5842));
         assert!(p.validate().is_ok());
     }
 
