@@ -32,6 +32,11 @@ struct Fmd {
     license: &'static str,
     #[serde(rename = "@generationTool")]
     generation_tool: String,
+    #[serde(
+        rename = "@generationDateAndTime",
+        skip_serializing_if = "Option::is_none"
+    )]
+    generation_date_and_time: Option<String>,
     #[serde(rename = "@variableNamingConvention")]
     naming: &'static str,
     #[serde(rename = "@numberOfEventIndicators")]
@@ -629,6 +634,38 @@ fn unknown_list(deps: Vec<(usize, Vec<(usize, DepKind)>)>) -> UnknownList {
 
 /// The description with the given GUID.
 pub fn model_description_with_guid<M: Model>(guid: &str) -> String {
+    description_xml::<M>(guid, None)
+}
+
+/// The description as the FMU carries it: with `generationDateAndTime` at `epoch` (seconds since
+/// 1970 UTC, the commit time), the same GUID as the undated description (the GUID follows the
+/// content, not the time).
+pub fn model_description_dated<M: Model>(epoch: Option<i64>) -> String {
+    description_xml::<M>(M::guid(), epoch.map(date_time_utc))
+}
+
+/// `epoch` (seconds since 1970-01-01T00:00:00Z) as an xs:dateTime in UTC, `YYYY-MM-DDThh:mm:ssZ`.
+pub fn date_time_utc(epoch: i64) -> String {
+    let (days, secs) = (epoch.div_euclid(86_400), epoch.rem_euclid(86_400));
+    // Civil date from days since 1970-01-01 (proleptic Gregorian, 400-year eras of 146097 days).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!(
+        "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}Z",
+        secs / 3600,
+        secs % 3600 / 60,
+        secs % 60
+    )
+}
+
+fn description_xml<M: Model>(guid: &str, date: Option<String>) -> String {
     let info = M::info();
     let start = M::new();
     let variables = M::variables()
@@ -691,6 +728,7 @@ pub fn model_description_with_guid<M: Model>(guid: &str) -> String {
             info.model_name,
             env!("CARGO_PKG_VERSION")
         ),
+        generation_date_and_time: date,
         naming: "flat",
         event_indicators: 0,
         co_simulation: CoSim {

@@ -109,3 +109,42 @@ fn start_values_print_as_the_si_decimals_of_the_parameter_table() {
     }
 }
 
+#[test]
+fn dates_are_utc_xs_date_times() {
+    use mars_rover::description::date_time_utc;
+    // References: GNU `date -u -d @N +%Y-%m-%dT%H:%M:%SZ`.
+    for (epoch, want) in [
+        (0, "1970-01-01T00:00:00Z"),
+        (951_782_400, "2000-02-29T00:00:00Z"),
+        (1_234_567_890, "2009-02-13T23:31:30Z"),
+        (4_102_444_799, "2099-12-31T23:59:59Z"),
+        (-1, "1969-12-31T23:59:59Z"),
+        (1_781_500_000, "2026-06-15T05:06:40Z"),
+    ] {
+        assert_eq!(date_time_utc(epoch), want, "{epoch}");
+    }
+}
+
+#[test]
+fn the_dated_description_differs_only_by_its_date() {
+    use mars_rover::description::model_description_dated;
+    for (plain, dated) in [
+        (
+            model_description::<RoverFmu>(),
+            model_description_dated::<RoverFmu>(Some(1_234_567_890)),
+        ),
+        (
+            model_description::<mars_rover::terrain::TerrainFmu>(),
+            model_description_dated::<mars_rover::terrain::TerrainFmu>(Some(1_234_567_890)),
+        ),
+    ] {
+        let attr = " generationDateAndTime=\"2009-02-13T23:31:30Z\"";
+        assert_eq!(dated.matches(attr).count(), 1);
+        assert_eq!(dated.replacen(attr, "", 1), plain);
+        assert!(!plain.contains("generationDateAndTime"));
+    }
+    assert_eq!(
+        model_description_dated::<RoverFmu>(None),
+        model_description::<RoverFmu>()
+    );
+}

@@ -3,6 +3,15 @@
 //! library accepts the description's GUID, and zips the archive deterministically (the same
 //! sources give the same bytes).
 //!
+//! The libraries are linked by zig against glibc 2.17 (target `x86_64-unknown-linux-gnu.2.17`,
+//! through cargo-zigbuild), so they load on every x86_64 Linux with glibc 2.17 or later. Both
+//! tools are pinned and installed on first use into a cache directory (see [`tools`]).
+//!
+//! The FMUs' modelDescription.xml carry `generationDateAndTime`: the commit time, from
+//! SOURCE_DATE_EPOCH when set, else the time of git's HEAD commit, else none. The checked-in copies
+//! under modelDescription/ are the same descriptions without that attribute (so they stay
+//! current across commits).
+//!
 //! ```text
 //! cargo run --release -p fmu_build              # build target/fmu/MarsRover.fmu
 //! cargo run --release -p fmu_build -- --demo    # ... and run the thesis experiment through it
@@ -13,6 +22,7 @@
 mod host;
 #[path = "../../tests/common/thesis.rs"]
 mod thesis;
+mod tools;
 
 use mars_rover::description;
 use mars_rover::fmi2::Model;
@@ -45,12 +55,14 @@ fn run() -> Result<(), String> {
         return check::<TerrainFmu>(&terrain_xml);
     }
     let cargo = !args.iter().any(|a| a == "--no-cargo");
+    let zigbuild = if cargo { Some(tools::install()?) } else { None };
+    let epoch = source_date_epoch(&root)?;
     // Each model's library is built in a target directory of its own (the exported model is a
     // feature of the one crate).
     let rover_lib = build_library(
         &root,
         &target,
-        cargo,
+        zigbuild.as_ref(),
         None,
         ("MARSROVER_GUID", RoverFmu::guid()),
     )?;
@@ -58,12 +70,12 @@ fn run() -> Result<(), String> {
     let terrain_lib = build_library(
         &root,
         &terrain_target,
-        cargo,
+        zigbuild.as_ref(),
         Some("terrain-fmu"),
         ("TERRAIN_GUID", TerrainFmu::guid()),
     )?;
-    let rover_dir = package::<RoverFmu>(&target, &rover_lib, &rover_xml)?;
-    package::<TerrainFmu>(&target, &terrain_lib, &terrain_xml)?;
+    let rover_dir = package::<RoverFmu>(&target, &rover_lib, &rover_xml, epoch)?;
+    package::<TerrainFmu>(&target, &terrain_lib, &terrain_xml, epoch)?;
     if args.iter().any(|a| a == "--demo") {
         thesis::demo(&rover_dir)?;
     }
@@ -82,43 +94,74 @@ fn check<M: Model>(checked_in: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Builds a model's library; its GUID (computed here from the description) is embedded at
-/// compile time, so the library needs no description generator of its own.
+/// The time the FMU is dated with: SOURCE_DATE_EPOCH (seconds since 1970) when set, else the
+/// committer time of git's HEAD, else none (not a git checkout: the attribute is left out).
+fn source_date_epoch(root: &Path) -> Result<Option<i64>, String> {
+    if let Ok(v) = std::env::var("SOURCE_DATE_EPOCH") {
+        return v.trim().parse().map(Some).map_err(|_| {
+            format!("SOURCE_DATE_EPOCH = {v:?} is not a whole number of seconds since 1970")
+        });
+    }
+    let out = Command::new("git")
+        .args(["log", "-1", "--format=%ct"])
+        .current_dir(root)
+        .output();
+    Ok(match out {
+        Ok(o) if o.status.success() => String::from_utf8_lossy(&o.stdout).trim().parse().ok(),
+        _ => None,
+    })
+}
+
+/// The triple the libraries are built for: x86_64 Linux, glibc 2.17 symbol versions at most.
+const TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+
+/// Builds a model's library with cargo-zigbuild (None: reuse the last build); its GUID (computed
+/// here from the description) is embedded at compile time, so the library needs no description
+/// generator of its own.
 fn build_library(
     root: &Path,
     target: &Path,
-    cargo: bool,
+    zigbuild: Option<&tools::ZigBuild>,
     feature: Option<&str>,
     guid: (&str, &str),
 ) -> Result<PathBuf, String> {
-    if cargo {
-        let mut cmd = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
-        cmd.args(["build", "--release", "--lib", "-p", "mars_rover"])
+    if let Some(zb) = zigbuild {
+        let mut cmd = zb.command();
+        cmd.args(["zigbuild", "--release", "--lib", "-p", "mars_rover"])
+            .args(["--target", TARGET])
             .current_dir(root)
             .env("CARGO_TARGET_DIR", target)
             .env(guid.0, guid.1);
         if let Some(f) = feature {
             cmd.args(["--features", f]);
         }
-        let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
+        let status = cmd
+            .status()
+            .map_err(|e| format!("cannot run cargo-zigbuild: {e}"))?;
         if !status.success() {
             return Err(format!(
-                "cargo build of the library ({}) failed",
+                "cargo zigbuild of the library ({}) failed",
                 feature.unwrap_or("rover")
             ));
         }
     }
-    Ok(target.join("release/libmars_rover.so"))
+    // cargo names the output directory after the triple without its glibc suffix.
+    Ok(target.join("x86_64-unknown-linux-gnu/release/libmars_rover.so"))
 }
 
-/// Writes the checked-in description, the unpacked FMU and the archive of model M; checks that
-/// the library accepts the description's GUID.
-fn package<M: Model>(target: &Path, lib: &Path, checked_in: &Path) -> Result<PathBuf, String> {
+/// Writes the checked-in description (undated), the unpacked FMU and the archive of model M (its
+/// description dated `epoch`); checks that the library accepts the description's GUID.
+fn package<M: Model>(
+    target: &Path,
+    lib: &Path,
+    checked_in: &Path,
+    epoch: Option<i64>,
+) -> Result<PathBuf, String> {
     let id = M::info().model_name;
-    let xml = description::model_description::<M>();
+    write(checked_in, description::model_description::<M>().as_bytes())?;
+    let xml = description::model_description_dated::<M>(epoch);
     let so = std::fs::read(lib).map_err(|e| format!("{}: {e}", lib.display()))?;
     let doc = description::documentation_html::<M>();
-    write(checked_in, xml.as_bytes())?;
     let dir = target.join("fmu").join(id);
     let so_name = format!("binaries/linux64/{id}.so");
     let files: [(&str, &[u8]); 3] = [

@@ -1,0 +1,123 @@
+//! The pinned linker toolchain: zig (the `ziglang` package from PyPI, in a virtual environment of
+//! its own) and cargo-zigbuild (from crates.io, `cargo install --locked`), which links the FMU
+//! libraries against glibc 2.17's symbol versions.
+//!
+//! Both are installed on first use into one directory per pair of versions:
+//! `$MARS_ROVER_TOOLS_DIR`, else `$XDG_CACHE_HOME/mars-rover`, else `~/.cache/mars-rover`
+//! (outside the repository, so `cargo clean` keeps them). Once installed, finding them costs two
+//! file lookups and no process.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// cargo-zigbuild's version (crates.io).
+pub const CARGO_ZIGBUILD: &str = "0.25.0";
+/// zig's version (the `ziglang` wheel on PyPI).
+pub const ZIGLANG: &str = "0.17.1";
+
+/// An installed cargo-zigbuild with the zig it is to use.
+pub struct ZigBuild {
+    exe: PathBuf,
+    python: PathBuf,
+}
+
+impl ZigBuild {
+    /// `cargo-zigbuild`, told to run zig as `<venv python> -m ziglang`.
+    pub fn command(&self) -> Command {
+        let mut cmd = Command::new(&self.exe);
+        cmd.env("CARGO_ZIGBUILD_PYTHON_PATH", &self.python);
+        cmd
+    }
+}
+
+fn base_dir() -> Result<PathBuf, String> {
+    let var = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty()).map(PathBuf::from);
+    if let Some(d) = var("MARS_ROVER_TOOLS_DIR") {
+        return Ok(d);
+    }
+    if let Some(d) = var("XDG_CACHE_HOME") {
+        return Ok(d.join("mars-rover"));
+    }
+    var("HOME")
+        .map(|h| h.join(".cache/mars-rover"))
+        .ok_or_else(|| "neither MARS_ROVER_TOOLS_DIR nor HOME is set: no place for the tools".into())
+}
+
+/// Finds the pinned tools, installing what is missing.
+pub fn install() -> Result<ZigBuild, String> {
+    if !cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+        return Err("the FMU libraries are built on x86_64 Linux only".into());
+    }
+    let dir = base_dir()?.join(format!("tools-zigbuild{CARGO_ZIGBUILD}-zig{ZIGLANG}"));
+    let python = install_ziglang(&dir.join("venv"))?;
+    let exe = install_cargo_zigbuild(&dir.join("cargo"))?;
+    Ok(ZigBuild { exe, python })
+}
+
+fn run(cmd: &mut Command, what: &str) -> Result<(), String> {
+    let status = cmd
+        .status()
+        .map_err(|e| format!("{what}: cannot start {:?}: {e}", cmd.get_program()))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{what} failed ({status})"))
+    }
+}
+
+/// A virtual environment with ziglang==ZIGLANG; the stamp file is written once zig answers.
+fn install_ziglang(venv: &Path) -> Result<PathBuf, String> {
+    let python = venv.join("bin/python");
+    let stamp = venv.join(format!("ziglang-{ZIGLANG}.installed"));
+    if stamp.is_file() && python.is_file() {
+        return Ok(python);
+    }
+    eprintln!("fmu_build: installing zig (ziglang=={ZIGLANG} from PyPI) into {}", venv.display());
+    if !python.is_file() {
+        let host = std::env::var_os("PYTHON").unwrap_or_else(|| "python3".into());
+        run(
+            Command::new(host).arg("-m").arg("venv").arg(venv),
+            "python3 -m venv",
+        )?;
+    }
+    run(
+        Command::new(&python)
+            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"])
+            .arg(format!("ziglang=={ZIGLANG}")),
+        "pip install ziglang",
+    )?;
+    let out = Command::new(&python)
+        .args(["-m", "ziglang", "version"])
+        .output()
+        .map_err(|e| format!("python -m ziglang version: {e}"))?;
+    let version = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    if version != ZIGLANG {
+        return Err(format!("zig reports version {version:?}, not {ZIGLANG}"));
+    }
+    std::fs::write(&stamp, "").map_err(|e| format!("{}: {e}", stamp.display()))?;
+    Ok(python)
+}
+
+/// cargo-zigbuild CARGO_ZIGBUILD with its locked dependencies, installed under `root`.
+fn install_cargo_zigbuild(root: &Path) -> Result<PathBuf, String> {
+    let exe = root.join("bin/cargo-zigbuild");
+    if exe.is_file() {
+        return Ok(exe);
+    }
+    eprintln!(
+        "fmu_build: installing cargo-zigbuild {CARGO_ZIGBUILD} from crates.io into {}",
+        root.display()
+    );
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    run(
+        Command::new(cargo)
+            .args(["install", "--locked", "--quiet", "--version", CARGO_ZIGBUILD])
+            .arg("--root")
+            .arg(root)
+            .arg("cargo-zigbuild")
+            // its own temporary target directory, not the project's
+            .env_remove("CARGO_TARGET_DIR"),
+        "cargo install cargo-zigbuild",
+    )?;
+    Ok(exe)
+}
