@@ -65,15 +65,31 @@ def osp_initial_values(path=OSP):
     return out
 
 
+SSV_NS = {"ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+GRAVITY = {"Earth": 9.80665, "Mars": 3.72076}
+
+
+def ssv_values(element):
+    return {p.get("name"): float(p.find("ssv:Real", SSV_NS).get("value"))
+            for p in element.iter(f"{{{SSV_NS['ssv']}}}Parameter")}
+
+
 def ssd_parameters(path=SSD):
-    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
-          "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+    """{component: {parameter: value}} of the SSD's bindings, inline or in a bound .ssv (packed
+    as resources/<set>.ssv from system/<set>.ssv)."""
+    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription", **SSV_NS}
     root = ET.parse(path).getroot()
     out = {}
     for comp in root.findall("ssd:System/ssd:Elements/ssd:Component", ns):
         vals = {}
-        for p in comp.findall(".//ssv:Parameter", ns):
-            vals[p.get("name")] = float(p.find("ssv:Real", ns).get("value"))
+        for b in comp.findall("ssd:ParameterBindings/ssd:ParameterBinding", ns):
+            source = b.get("source")
+            if source is not None:
+                assert source.startswith("resources/"), source
+                vals.update(ssv_values(ET.parse(path.parent / source[len("resources/"):])
+                                       .getroot()))
+            else:
+                vals.update(ssv_values(b))
         out[comp.get("name")] = vals
     return out
 
@@ -177,8 +193,12 @@ def test_ssp_archive_layout(ssp_file):
     from fmpy.ssp.ssd import find_components, read_ssd
 
     with zipfile.ZipFile(ssp_file) as z:
-        assert z.namelist() == ["SystemStructure.ssd", "resources/Terrain.fmu",
-                                "resources/MarsRover.fmu"]
+        assert z.namelist() == ["SystemStructure.ssd", "Earth.ssd", "Mars.ssd",
+                                "resources/Earth.ssv", "resources/Mars.ssv",
+                                "resources/Terrain.fmu", "resources/MarsRover.fmu"]
+        assert z.read("Mars.ssd") == z.read("SystemStructure.ssd") == SSD.read_bytes()
+        assert z.read("Earth.ssd") == SSD.read_bytes().replace(
+            b'source="resources/Mars.ssv"', b'source="resources/Earth.ssv"')
     ssd = read_ssd(str(ssp_file))  # validates against the SSP 1.0 schema
     assert ssd.version == "1.0"
     comps = {c.name: c.source for c in find_components(ssd.system)}
@@ -241,6 +261,64 @@ def test_ssp_in_libcosim_equals_the_direct_loop(ssp_file, direct, step):
     del execution
     want = {k: v[1:] for k, v in direct["before"].items()}
     assert_agree(got, want, OBSERVED + ["z_fl", "z_rl"], 1e-12, "libcosim (SSP) vs direct")
+
+
+def test_the_parameter_sets_beside_the_ssd_are_earth_and_mars():
+    from fmpy.ssp.ssd import read_ssv
+
+    sets = make_ssp.parameter_sets()
+    assert set(sets) == set(GRAVITY)
+    for name, path in sets.items():
+        pset = read_ssv(str(path))  # validates against the SSP 1.0 schema
+        assert pset.name == name
+        assert [(p.name, float(p.value)) for p in pset.parameters] == [("g", GRAVITY[name])]
+
+
+@pytest.mark.parametrize("world", sorted(GRAVITY))
+def test_each_parameter_set_shows_its_gravity_in_fmpy_and_libcosim(
+        ssp_file, tmp_path, fmu_path, terrain_fmu_path, scenario, world):
+    """The set runs in fmpy's simulate_ssp (as its parameter_set) and in libcosim's SSP loader
+    (the archive's variant <set>.ssd, which binds it); both start from the static wheel loads of
+    the set's gravity, and both equal the direct loop with that g."""
+    import zipfile
+
+    from fmpy.ssp.simulation import simulate_ssp
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    g = GRAVITY[world]
+    _, terrain = scenario
+    n = 1000  # 1 s: the bump passes under both axles
+    params = make_ssp.parameter_set(ssp_file, {"rover": world})
+    assert sorted((p.name, float(p.value)) for p in params.parameters) == sorted(
+        [("rover.g", g)] + [(f"terrain.{k}", v) for k, v in terrain.items()])
+    res = simulate_ssp(str(ssp_file), stop_time=n * H, step_size=H, parameter_set=params)
+    assert len(res) >= n  # fmpy stops when its sum t += h reaches n h: n or n + 1 rows
+    fmpy_run = {nm: res[f"rover.{nm}"][:n] for nm in OBSERVED + ["N_rr", "N_fr"]}
+    unpacked = tmp_path / "unpacked"
+    with zipfile.ZipFile(ssp_file) as z:
+        z.extractall(unpacked)
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_ssp_file(str(unpacked / f"{world}.ssd"))
+    cosim_run = run_libcosim(execution, n=n)
+    del execution
+    # at rest until the bump arrives: the static loads of this gravity, m_r g in all
+    static = ref.static_loads(dict(g=g))
+    weight = ref.default_params()["m_r"] * g
+    for tool, run in (("fmpy", fmpy_run), ("libcosim", cosim_run)):
+        for w in ("N_rl", "N_fl"):
+            assert run[w][0] == pytest.approx(static[w], rel=1e-12), (tool, w)
+    assert sum(fmpy_run[w][0] for w in ("N_rl", "N_rr", "N_fl", "N_fr")) == pytest.approx(
+        weight, rel=1e-12)
+    direct = rc.run_pair(fmu_path, terrain_fmu_path, rover={"g": g}, terrain=terrain,
+                         t_end=n * H, h=H, outputs=OBSERVED, read="before")
+    want = {k: v[1:] for k, v in direct.items()}
+    assert_agree(cosim_run, want, OBSERVED, 1e-12, f"libcosim ({world}.ssd) vs direct")
+    assert_agree(fmpy_run, want, OBSERVED, 1e-11, f"fmpy ({world} set) vs direct")
+    # the 2 cm bump unloads the front wheels below zero under Mars gravity only (found: the
+    # least front load is 6.2 N on Earth, -19.8 N on Mars)
+    assert bool(res["rover.lift_off"].any()) == (world == "Mars")
+    assert (min(fmpy_run["N_fl"]) > 0.1 * static["N_fl"]) == (world == "Earth")
 
 
 # ---------------------------------------------------------------------------------------------
