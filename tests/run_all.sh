@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Runs every test of the project on a fresh machine (Rust and Python 3 present): formatting and
-# lints, one release build of the FMU, the Rust tests (model and native host), and the Python
-# tests (scipy references, fmpy, libcosimpy) in a local virtual environment with pinned versions.
+# lints, one release build of the FMU (its libraries linked by zig against glibc 2.17), their
+# symbol-version audit and a load on Debian 11, the Rust tests (model and native host), and the
+# Python tests (scipy references, fmpy, libcosimpy) in a local virtual environment with pinned
+# versions. The tests drive the shipped libraries (target/fmu/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -45,6 +47,36 @@ if ! git diff --quiet -- modelDescription/ 2>/dev/null; then
   git --no-pager diff --stat -- modelDescription/ >&2
   exit 1
 fi
+# The packed descriptions are the checked-in ones dated with the HEAD commit's time.
+if [ -z "${SOURCE_DATE_EPOCH:-}" ] && git rev-parse -q --verify HEAD > /dev/null 2>&1; then
+  want=$(date -u -d "@$(git log -1 --format=%ct)" +%Y-%m-%dT%H:%M:%SZ)
+  for m in MarsRover:modelDescription Terrain:modelDescription/Terrain; do
+    packed=target/fmu/${m%%:*}/modelDescription.xml
+    if ! diff <(sed "s/ generationDateAndTime=\"$want\"//" "$packed") "${m#*:}/modelDescription.xml" > /dev/null; then
+      echo "$packed is not ${m#*:}/modelDescription.xml dated $want" >&2
+      exit 1
+    fi
+  done
+  echo "packed descriptions dated $want (the HEAD commit)"
+fi
+
+step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries only)"
+shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so)
+bash tests/portability/audit_libs.sh "${shipped[@]}"
+# the audit must see a fault: the same crate linked natively here needs this machine's glibc
+if bash tests/portability/audit_libs.sh target/release/libmars_rover.so > /dev/null; then
+  echo "the audit accepts target/release/libmars_rover.so, linked against $(ldd --version | head -n 1)" >&2
+  exit 1
+fi
+echo "the audit rejects the natively linked target/release/libmars_rover.so (as it must)"
+fmu_kb=$(( $(stat -c %s "$fmu") / 1000 ))
+if [ "$fmu_kb" -ge 300 ]; then
+  echo "$fmu is $fmu_kb KB: over 300 KB" >&2
+  exit 1
+fi
+
+step "Debian 11 (glibc 2.31): the FMUs loaded and run with its own python3 in a chroot"
+bash tests/portability/debian11_load.sh target/fmu/MarsRover target/fmu/Terrain
 
 step "Test-only build with panic injection (never shipped)"
 CARGO_TARGET_DIR=target/panic-injection cargo build --release --lib --features panic-injection

@@ -31,7 +31,11 @@ impl ZigBuild {
 }
 
 fn base_dir() -> Result<PathBuf, String> {
-    let var = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty()).map(PathBuf::from);
+    let var = |k: &str| {
+        std::env::var_os(k)
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+    };
     if let Some(d) = var("MARS_ROVER_TOOLS_DIR") {
         return Ok(d);
     }
@@ -40,7 +44,9 @@ fn base_dir() -> Result<PathBuf, String> {
     }
     var("HOME")
         .map(|h| h.join(".cache/mars-rover"))
-        .ok_or_else(|| "neither MARS_ROVER_TOOLS_DIR nor HOME is set: no place for the tools".into())
+        .ok_or_else(|| {
+            "neither MARS_ROVER_TOOLS_DIR nor HOME is set: no place for the tools".into()
+        })
 }
 
 /// Finds the pinned tools, installing what is missing.
@@ -72,7 +78,10 @@ fn install_ziglang(venv: &Path) -> Result<PathBuf, String> {
     if stamp.is_file() && python.is_file() {
         return Ok(python);
     }
-    eprintln!("fmu_build: installing zig (ziglang=={ZIGLANG} from PyPI) into {}", venv.display());
+    eprintln!(
+        "fmu_build: installing zig (ziglang=={ZIGLANG} from PyPI) into {}",
+        venv.display()
+    );
     if !python.is_file() {
         let host = std::env::var_os("PYTHON").unwrap_or_else(|| "python3".into());
         run(
@@ -82,7 +91,13 @@ fn install_ziglang(venv: &Path) -> Result<PathBuf, String> {
     }
     run(
         Command::new(&python)
-            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"])
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--quiet",
+                "--disable-pip-version-check",
+            ])
             .arg(format!("ziglang=={ZIGLANG}")),
         "pip install ziglang",
     )?;
@@ -111,7 +126,13 @@ fn install_cargo_zigbuild(root: &Path) -> Result<PathBuf, String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     run(
         Command::new(cargo)
-            .args(["install", "--locked", "--quiet", "--version", CARGO_ZIGBUILD])
+            .args([
+                "install",
+                "--locked",
+                "--quiet",
+                "--version",
+                CARGO_ZIGBUILD,
+            ])
             .arg("--root")
             .arg(root)
             .arg("cargo-zigbuild")

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# The built FMUs on an old Linux: a Debian 11 (bullseye, glibc 2.31) root file system made with
+# debootstrap from Debian's archive, the unpacked FMUs copied in, fmi2_ctypes_host.py run there
+# with chroot and bullseye's own python3, its outputs compared with the same run on this machine
+# to 1e-12.
+#
+#   bash tests/portability/debian11_load.sh ROVER_DIR TERRAIN_DIR
+#
+# The root file system is cached between runs in $MARS_ROVER_ROOTFS_CACHE (default
+# /var/cache/mars-rover), keyed by ROOTFS_KEY; the first run takes a few minutes. Needs root (for
+# debootstrap and chroot): without it, says so and skips.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+rover=$(cd "$1" && pwd)
+terrain=$(cd "$2" && pwd)
+
+ROOTFS_KEY=bullseye-minbase-python3-v1
+cache=${MARS_ROVER_ROOTFS_CACHE:-/var/cache/mars-rover}
+rootfs=$cache/$ROOTFS_KEY
+
+if [ "$(id -u)" != 0 ]; then
+  echo "not root: skipping the Debian 11 chroot load test (debootstrap and chroot need root)"
+  exit 0
+fi
+
+if [ ! -f "$rootfs/.complete" ]; then
+  if ! command -v debootstrap > /dev/null; then
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq debootstrap > /dev/null
+  fi
+  echo "making the Debian 11 root file system in $rootfs (cached for later runs)"
+  rm -rf "$rootfs.partial"
+  mkdir -p "$cache"
+  debootstrap --variant=minbase --include=python3 bullseye "$rootfs.partial" \
+    http://deb.debian.org/debian > "$cache/$ROOTFS_KEY.log" 2>&1 || {
+      tail -n 20 "$cache/$ROOTFS_KEY.log" >&2
+      echo "debootstrap failed (log: $cache/$ROOTFS_KEY.log)" >&2
+      exit 1
+    }
+  rm -rf "$rootfs"
+  mv "$rootfs.partial" "$rootfs"
+  touch "$rootfs/.complete"
+fi
+
+glibc=$(chroot "$rootfs" /usr/bin/ldd --version | head -n 1)
+python=$(chroot "$rootfs" /usr/bin/python3 --version)
+echo "chroot: $glibc; $python"
+
+work=$rootfs/opt/fmu-load-test
+rm -rf "$work"
+mkdir -p "$work"
+cp -r "$rover" "$work/MarsRover"
+cp -r "$terrain" "$work/Terrain"
+cp "$here/fmi2_ctypes_host.py" "$work/"
+chroot "$rootfs" /usr/bin/python3 /opt/fmu-load-test/fmi2_ctypes_host.py \
+  /opt/fmu-load-test/MarsRover /opt/fmu-load-test/Terrain > "$work/old.json"
+python3 "$here/fmi2_ctypes_host.py" "$rover" "$terrain" > "$work/new.json"
+
+python3 - "$work/old.json" "$work/new.json" <<'EOF'
+import json, sys
+old, new = (json.load(open(p)) for p in sys.argv[1:3])
+worst, n = 0.0, 0
+for fmu in ("rover", "terrain"):
+    assert old[fmu]["guid"] == new[fmu]["guid"], fmu
+    assert old[fmu]["samples"].keys() == new[fmu]["samples"].keys(), fmu
+    for step, row in new[fmu]["samples"].items():
+        for name, want in row.items():
+            got = old[fmu]["samples"][step][name]
+            err = abs(got - want) / max(1.0, abs(want))
+            worst, n = max(worst, err), n + 1
+            if not err <= 1e-12:
+                sys.exit(f"{fmu}.{name} at step {step}: Debian 11 gives {got!r}, "
+                         f"this machine {want!r}")
+print(f"Debian 11 (python {old['python']}) and this machine (python {new['python']}) agree on "
+      f"{n} outputs of both FMUs: largest difference {worst:.1e} (relative, limit 1e-12)")
+EOF
