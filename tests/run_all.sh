@@ -65,7 +65,7 @@ shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/b
 bash tests/portability/audit_libs.sh "${shipped[@]}"
 # the audit must see a fault: the same crate linked natively here needs this machine's glibc
 if bash tests/portability/audit_libs.sh target/release/libmars_rover.so > /dev/null; then
-  echo "the audit accepts target/release/libmars_rover.so, linked against $(ldd --version | head -n 1)" >&2
+  echo "the audit accepts target/release/libmars_rover.so, linked against $(ldd --version | sed -n 1p)" >&2
   exit 1
 fi
 echo "the audit rejects the natively linked target/release/libmars_rover.so (as it must)"

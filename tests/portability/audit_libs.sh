@@ -6,6 +6,7 @@
 #
 #   bash tests/portability/audit_libs.sh LIB.so...        (one line per library, exit 1 on any fault)
 set -euo pipefail
+trap 'echo "audit_libs.sh: failed at line $LINENO" >&2' ERR
 
 MAX_GLIBC=2.17
 ALLOWED_NEEDED="libc.so.6 libm.so.6 libpthread.so.0 libdl.so.2 librt.so.1 libgcc_s.so.1 ld-linux-x86-64.so.2"
@@ -18,7 +19,8 @@ faults=0
 for lib in "$@"; do
   bad=()
   [ -f "$lib" ] || { echo "FAIL $lib: no such file"; faults=$((faults + 1)); continue; }
-  readelf -h "$lib" | grep -q 'Type:.*DYN' || bad+=("not a shared object")
+  # (grep without -q reads to the end: no SIGPIPE for readelf under pipefail)
+  readelf -h "$lib" | grep 'Type:.*DYN' > /dev/null || bad+=("not a shared object")
   needed=$(readelf -d "$lib" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p')
   for n in $needed; do
     case " $ALLOWED_NEEDED " in

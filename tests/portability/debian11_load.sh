@@ -10,6 +10,7 @@
 # /var/cache/mars-rover), keyed by ROOTFS_KEY; the first run takes a few minutes. Needs root (for
 # debootstrap and chroot): without it, says so and skips.
 set -euo pipefail
+trap 'echo "debian11_load.sh: failed at line $LINENO" >&2' ERR
 here=$(cd "$(dirname "$0")" && pwd)
 rover=$(cd "$1" && pwd)
 terrain=$(cd "$2" && pwd)
@@ -42,7 +43,8 @@ if [ ! -f "$rootfs/.complete" ]; then
   touch "$rootfs/.complete"
 fi
 
-glibc=$(chroot "$rootfs" /usr/bin/ldd --version | head -n 1)
+# sed, not head: it reads to the end, so ldd never dies of SIGPIPE under pipefail
+glibc=$(chroot "$rootfs" /usr/bin/ldd --version | sed -n 1p)
 python=$(chroot "$rootfs" /usr/bin/python3 --version)
 echo "chroot: $glibc; $python"
 
