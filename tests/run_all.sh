@@ -64,11 +64,13 @@ step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries o
 shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so)
 bash tests/portability/audit_libs.sh "${shipped[@]}"
 # the audit must see a fault: the same crate linked natively here needs this machine's glibc
-if bash tests/portability/audit_libs.sh target/release/libmars_rover.so > /dev/null; then
-  echo "the audit accepts target/release/libmars_rover.so, linked against $(ldd --version | sed -n 1p)" >&2
+native=target/release/libmars_rover.so
+if audit=$(bash tests/portability/audit_libs.sh "$native" 2>&1) || ! grep -q 'needs GLIBC_2' <<< "$audit"; then
+  echo "the audit does not reject $native (linked against $(ldd --version | sed -n 1p)) for its glibc versions:" >&2
+  echo "$audit" >&2
   exit 1
 fi
-echo "the audit rejects the natively linked target/release/libmars_rover.so (as it must)"
+echo "the audit rejects the natively linked $native: ${audit#*: }"
 fmu_kb=$(( $(stat -c %s "$fmu") / 1000 ))
 if [ "$fmu_kb" -ge 300 ]; then
   echo "$fmu is $fmu_kb KB: over 300 KB" >&2

@@ -46,4 +46,4 @@ for lib in "$@"; do
     faults=$((faults + 1))
   fi
 done
-[ "$faults" -eq 0 ]
+[ "$faults" -eq 0 ] || exit 1
