@@ -63,14 +63,6 @@ fi
 step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries only)"
 shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so)
 bash tests/portability/audit_libs.sh "${shipped[@]}"
-# the audit must see a fault: the same crate linked natively here needs this machine's glibc
-native=target/release/libmars_rover.so
-if audit=$(bash tests/portability/audit_libs.sh "$native" 2>&1) || ! grep -q 'needs GLIBC_2' <<< "$audit"; then
-  echo "the audit does not reject $native (linked against $(ldd --version | sed -n 1p)) for its glibc versions:" >&2
-  echo "$audit" >&2
-  exit 1
-fi
-echo "the audit rejects the natively linked $native: ${audit#*: }"
 fmu_kb=$(( $(stat -c %s "$fmu") / 1000 ))
 if [ "$fmu_kb" -ge 300 ]; then
   echo "$fmu is $fmu_kb KB: over 300 KB" >&2
@@ -82,6 +74,15 @@ bash tests/portability/debian11_load.sh target/fmu/MarsRover target/fmu/Terrain
 
 step "Test-only build with panic injection (never shipped)"
 CARGO_TARGET_DIR=target/panic-injection cargo build --release --lib --features panic-injection
+# The audit must see a fault: this test-only library is the same crate linked natively, so it
+# needs this machine's glibc.
+native=target/panic-injection/release/libmars_rover.so
+if audit=$(bash tests/portability/audit_libs.sh "$native" 2>&1) || ! grep -q 'needs GLIBC_2' <<< "$audit"; then
+  echo "the audit does not reject $native (linked against $(ldd --version | sed -n 1p)) for its glibc versions:" >&2
+  echo "$audit" >&2
+  exit 1
+fi
+echo "the audit rejects the natively linked $native: ${audit#*: }"
 
 step "Rust tests (release)"
 cargo test --release --workspace
