@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Runs every test of the project on a fresh machine (Rust and Python 3 present): formatting and
-# lints, one release build of the FMU, the Rust tests (model and native host), and the Python
-# tests (scipy references, fmpy, libcosimpy) in a local virtual environment with pinned versions.
+# lints, one release build of the FMU (its libraries linked by zig against glibc 2.17), their
+# symbol-version audit and a load on Debian 11, the Rust tests (model and native host), and the
+# Python tests (scipy references, fmpy, libcosimpy) in a local virtual environment with pinned
+# versions. The tests drive the shipped libraries (target/fmu/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -45,9 +47,42 @@ if ! git diff --quiet -- modelDescription/ docs/variables.md 2>/dev/null; then
   git --no-pager diff --stat -- modelDescription/ docs/variables.md >&2
   exit 1
 fi
+# The packed descriptions are the checked-in ones dated with the HEAD commit's time.
+if [ -z "${SOURCE_DATE_EPOCH:-}" ] && git rev-parse -q --verify HEAD > /dev/null 2>&1; then
+  want=$(date -u -d "@$(git log -1 --format=%ct)" +%Y-%m-%dT%H:%M:%SZ)
+  for m in MarsRover:modelDescription Terrain:modelDescription/Terrain; do
+    packed=target/fmu/${m%%:*}/modelDescription.xml
+    if ! diff <(sed "s/ generationDateAndTime=\"$want\"//" "$packed") "${m#*:}/modelDescription.xml" > /dev/null; then
+      echo "$packed is not ${m#*:}/modelDescription.xml dated $want" >&2
+      exit 1
+    fi
+  done
+  echo "packed descriptions dated $want (the HEAD commit)"
+fi
+
+step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries only)"
+shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so)
+bash tests/portability/audit_libs.sh "${shipped[@]}"
+fmu_kb=$(( $(stat -c %s "$fmu") / 1000 ))
+if [ "$fmu_kb" -ge 300 ]; then
+  echo "$fmu is $fmu_kb KB: over 300 KB" >&2
+  exit 1
+fi
+
+step "Debian 11 (glibc 2.31): the FMUs loaded and run with its own python3 in a chroot"
+bash tests/portability/debian11_load.sh target/fmu/MarsRover target/fmu/Terrain
 
 step "Test-only build with panic injection (never shipped)"
 CARGO_TARGET_DIR=target/panic-injection cargo build --release --lib --features panic-injection
+# The audit must see a fault: this test-only library is the same crate linked natively, so it
+# needs this machine's glibc.
+native=target/panic-injection/release/libmars_rover.so
+if audit=$(bash tests/portability/audit_libs.sh "$native" 2>&1) || ! grep -q 'needs GLIBC_2' <<< "$audit"; then
+  echo "the audit does not reject $native (linked against $(ldd --version | sed -n 1p)) for its glibc versions:" >&2
+  echo "$audit" >&2
+  exit 1
+fi
+echo "the audit rejects the natively linked $native: ${audit#*: }"
 
 step "Rust tests (release)"
 cargo test --release --workspace
