@@ -334,6 +334,14 @@ impl Target {
                     "wheels",
                 );
             }
+        }
+        self.initialised(c)
+    }
+
+    /// An instance set up by the caller, initialised at t = 0, its state saved for restores.
+    fn initialised(&self, c: C) -> Inst<'_> {
+        let a = &self.api;
+        unsafe {
             ok((a.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0), "setup");
             ok((a.enter_initialization_mode)(c), "enter");
             ok((a.exit_initialization_mode)(c), "exit");
@@ -400,18 +408,8 @@ impl Target {
                     "slopes",
                 );
             }
-            ok((a.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0), "setup");
-            ok((a.enter_initialization_mode)(c), "enter");
-            ok((a.exit_initialization_mode)(c), "exit");
         }
-        let mut s0: C = std::ptr::null_mut();
-        unsafe { ok((a.get_fmu_state)(c, &mut s0), "get state") };
-        Inst {
-            t: self,
-            c,
-            s0,
-            time: 0.0,
-        }
+        self.initialised(c)
     }
 }
 

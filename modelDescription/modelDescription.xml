@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{860706a8-1f44-80d9-0271-49ad216728ce}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{341d94f4-9624-92e6-b2d6-e09b202564bf}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MarsRover" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -87,16 +87,16 @@
       <Real unit="kg.m2" displayUnit="slug.ft2" start="9.043305715370439"/>
     </ScalarVariable>
     <ScalarVariable name="a" valueReference="3" description="c.g. to rear axle (the rear axle is behind the c.g.)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" displayUnit="in" start="0.5651499999999999"/>
+      <Real unit="m" displayUnit="in" start="0.56515"/>
     </ScalarVariable>
     <ScalarVariable name="b" valueReference="4" description="c.g. to front axle" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" displayUnit="in" start="0.8826499999999999"/>
+      <Real unit="m" displayUnit="in" start="0.88265"/>
     </ScalarVariable>
     <ScalarVariable name="l_1" valueReference="5" description="c.g. to the rear-right wheel, lateral" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" displayUnit="in" start="0.5334"/>
     </ScalarVariable>
     <ScalarVariable name="l_2" valueReference="6" description="c.g. to the rear-left wheel, lateral" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" displayUnit="in" start="0.5841999999999999"/>
+      <Real unit="m" displayUnit="in" start="0.5842"/>
     </ScalarVariable>
     <ScalarVariable name="h" valueReference="7" description="c.g. height above the roll and pitch axes" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" displayUnit="in" start="0.254"/>

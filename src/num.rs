@@ -7,33 +7,48 @@ use std::fmt;
 /// enough to drop the rounding of a sum or a difference of times.
 const DIGITS: usize = 12;
 
-/// A float shown for a message: rounded to 12 significant digits, then written in the shortest
-/// form that reads back as that rounded value; plain below 1e15 and from 1e-5 on, with an
-/// exponent outside. NaN and infinities as Rust writes them (`NaN`, `inf`, `-inf`).
+/// A float shown for a message: rounded to 12 significant digits, trailing zeros dropped; plain
+/// below 1e15 and from 1e-5 on, with an exponent outside. NaN and infinities as Rust writes them (`NaN`, `inf`, `-inf`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Num(pub f64);
 
-impl Num {
-    /// The value rounded to 12 significant digits.
-    pub fn rounded(self) -> f64 {
-        let x = self.0;
-        if !x.is_finite() || x == 0.0 {
-            // Also turns -0 into 0.
-            return x + 0.0;
-        }
-        // Rounding in decimal, through the formatter: exact, unlike a scaling by 10^k.
-        format!("{:.*e}", DIGITS - 1, x).parse().unwrap_or(x)
-    }
-}
-
 impl fmt::Display for Num {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let x = self.rounded();
-        let a = x.abs();
-        if a != 0.0 && a.is_finite() && !(1e-5..1e15).contains(&a) {
-            write!(f, "{x:e}")
+        let x = self.0;
+        if !x.is_finite() {
+            return write!(f, "{x}");
+        }
+        if x == 0.0 {
+            // Also -0.
+            return f.write_str("0");
+        }
+        // Rounded in decimal by the formatter (exact, unlike a scaling by 10^k), then written
+        // from its digits: no float parsing, which would bring its tables into the library.
+        let sci = format!("{:.*e}", DIGITS - 1, x);
+        let (mantissa, exp) = sci.split_once('e').unwrap_or((&sci, "0"));
+        let exp: i32 = exp.parse().unwrap_or(0);
+        let (sign, mantissa) = match mantissa.strip_prefix('-') {
+            Some(m) => ("-", m),
+            None => ("", mantissa),
+        };
+        let all: String = mantissa.chars().filter(|c| c.is_ascii_digit()).collect();
+        let digits = all.trim_end_matches('0');
+        let (lead, rest) = digits.split_at(1);
+        if !(-5..15).contains(&exp) {
+            let point = if rest.is_empty() { "" } else { "." };
+            return write!(f, "{sign}{lead}{point}{rest}e{exp}");
+        }
+        if exp < 0 {
+            let zeros = "0".repeat((-exp - 1) as usize);
+            return write!(f, "{sign}0.{zeros}{digits}");
+        }
+        let int_len = exp as usize + 1;
+        if digits.len() <= int_len {
+            let zeros = "0".repeat(int_len - digits.len());
+            write!(f, "{sign}{digits}{zeros}")
         } else {
-            write!(f, "{x}")
+            let (int, frac) = digits.split_at(int_len);
+            write!(f, "{sign}{int}.{frac}")
         }
     }
 }

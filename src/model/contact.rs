@@ -103,6 +103,8 @@ impl ContactModel {
 
     /// The switching functions at a physical state under the system of `mask`, with their
     /// time derivatives (inputs linear in time).
+    // Out of line: called from several places, and large (the library stays small).
+    #[inline(never)]
     pub fn switching(&self, mask: u8, x: &VecX, u: &VecU, ud: &VecU) -> (Switching, Switching) {
         let sys = self.system(mask);
         let xd = sys.a * x + sys.b0 * u + sys.b1 * ud + sys.bias;
@@ -396,11 +398,13 @@ fn propagate_with(
     ud: &VecU,
     len: f64,
 ) -> VecX {
-    let mut xi = sys.shifted(x, u);
-    if !d.advance_forced(&mut xi, u, ud) {
+    // The constant forcing through the input and state offsets of the system (its loads and
+    // the airborne pin's offset), so the map needs no column of its own.
+    let mut xi = sys.shifted(x, u) + sys.state_offset;
+    if !d.advance(&mut xi, &(u + sys.input_bias), ud) {
         return VecX::repeat(f64::NAN);
     }
-    sys.physical(&xi, &(u + ud * len))
+    sys.physical(&(xi - sys.state_offset), &(u + ud * len))
 }
 
 /// The cubic Hermite interpolant of a function from its values and rates at 0 and len.

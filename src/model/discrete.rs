@@ -37,17 +37,13 @@ pub struct Discretisation {
     phi: Columns<NX>,
     gamma0: Columns<NU>,
     gamma1: Columns<NU>,
-    // The response to the system's constant forcing (zero when every support is on the ground).
-    gamma_c: Columns<1>,
 }
 
 impl Discretisation {
-    /// One matrix exponential of the augmented block matrix [[A h, B h, 0], [0, 0, I h], [0, 0, 0]]
-    /// (with a column for the constant forcing when the system has one).
+    /// One matrix exponential of the augmented block matrix [[A h, B h, 0], [0, 0, I h], [0, 0, 0]].
+    // Out of line: called from several places, and large (the library stays small).
+    #[inline(never)]
     pub fn new(sys: &System, h: f64) -> Self {
-        if sys.bias != VecX::zeros() {
-            return Self::with_bias(sys, h);
-        }
         let mut m = SMatrix::<f64, NAUG, NAUG>::zeros();
         m.fixed_view_mut::<NX, NX>(0, 0).copy_from(&(sys.a * h));
         m.fixed_view_mut::<NX, NU>(0, NX).copy_from(&(sys.b * h));
@@ -59,40 +55,7 @@ impl Discretisation {
             phi: Columns::of(&e.fixed_view::<NX, NX>(0, 0).into_owned()),
             gamma0: Columns::of(&e.fixed_view::<NX, NU>(0, NX).into_owned()),
             gamma1: Columns::of(&e.fixed_view::<NX, NU>(0, NX + NU).into_owned()),
-            gamma_c: Columns([[0.0; ROWS]]),
         }
-    }
-
-    // The constant forcing as one more input held at 1: [[A h, B h, c h, 0], [0, 0, 0, I h], 0].
-    fn with_bias(sys: &System, h: f64) -> Self {
-        const N: usize = NAUG + 1;
-        let mut m = SMatrix::<f64, N, N>::zeros();
-        m.fixed_view_mut::<NX, NX>(0, 0).copy_from(&(sys.a * h));
-        m.fixed_view_mut::<NX, NU>(0, NX).copy_from(&(sys.b * h));
-        m.fixed_view_mut::<NX, 1>(0, NX + NU)
-            .copy_from(&(sys.bias * h));
-        for i in 0..NU {
-            m[(NX + i, NX + NU + 1 + i)] = h;
-        }
-        let e = m.exp();
-        Discretisation {
-            phi: Columns::of(&e.fixed_view::<NX, NX>(0, 0).into_owned()),
-            gamma0: Columns::of(&e.fixed_view::<NX, NU>(0, NX).into_owned()),
-            gamma1: Columns::of(&e.fixed_view::<NX, NU>(0, NX + NU + 1).into_owned()),
-            gamma_c: Columns::of(&e.fixed_view::<NX, 1>(0, NX + NU).into_owned()),
-        }
-    }
-
-    /// Advances a shifted state of a system with constant forcing (a support off the ground)
-    /// from input u with slope ud. Returns false, and leaves xi as it was, if the new state
-    /// would not be finite.
-    pub fn advance_forced(&self, xi: &mut VecX, u: &VecU, ud: &VecU) -> bool {
-        let mut gu = product(&self.gamma0.0, &u.data.0[0]);
-        axpy(&mut gu, &self.gamma1.0, &ud.data.0[0]);
-        for (g, c) in gu.iter_mut().zip(&self.gamma_c.0[0]) {
-            *g += c;
-        }
-        self.finish(xi, &mut gu)
     }
 
     /// e^{A h}.

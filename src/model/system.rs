@@ -159,6 +159,12 @@ pub struct System {
     /// The supports on the ground in this system (bits [`support::RL`], [`support::RR`],
     /// [`support::F`]).
     pub mask: u8,
+    /// The constant forcing as loads and an offset the exact map takes without a column of its
+    /// own: bias = B input_bias + A state_offset (the weight shares are external loads on the
+    /// body; the airborne compliant pin's constant rate is an offset of its position).
+    pub input_bias: VecU,
+    /// See [`System::input_bias`].
+    pub state_offset: VecX,
     /// The output map.
     pub out: OutputMap,
     // The output-by-input map of the shifted state, cx B1 + du (y = cx xi + fu u + dd u' +
@@ -180,6 +186,8 @@ impl System {
     /// The system with only the supports in `mask` on the ground: a support off it is left out
     /// of the stiffness and damping and pushes with its weight share removed (its dynamic force
     /// is -W_s); the compliant mount's axle then moves so that the mount carries no load.
+    // Out of line: called from several places, and large (the library stays small).
+    #[inline(never)]
     pub fn with_contact(p: &Params, mask: u8) -> Self {
         let on = |bit: u8| mask & bit != 0;
         // Deflection rows d = G q - S z for the rear-left, rear-right wheels and the front pin.
@@ -262,6 +270,11 @@ impl System {
             }
         }
         let mut bias = VecX::zeros();
+        let mut input_bias = VecU::zeros();
+        for i in 0..3 {
+            input_bias[input::F_Y + i] = q0[i];
+        }
+        let mut state_offset = VecX::zeros();
         if p.front_mount == FrontMount::Compliant && !on(support::F) {
             // The pair in the air: the massless axle moves so that the mount carries nothing,
             // W_f - k_2 (y_F - y_a) - c_2 (y_F' - y_a') = 0 (c_2 > 0, checked by validation).
@@ -271,6 +284,7 @@ impl System {
             }
             a[(YA, YA)] = -p.k_2 / p.c_2;
             bias[YA] = -weights[2] / p.c_2;
+            state_offset[YA] = weights[2] / p.k_2;
         } else if p.front_mount == FrontMount::Compliant {
             // Axle balance 2 k_f (y_a - zbar) + 2 c_f (y_a' - zbar') = k_2 (y_F - y_a) + c_2 (y_F' - y_a')
             // solved for y_a'; substituted into the mount force F_f = -k_2 (y_F - y_a) - c_2 (y_F' - y_a').
@@ -337,6 +351,8 @@ impl System {
             b,
             bias,
             mask,
+            input_bias,
+            state_offset,
             fu: f.data.0,
             out,
             x0u,
