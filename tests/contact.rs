@@ -271,3 +271,71 @@ fn the_thesis_release_starts_with_the_front_wheels_in_the_air() {
     let o = r.outputs();
     assert_eq!((o.loads[2], o.loads[3]), (0.0, 0.0));
 }
+
+#[test]
+fn euler_applies_the_law_at_every_internal_step() {
+    // Dropped from 5 cm with every support off: DYNAMO's forward Euler of free fall,
+    // y_n = y_0 - g dt^2 n (n - 1) / 2, v_n = -g dt n, exactly what the recursion gives, until a
+    // wheel's compression turns positive at the start of an internal step.
+    let p = unilateral(Params {
+        y_0: 0.05,
+        solver: Solver::Euler,
+        ..Params::default()
+    });
+    let dt = p.solver_step;
+    let mut r = Rover::new(p.clone()).unwrap();
+    let (mut y, mut v) = (p.y_0, 0.0);
+    for n in 1..=60 {
+        r.step(dt).unwrap();
+        // The independent recursion: every level from the rates of the previous instant.
+        let y_next = y + dt * v;
+        v -= p.g * dt;
+        y = y_next;
+        let o = r.outputs();
+        assert!((o.q[0] - y).abs() < 1e-15, "step {n}: {} vs {y}", o.q[0]);
+        assert!((o.qd[0] - v).abs() < 1e-15, "step {n}");
+        let nf = n as f64;
+        assert!((y - (p.y_0 - p.g * dt * dt * nf * (nf - 1.0) / 2.0)).abs() < 1e-14);
+    }
+    assert_eq!(r.contact_mask(), 0);
+    // Later the wheels land and the rover comes to rest on them, never pulling.
+    for _ in 0..3000 {
+        r.step(dt).unwrap();
+        assert!(r.outputs().loads.iter().all(|&l| l >= 0.0));
+    }
+    assert_eq!(r.contact_mask(), support::ALL);
+}
+
+#[test]
+fn output_rates_are_those_of_the_present_contact_state() {
+    // The rear-left wheel in a hole (off the ground), the others down, ground ramps under the
+    // front: the output rates against Richardson-extrapolated forward differences of the
+    // outputs along the exact motion.
+    let p = unilateral(Params::default());
+    let mut r = Rover::new(p).unwrap();
+    r.set_input(input::Z_RL, -0.05);
+    for _ in 0..30 {
+        r.step(0.001).unwrap();
+    }
+    r.set_input_slope(input::Z_FL, 0.05);
+    r.set_input_slope(input::Z_FR, 0.02);
+    assert_eq!(r.contact_mask(), support::ALL & !support::RL);
+    let rates = r.output_rates();
+    let y0 = r.outputs().to_vector();
+    let diff = |d: f64| {
+        let mut q = r.clone();
+        q.step(d).unwrap();
+        (q.outputs().to_vector() - y0) / d
+    };
+    let (d1, d2) = (diff(1e-5), diff(5e-6));
+    let fd = 2.0 * d2 - d1;
+    for i in 0..rates.len() {
+        let scale = rates[i].abs().max(fd[i].abs()).max(1e-3);
+        assert!(
+            (rates[i] - fd[i]).abs() < 1e-5 * scale,
+            "row {i}: {} vs {}",
+            rates[i],
+            fd[i]
+        );
+    }
+}
