@@ -425,7 +425,7 @@ macro_rules! modal {
 }
 
 macro_rules! contact {
-    ($vr:expr, $name:literal, $s:expr, $desc:literal) => {
+    ($vr:expr, $name:literal, $s:expr, $like:expr, $desc:literal) => {
         Variable {
             name: $name,
             vr: $vr,
@@ -436,7 +436,8 @@ macro_rules! contact {
             display_unit: None,
             description: $desc,
             access: Access::Boolean(|m| m.out.contact[$s], None),
-            depends_like: &["N_rl", "N_rr", "N_fl", "N_fr"],
+            // A support's flag follows its own load's sign.
+            depends_like: $like,
         }
     };
 }
@@ -517,9 +518,9 @@ static VARS: [Variable<RoverFmu>; N_VARS] = [
     modal!(55, "zeta_2", "1", modal_zeta, 1, "Damping ratio of the mode of f_2"),
     modal!(56, "zeta_3", "1", modal_zeta, 2, "Damping ratio of the mode of f_3"),
     enum_param!(57, "contact", CONTACT, Contact, contact, "Wheel-ground contact law"),
-    contact!(58, "contact_rl", 0, "True while the rear-left wheel is on the ground (always true when bilateral)"),
-    contact!(59, "contact_rr", 1, "True while the rear-right wheel is on the ground (always true when bilateral)"),
-    contact!(60, "contact_f", 2, "True while the front pair is on the ground (always true when bilateral)"),
+    contact!(58, "contact_rl", 0, &["N_rl"], "True while the rear-left wheel is on the ground (always true when bilateral)"),
+    contact!(59, "contact_rr", 1, &["N_rr"], "True while the rear-right wheel is on the ground (always true when bilateral)"),
+    contact!(60, "contact_f", 2, &["N_fl", "N_fr"], "True while the front pair is on the ground (always true when bilateral)"),
 ];
 
 /// The row of a Real output in [`Outputs::to_vector`].

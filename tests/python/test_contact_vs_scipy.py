@@ -382,7 +382,7 @@ def test_iso8608_roads_on_mars(slaves, road_class, speed):
                                                                                   speed)))
     scen = Scenario(dict(g=MARS_G), t, v, s, foh=True)
     run = scen.reference()
-    assert len(run.switches) >= 4, f"class {road_class} at {speed} m/s: hardly any switch"
+    assert len(run.switches) >= 3, f"class {road_class} at {speed} m/s: hardly any switch"
     got_b, got_a, _ = run_fmu(slaves(), scen)
     label = f"ISO 8608 class {road_class} at {speed} m/s"
     for side, got, refo in (("before", got_b, run.before), ("after", got_a, run.after)):

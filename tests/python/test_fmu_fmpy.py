@@ -458,6 +458,9 @@ def test_model_structure_dependencies_are_exact(md):
         nz |= np.abs(D) > 1e-12 * np.where(scale > 0, scale, 1.0)
     expected = {o: {INPUTS[j] for j in range(7) if nz[i, j]} for i, o in enumerate(REAL_OUTPUTS)}
     expected["lift_off"] = set().union(*(expected[n] for n in ("N_rl", "N_rr", "N_fl", "N_fr")))
+    # each support's contact flag follows its own load
+    expected["contact_rl"], expected["contact_rr"] = expected["N_rl"], expected["N_rr"]
+    expected["contact_f"] = expected["N_fl"] | expected["N_fr"]
     assert expected["y"] == expected["theta_x"] == expected["theta_z"] == set()
     assert expected["y_a"] == {"z_fl", "z_fr"}
     problems = []
