@@ -545,7 +545,8 @@ impl<M: Model> Instance<M> {
             "fmi2GetInteger",
             BaseType::Integer,
             |a, m| match a {
-                Access::Enumeration(_, g, _) => g(m),
+                // A plain Integer (the terrain's seed) shares the slot with the enumerations.
+                Access::Enumeration(_, g, _) | Access::Integer(g, _) => g(m),
                 _ => unreachable!("lookup by base type"),
             },
         )
