@@ -2,9 +2,12 @@
 //! sequences against a reference model of the state machine, mutated FMU states, a long run,
 //! instances on threads, and injected panics. Each test prints its figures (`--nocapture`).
 
+#[path = "common/fsm.rs"]
+mod fsm;
 #[path = "common/host.rs"]
 mod host;
 
+use fsm::{Call, S};
 use host::{Fmu, Instance, DISCARD, ERROR, FATAL, OK};
 use std::ffi::c_void;
 
@@ -29,21 +32,12 @@ fn fmu() -> Fmu {
     Fmu::load(&host::default_dir()).expect("the built FMU (cargo run --release -p fmu_build)")
 }
 
-/// The reference model: the standard's co-simulation states and the calls each allows.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum S {
-    Instantiated,
-    Init,
-    Step,
-    Terminated,
-    Error,
-}
-
 const OUTPUTS: [&str; 5] = ["y", "theta_x_dot", "F_rr", "N_fl", "y_a"];
 
 #[test]
 fn random_call_sequences_get_the_answers_of_the_state_machine() {
     let fmu = fmu();
+    let description = fsm::Description::parse(&fmu.xml);
     let inst = fmu.instantiate("fuzz", false).unwrap();
     let f = &fmu.f;
     let c = inst.c;
@@ -71,27 +65,31 @@ fn random_call_sequences_get_the_answers_of_the_state_machine() {
             };
         }
         let x = rng.unit();
-        let get_ok = matches!(s, S::Init | S::Step | S::Terminated | S::Error);
-        let set_ok = matches!(s, S::Instantiated | S::Init | S::Step);
+        let get_ok = s.allows(Call::Get);
+        let set_ok = s.allows(Call::Set);
+        // The reference's answer for a call allowed in the state when `valid`, and the state
+        // it leads to on that answer.
+        let answer = |c: Call, valid: bool| if s.allows(c) && valid { OK } else { ERROR };
+        let after = |c: Call, status: i32| s.after(c, status);
         let (expected, got, next, t_next);
         unsafe {
             match op {
                 0 => {
-                    expected = if s == S::Instantiated { OK } else { ERROR };
+                    expected = answer(Call::SetupExperiment, true);
                     got = (f.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0);
-                    next = s;
+                    next = after(Call::SetupExperiment, expected);
                     t_next = if expected == OK { 0.0 } else { t };
                 }
                 1 => {
-                    expected = if s == S::Instantiated { OK } else { ERROR };
+                    expected = answer(Call::EnterInit, true);
                     got = (f.enter_initialization_mode)(c);
-                    next = if expected == OK { S::Init } else { s };
+                    next = after(Call::EnterInit, expected);
                     t_next = t;
                 }
                 2 => {
-                    expected = if s == S::Init { OK } else { ERROR };
+                    expected = answer(Call::ExitInit, true);
                     got = (f.exit_initialization_mode)(c);
-                    next = if expected == OK { S::Step } else { s };
+                    next = after(Call::ExitInit, expected);
                     t_next = t;
                 }
                 3..=5 => {
@@ -104,7 +102,7 @@ fn random_call_sequences_get_the_answers_of_the_state_machine() {
                         _ => 1e-4 + 0.05 * x,
                     };
                     let cp = if kind == 3 { t + 0.01 } else { t };
-                    expected = if s == S::Step && kind >= 4 { OK } else { ERROR };
+                    expected = answer(Call::DoStep, kind >= 4);
                     got = (f.do_step)(c, cp, h, 1);
                     next = s;
                     t_next = if expected == OK { cp + h } else { t };
@@ -136,18 +134,14 @@ fn random_call_sequences_get_the_answers_of_the_state_machine() {
                 10 => {
                     // A fixed parameter: only before the end of initialisation.
                     let v = 20.0 + x;
-                    expected = if matches!(s, S::Instantiated | S::Init) {
-                        OK
-                    } else {
-                        ERROR
-                    };
+                    expected = answer(Call::Set, description.by_name("m_r").settable_in(s));
                     got = (f.set_real)(c, &vr_fixed, 1, &v);
                     next = s;
                     t_next = t;
                 }
                 11 => {
                     let v = 4000.0 + 1000.0 * x;
-                    expected = if set_ok { OK } else { ERROR };
+                    expected = answer(Call::Set, description.by_name("k_r").settable_in(s));
                     got = (f.set_real)(c, &vr_tun, 1, &v);
                     next = s;
                     t_next = t;
@@ -155,30 +149,27 @@ fn random_call_sequences_get_the_answers_of_the_state_machine() {
                 12 => {
                     let bad = rng.below(3) == 0;
                     let v: i32 = if bad { 3 } else { 1 + rng.below(2) as i32 };
-                    expected = if matches!(s, S::Instantiated | S::Init) && !bad {
-                        OK
-                    } else {
-                        ERROR
-                    };
+                    let settable = description.by_name("coupling").settable_in(s);
+                    expected = answer(Call::Set, settable && !bad);
                     got = (f.set_integer)(c, &vr_enum, 1, &v);
                     next = s;
                     t_next = t;
                 }
                 13 => {
-                    expected = if s == S::Step { OK } else { ERROR };
+                    expected = answer(Call::Terminate, true);
                     got = (f.terminate)(c);
-                    next = if expected == OK { S::Terminated } else { s };
+                    next = after(Call::Terminate, expected);
                     t_next = t;
                 }
                 14 => {
-                    expected = OK;
+                    expected = answer(Call::Reset, true);
                     got = (f.reset)(c);
-                    next = S::Instantiated;
+                    next = after(Call::Reset, expected);
                     t_next = 0.0;
                 }
                 15 => {
                     let mut p: *mut c_void = std::ptr::null_mut();
-                    expected = OK;
+                    expected = answer(Call::FmuState, true);
                     got = (f.get_fmu_state)(c, &mut p);
                     if got == OK {
                         saved.push((p, s, t));
@@ -188,7 +179,7 @@ fn random_call_sequences_get_the_answers_of_the_state_machine() {
                 }
                 16 if !saved.is_empty() => {
                     let (p, ps, pt) = saved[rng.below(saved.len() as u64) as usize];
-                    expected = OK;
+                    expected = answer(Call::FmuState, true);
                     got = (f.set_fmu_state)(c, p);
                     next = ps;
                     t_next = pt;
@@ -196,7 +187,7 @@ fn random_call_sequences_get_the_answers_of_the_state_machine() {
                 17 => {
                     let mut v = 0.0;
                     let kind = rng.below(2) as i32 * 2; // DoStepStatus (0) or LastSuccessfulTime (2)
-                    let allowed = matches!(s, S::Step | S::Terminated);
+                    let allowed = s.allows(Call::Status);
                     expected = match (allowed, kind) {
                         (false, _) => ERROR,
                         (true, 2) => OK,
@@ -224,11 +215,7 @@ fn random_call_sequences_get_the_answers_of_the_state_machine() {
                 _ => {
                     let vr = [vr_out];
                     let mut v = [0.0];
-                    expected = if matches!(s, S::Step | S::Terminated | S::Error) {
-                        OK
-                    } else {
-                        ERROR
-                    };
+                    expected = answer(Call::GetOutputDerivatives, true);
                     let order = [1];
                     got = (f.get_real_output_derivatives)(
                         c,
@@ -625,4 +612,21 @@ fn foreign_and_future_version_states_are_refused_with_a_reason() {
     let (st, s) = r.deserialize(&same);
     assert_eq!(st, OK);
     assert_eq!(r.free_state(s), OK);
+}
+
+/// Found by the call-sequence fuzzer (fuzz/): fmi2GetInteger of the terrain's plain Integer
+/// `seed` hit an unreachable branch (only enumerations were expected in the Integer slot) and
+/// answered fmi2Fatal.
+#[test]
+fn the_terrain_seed_reads_back_through_fmi2_get_integer() {
+    let terrain =
+        Fmu::load(&host::default_dir().with_file_name("Terrain")).expect("the built Terrain FMU");
+    let t = terrain.instantiate("seed", false).unwrap();
+    assert_eq!(t.setup(0.0, None), OK);
+    assert_eq!(t.get_integer(&["seed"]), (OK, vec![1]), "{}", t.last_message());
+    assert_eq!(t.set_integer(&["seed", "profile"], &[987_654, 5]), OK);
+    assert_eq!(t.get_integer(&["seed", "profile"]), (OK, vec![987_654, 5]));
+    assert_eq!(t.exit_init(), OK);
+    assert_eq!(t.do_step(0.0, 0.01), OK);
+    assert_eq!(t.get_integer(&["profile", "seed"]), (OK, vec![5, 987_654]));
 }
