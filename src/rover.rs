@@ -659,7 +659,13 @@ impl Model for RoverFmu {
         m.pending = r.bool()?;
         m.staged_u = read_vec(&mut r)?;
         m.staged_ud = read_vec(&mut r)?;
-        if r.bool()? {
+        let has_rover = r.bool()?;
+        // serialize writes the rover exactly when initialised: an uninitialised state with one
+        // would restore outputs that its own serialization then drops.
+        if has_rover && !m.initialized {
+            return Err("an uninitialised state with a rover".into());
+        }
+        if has_rover {
             let xi: VecX = read_vec::<NX>(&mut r)?;
             let u = read_vec(&mut r)?;
             let ud = read_vec(&mut r)?;
