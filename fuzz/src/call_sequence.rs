@@ -1,0 +1,690 @@
+//! Call sequences decoded from the input, each answer checked against the reference state
+//! machine (tests/common/fsm.rs) and the variables of the model description.
+//!
+//! Every byte group is one call: fmi2Instantiate with random arguments, fmi2FreeInstance,
+//! setup, initialisation, steps with random sizes and communication points, gets and sets of
+//! random value references with random values, the status queries, output and directional
+//! derivatives, FMU states (get, overwrite, set, free, serialize, deserialize of intact and
+//! damaged buffers, foreign pointers), reset, terminate, logging categories, and calls with a
+//! NULL instance or NULL arrays.
+//!
+//! The reference predicts each answer exactly, except where the model judges a value (a
+//! parameter or input set to an arbitrary finite number, or an integer parameter changed,
+//! may make initialisation, a read or a step fail): after such a set, until a reset or the
+//! restore of a state saved before it, those calls may answer fmi2OK or fmi2Error, and the
+//! reference follows the answer. An fmi2Fatal, a crash or a leak is always a failure.
+
+use crate::fmi2::{assert_refusal_logged, Args, Callback, Component};
+use crate::fsm::{Call, Description, Ty, Var, S};
+use crate::host::{DISCARD, ERROR, OK};
+use crate::{Bytes, Fmu, Harness};
+use mars_rover::fmi2::ffi as f;
+use std::ffi::{c_void, CString};
+
+/// The target.
+pub struct Target;
+
+/// The reference's view of the instance.
+#[derive(Clone, Copy, Debug)]
+struct Ref {
+    s: S,
+    t: f64,
+    stop: Option<f64>,
+    /// A value was set that the model judges: see the module documentation.
+    judged: bool,
+}
+
+impl Ref {
+    fn fresh() -> Ref {
+        Ref {
+            s: S::Instantiated,
+            t: 0.0,
+            stop: None,
+            judged: false,
+        }
+    }
+}
+
+/// What the reference expects of a call.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Expect {
+    Is(i32),
+    /// fmi2OK or fmi2Error: the model judges.
+    OkOrError,
+}
+
+/// A live instance and what the reference knows of it.
+struct Live<M: Fmu> {
+    c: Component<M>,
+    r: Ref,
+    /// FMU states handed out, with the reference of the moment they were taken.
+    states: Vec<(*mut c_void, Ref)>,
+    /// Serialized states, with the reference of the state they hold.
+    blobs: Vec<(Vec<u8>, Ref)>,
+}
+
+const STEPS: [f64; 12] = [
+    0.01,
+    0.001,
+    0.05,
+    1e-7,
+    0.25,
+    0.0,
+    -0.01,
+    f64::NAN,
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+    1e300,
+    -0.0,
+];
+const TIMES: [f64; 6] = [0.0, 1.5, -3.0, 100.0, f64::NAN, f64::INFINITY];
+const CATEGORIES: [&str; 8] = [
+    "logStatusWarning",
+    "logStatusDiscard",
+    "logStatusError",
+    "logStatusFatal",
+    "logCalls",
+    "logAll",
+    "logEvents",
+    "",
+];
+
+/// A value reference: mostly one of the description's (of any type), sometimes any.
+fn vr(r: &mut Bytes, d: &Description) -> u32 {
+    match r.below(8) {
+        0 => r.u32(),
+        1 => r.u8() as u32,
+        _ => d.vars[r.below(d.vars.len())].vr,
+    }
+}
+
+/// A Real value for variable v (if known): plausible (judged = false), any finite, or not
+/// finite.
+fn real(r: &mut Bytes, v: Option<&Var>) -> (f64, bool) {
+    match r.below(8) {
+        0 => (r.f64(), true),
+        1 => ([f64::NAN, f64::INFINITY, f64::NEG_INFINITY][r.below(3)], true),
+        _ => {
+            let start: f64 = v
+                .and_then(|v| v.start.as_deref())
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(0.0);
+            let x = if v.is_some_and(|v| v.causality == "parameter") && start != 0.0 {
+                start * (0.5 + 1.5 * r.unit())
+            } else {
+                0.02 * (r.unit() - 0.5)
+            };
+            (x, false)
+        }
+    }
+}
+
+impl<M: Fmu> Live<M> {
+    /// Checks an answer against the expectation and moves the reference on.
+    fn check(&mut self, call: Call, what: &str, expected: Expect, got: i32) {
+        match expected {
+            Expect::Is(e) => assert_eq!(
+                got,
+                e,
+                "{what} in {:?}: {}",
+                self.r,
+                self.c.last_message()
+            ),
+            Expect::OkOrError => assert!(
+                got == OK || got == ERROR,
+                "{what} in {:?}: {got}: {}",
+                self.r,
+                self.c.last_message()
+            ),
+        }
+        assert_refusal_logged(&self.c, what, got);
+        self.r.s = self.r.s.after(call, got);
+    }
+
+    /// fmi2OK if the state allows the call and its arguments are valid, else fmi2Error;
+    /// either if the model judges it.
+    fn expect(&self, call: Call, valid: bool, judged: bool) -> Expect {
+        if !(self.r.s.allows(call) && valid) {
+            Expect::Is(ERROR)
+        } else if judged && self.r.judged {
+            Expect::OkOrError
+        } else {
+            Expect::Is(OK)
+        }
+    }
+
+    fn step(&mut self, r: &mut Bytes) {
+        let h = match r.below(3) {
+            0 => STEPS[r.below(STEPS.len())],
+            1 => 1e-4 + 0.05 * r.unit(),
+            _ => 0.01,
+        };
+        let t = self.r.t;
+        let cp = match r.below(8) {
+            0 => t + 0.01,
+            1 => t - 0.01,
+            2 => f64::NAN,
+            _ => t,
+        };
+        let end = cp + h;
+        let args = h.is_finite() && h > 0.0 && cp == t;
+        // A communication point off by less than the rounding of the step's end cannot be
+        // told from the FMU's time (the FMU allows a few ulps of the largest of them).
+        let blurred = h.is_finite() && h > 0.0 && (cp - t).abs() <= 1e-9 * h.max(t.abs());
+        // Near the stop time the FMU allows a few ulps: a step that ends there may go either way.
+        let (past, near) = match self.r.stop {
+            Some(stop) => (end > stop, (end - stop).abs() <= 1e-9 * stop.abs().max(1.0)),
+            None => (false, false),
+        };
+        let mut e = self.expect(Call::DoStep, args && !past, true);
+        // A huge step: the model may find no finite solution.
+        if (args || blurred) && (near || h > 1.0) && self.r.s.allows(Call::DoStep) {
+            e = Expect::OkOrError;
+        }
+        let got = self.c.do_step(cp, h);
+        self.check(Call::DoStep, "fmi2DoStep", e, got);
+        if got == OK {
+            self.r.t = end;
+        }
+    }
+
+    /// A value-reference list of up to 4 and whether every one is of `slot` and passes
+    /// `ok`.
+    fn vrs(&self, r: &mut Bytes, ok: impl Fn(&Var) -> bool, slot: usize) -> (Vec<u32>, bool) {
+        let d = M::description();
+        let n = r.below(5);
+        let vrs: Vec<u32> = (0..n).map(|_| vr(r, d)).collect();
+        let valid = vrs.iter().all(|&v| d.lookup(slot, v).is_some_and(&ok));
+        (vrs, valid)
+    }
+
+    fn get(&mut self, r: &mut Bytes) {
+        let slot = r.below(3);
+        let (vrs, valid) = self.vrs(r, |_| true, slot);
+        let null = r.below(16) == 0 && !vrs.is_empty();
+        let e = if null {
+            Expect::Is(ERROR)
+        } else {
+            self.expect(Call::Get, valid, !vrs.is_empty())
+        };
+        let mut out = vec![0u64; vrs.len()];
+        let p = |x: &[u32]| if null { std::ptr::null() } else { x.as_ptr() };
+        let (got, what) = unsafe {
+            match slot {
+                0 => (
+                    f::get_real::<M>(self.c.c, p(&vrs), vrs.len(), out.as_mut_ptr().cast()),
+                    "fmi2GetReal",
+                ),
+                1 => (
+                    f::get_integer::<M>(self.c.c, p(&vrs), vrs.len(), out.as_mut_ptr().cast()),
+                    "fmi2GetInteger",
+                ),
+                _ => (
+                    f::get_boolean::<M>(self.c.c, p(&vrs), vrs.len(), out.as_mut_ptr().cast()),
+                    "fmi2GetBoolean",
+                ),
+            }
+        };
+        self.check(Call::Get, what, e, got);
+        if got == OK && slot == 0 && !self.r.judged {
+            let v: Vec<f64> = out.iter().map(|&b| f64::from_bits(b)).collect();
+            assert!(v.iter().all(|x| x.is_finite()), "fmi2GetReal: {v:?}");
+        }
+    }
+
+    fn set(&mut self, r: &mut Bytes) {
+        let d = M::description();
+        let s = self.r.s;
+        let slot = r.below(3);
+        let (vrs, known) = self.vrs(r, |v| v.settable_in(s), slot);
+        let mut judged = false;
+        let (got, what, valid) = match slot {
+            0 => {
+                let mut finite = true;
+                let v: Vec<f64> = vrs
+                    .iter()
+                    .map(|&x| {
+                        let (x, j) = real(r, d.lookup(0, x));
+                        finite &= x.is_finite();
+                        judged |= j;
+                        x
+                    })
+                    .collect();
+                (self.c.set_real(&vrs, &v), "fmi2SetReal", finite)
+            }
+            1 => {
+                let mut in_range = true;
+                let v: Vec<i32> = vrs
+                    .iter()
+                    .map(|&x| {
+                        let var = d.lookup(1, x);
+                        let v = match (r.below(4), var.map(|v| &v.ty)) {
+                            (0, _) | (_, None | Some(Ty::Integer)) => r.u32() as i32,
+                            (_, Some(Ty::Enumeration(items))) => items[r.below(items.len())],
+                            _ => unreachable!("slot 1"),
+                        };
+                        if let Some(var) = var {
+                            if let Ty::Enumeration(items) = &var.ty {
+                                in_range &= items.contains(&v);
+                            }
+                            // Another structure or road: the model judges it.
+                            judged |= var.start.as_deref() != Some(v.to_string().as_str());
+                        }
+                        v
+                    })
+                    .collect();
+                (self.c.set_integer(&vrs, &v), "fmi2SetInteger", in_range)
+            }
+            _ => {
+                let v: Vec<i32> = vrs.iter().map(|_| r.u8() as i32).collect();
+                judged = true;
+                (self.c.set_boolean(&vrs, &v), "fmi2SetBoolean", true)
+            }
+        };
+        let e = self.expect(Call::Set, known && valid, false);
+        self.check(Call::Set, what, e, got);
+        if got == OK && judged && !vrs.is_empty() {
+            self.r.judged = true;
+        }
+    }
+
+    fn derivatives(&mut self, r: &mut Bytes) {
+        let d = M::description();
+        let init = self.r.s == S::Init;
+        match r.below(3) {
+            0 => {
+                let (vrs, valid) = self.vrs(r, |v| v.causality == "output", 0);
+                let order: Vec<i32> = vrs.iter().map(|_| 1 + (r.below(8) == 0) as i32).collect();
+                let valid = valid && order.iter().all(|&o| o == 1);
+                let e = self.expect(Call::GetOutputDerivatives, valid, !vrs.is_empty());
+                let mut out = vec![0.0; vrs.len()];
+                let got = unsafe {
+                    f::get_real_output_derivatives::<M>(
+                        self.c.c,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        order.as_ptr(),
+                        out.as_mut_ptr(),
+                    )
+                };
+                self.check(Call::GetOutputDerivatives, "fmi2GetRealOutputDerivatives", e, got);
+            }
+            1 => {
+                let (vrs, valid) = self.vrs(r, |v| v.causality == "input", 0);
+                let order: Vec<i32> = vrs.iter().map(|_| 1 + (r.below(8) == 0) as i32).collect();
+                let v: Vec<f64> = vrs.iter().map(|_| real(r, None).0).collect();
+                let valid =
+                    valid && order.iter().all(|&o| o == 1) && v.iter().all(|x| x.is_finite());
+                let e = self.expect(Call::Set, valid, false);
+                let got = unsafe {
+                    f::set_real_input_derivatives::<M>(
+                        self.c.c,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        order.as_ptr(),
+                        v.as_ptr(),
+                    )
+                };
+                self.check(Call::Set, "fmi2SetRealInputDerivatives", e, got);
+            }
+            _ => {
+                let (unknowns, u_ok) = self.vrs(
+                    r,
+                    |v| matches!(v.causality.as_str(), "output" | "calculatedParameter"),
+                    0,
+                );
+                let (knowns, k_ok) = self.vrs(
+                    r,
+                    |v| v.causality == "input" || (init && v.causality == "parameter"),
+                    0,
+                );
+                let dv: Vec<f64> = knowns.iter().map(|_| real(r, None).0).collect();
+                let valid = u_ok && k_ok && dv.iter().all(|x| x.is_finite());
+                let judged = !unknowns.is_empty() && !knowns.is_empty();
+                let e = self.expect(Call::Get, valid, judged);
+                let mut out = vec![0.0; unknowns.len()];
+                let got = unsafe {
+                    f::get_directional_derivative::<M>(
+                        self.c.c,
+                        unknowns.as_ptr(),
+                        unknowns.len(),
+                        knowns.as_ptr(),
+                        knowns.len(),
+                        dv.as_ptr(),
+                        out.as_mut_ptr(),
+                    )
+                };
+                self.check(Call::Get, "fmi2GetDirectionalDerivative", e, got);
+                let _ = d;
+            }
+        }
+    }
+
+    fn status(&mut self, r: &mut Bytes) {
+        let kind = r.below(5) as i32;
+        let allowed = self.r.s.allows(Call::Status);
+        let (got, e, what) = unsafe {
+            match r.below(5) {
+                0 => {
+                    let mut v = f64::NAN;
+                    let got = f::get_real_status::<M>(self.c.c, kind, &mut v);
+                    if got == OK {
+                        assert_eq!(v.to_bits(), self.r.t.to_bits(), "last successful time");
+                    }
+                    (got, if kind == 2 { OK } else { DISCARD }, "fmi2GetRealStatus")
+                }
+                1 => {
+                    let mut v = 7;
+                    let got = f::get_boolean_status::<M>(self.c.c, kind, &mut v);
+                    if got == OK {
+                        assert_eq!(v, 0, "fmi2Terminated");
+                    }
+                    (got, if kind == 3 { OK } else { DISCARD }, "fmi2GetBooleanStatus")
+                }
+                2 => (
+                    f::get_integer_status::<M>(self.c.c, kind, &mut 0),
+                    DISCARD,
+                    "fmi2GetIntegerStatus",
+                ),
+                3 => (
+                    f::get_string_status::<M>(self.c.c, kind, &mut std::ptr::null()),
+                    DISCARD,
+                    "fmi2GetStringStatus",
+                ),
+                _ => (
+                    f::get_status::<M>(self.c.c, kind, &mut 0),
+                    DISCARD,
+                    "fmi2GetStatus",
+                ),
+            }
+        };
+        let e = Expect::Is(if allowed { e } else { ERROR });
+        self.check(Call::Status, what, e, got);
+    }
+
+    fn fmu_state(&mut self, r: &mut Bytes) {
+        let pick = |r: &mut Bytes, n: usize| (n > 0).then(|| r.below(n));
+        match r.below(7) {
+            0 => {
+                // A new state, or one handed out before overwritten.
+                let over = pick(r, self.states.len()).filter(|_| r.below(2) == 0);
+                let mut p = over.map_or(std::ptr::null_mut(), |i| self.states[i].0);
+                let got = self.c.get_state(&mut p);
+                self.check(Call::FmuState, "fmi2GetFMUstate", Expect::Is(OK), got);
+                match over {
+                    Some(i) => {
+                        assert_eq!(p, self.states[i].0, "overwritten in place");
+                        self.states[i].1 = self.r;
+                    }
+                    None => self.states.push((p, self.r)),
+                }
+            }
+            1 => {
+                if let Some(i) = pick(r, self.states.len()) {
+                    let (p, saved) = self.states[i];
+                    let got = self.c.set_state(p);
+                    self.check(Call::FmuState, "fmi2SetFMUstate", Expect::Is(OK), got);
+                    self.r = saved;
+                }
+            }
+            2 => {
+                if let Some(i) = pick(r, self.states.len()) {
+                    let mut p = self.states.swap_remove(i).0;
+                    let got = self.c.free_state(&mut p);
+                    self.check(Call::FmuState, "fmi2FreeFMUstate", Expect::Is(OK), got);
+                    assert!(p.is_null());
+                }
+            }
+            3 => {
+                if let Some(i) = pick(r, self.states.len()) {
+                    let (p, saved) = self.states[i];
+                    let b = self.c.serialize(p).expect("fmi2SerializeFMUstate");
+                    self.blobs.push((b, saved));
+                }
+            }
+            4 => {
+                if let Some(i) = pick(r, self.blobs.len()) {
+                    let (mut b, saved) = self.blobs[i].clone();
+                    let damaged = r.below(3) == 0 && !b.is_empty();
+                    if damaged {
+                        let at = r.u16() as usize % b.len();
+                        b[at] ^= 1 << r.below(8);
+                    }
+                    let (got, p) = self.c.deserialize(&b);
+                    let e = Expect::Is(if damaged { ERROR } else { OK });
+                    self.check(Call::FmuState, "fmi2DeSerializeFMUstate", e, got);
+                    if got == OK {
+                        self.states.push((p, saved));
+                    } else {
+                        assert!(p.is_null());
+                    }
+                }
+            }
+            5 => {
+                // Pointers the instance never handed out, or NULL.
+                let mut local = 0u64;
+                let foreign = if r.below(2) == 0 {
+                    std::ptr::null_mut()
+                } else {
+                    &mut local as *mut u64 as *mut c_void
+                };
+                let (got, what) = match r.below(3) {
+                    0 => (self.c.set_state(foreign), "fmi2SetFMUstate"),
+                    1 => (self.c.serialize(foreign).err().unwrap_or(OK), "fmi2Serialize"),
+                    _ => {
+                        let mut p = foreign;
+                        let got = self.c.free_state(&mut p);
+                        if foreign.is_null() {
+                            // Freeing a NULL state is harmless.
+                            self.check(Call::FmuState, "fmi2FreeFMUstate", Expect::Is(OK), got);
+                            return;
+                        }
+                        (got, "fmi2FreeFMUstate")
+                    }
+                };
+                self.check(Call::FmuState, what, Expect::Is(ERROR), got);
+            }
+            _ => {
+                // NULL out-pointers.
+                let got = unsafe {
+                    match r.below(3) {
+                        0 => f::get_fmu_state::<M>(self.c.c, std::ptr::null_mut()),
+                        1 => f::free_fmu_state::<M>(self.c.c, std::ptr::null_mut()),
+                        _ => f::deserialize_fmu_state::<M>(
+                            self.c.c,
+                            [1u8].as_ptr(),
+                            1,
+                            std::ptr::null_mut(),
+                        ),
+                    }
+                };
+                self.check(Call::FmuState, "FMUstate", Expect::Is(ERROR), got);
+            }
+        }
+    }
+
+    fn logging(&mut self, r: &mut Bytes) {
+        let n = r.below(4);
+        let cats: Vec<&str> = (0..n).map(|_| CATEGORIES[r.below(CATEGORIES.len())]).collect();
+        let known = cats.iter().all(|c| CATEGORIES[..6].contains(c));
+        let c: Vec<CString> = cats.iter().map(|&s| CString::new(s).unwrap()).collect();
+        let p: Vec<*const i8> = c.iter().map(|s| s.as_ptr()).collect();
+        let on = r.below(2) as i32;
+        let got = unsafe { f::set_debug_logging::<M>(self.c.c, on, p.len(), p.as_ptr()) };
+        let e = self.expect(Call::SetDebugLogging, known, false);
+        self.check(Call::SetDebugLogging, "fmi2SetDebugLogging", e, got);
+    }
+
+    /// One call; false when the instance was freed.
+    fn call(&mut self, r: &mut Bytes) -> bool {
+        let op = r.below(17);
+        match op {
+            0 => {
+                let (start, stop) = (TIMES[r.below(TIMES.len())], r.below(3));
+                let stop = match stop {
+                    0 => None,
+                    1 => Some(start + 0.5 + r.unit()),
+                    _ => Some(TIMES[r.below(TIMES.len())]),
+                };
+                let valid = start.is_finite() && stop.is_none_or(|s| s.is_finite() && s >= start);
+                let e = self.expect(Call::SetupExperiment, valid, false);
+                let got = self.c.setup(start, stop);
+                self.check(Call::SetupExperiment, "fmi2SetupExperiment", e, got);
+                if got == OK {
+                    (self.r.t, self.r.stop) = (start, stop);
+                }
+            }
+            1 => {
+                let e = self.expect(Call::EnterInit, true, false);
+                let got = self.c.enter();
+                self.check(Call::EnterInit, "fmi2EnterInitializationMode", e, got);
+            }
+            2 => {
+                let e = self.expect(Call::ExitInit, true, true);
+                let got = self.c.exit();
+                self.check(Call::ExitInit, "fmi2ExitInitializationMode", e, got);
+            }
+            3 | 4 => self.step(r),
+            5 => self.get(r),
+            6 | 7 => self.set(r),
+            8 => self.derivatives(r),
+            9 => self.status(r),
+            10 | 11 => self.fmu_state(r),
+            12 => {
+                let e = self.expect(Call::Terminate, true, false);
+                let got = self.c.terminate();
+                self.check(Call::Terminate, "fmi2Terminate", e, got);
+            }
+            13 => {
+                let got = self.c.reset();
+                self.check(Call::Reset, "fmi2Reset", Expect::Is(OK), got);
+                self.r = Ref::fresh();
+            }
+            14 => self.logging(r),
+            15 => {
+                let got = unsafe { f::cancel_step::<M>(self.c.c) };
+                self.check(Call::DoStep, "fmi2CancelStep", Expect::Is(ERROR), got);
+            }
+            _ => return false,
+        }
+        true
+    }
+}
+
+/// Calls with a NULL instance: fmi2Error (nothing to log to), or nothing for the functions
+/// without a status.
+fn null_instance<M: Fmu>(r: &mut Bytes) {
+    let c = std::ptr::null_mut();
+    let got = unsafe {
+        match r.below(6) {
+            0 => f::do_step::<M>(c, 0.0, 0.01, 1),
+            1 => f::get_real::<M>(c, std::ptr::null(), 0, std::ptr::null_mut()),
+            2 => f::reset::<M>(c),
+            3 => f::set_fmu_state::<M>(c, std::ptr::null_mut()),
+            4 => f::enter_initialization_mode::<M>(c),
+            _ => {
+                f::free_instance::<M>(c);
+                ERROR
+            }
+        }
+    };
+    assert_eq!(got, ERROR, "a call with a NULL instance");
+}
+
+/// fmi2Instantiate with arguments from the input, checked against what they allow.
+fn instantiate<M: Fmu>(r: &mut Bytes) -> Option<Component<M>> {
+    let d = M::description();
+    let bad_utf8 = CString::new(vec![0xc3u8, 0x28]).unwrap();
+    let names = [
+        Some(CString::new(format!("i{}", r.u8())).unwrap()),
+        Some(CString::new("").unwrap()),
+        None,
+        Some(bad_utf8.clone()),
+    ];
+    let name = &names[if r.below(4) == 0 { 1 + r.below(3) } else { 0 }];
+    let mut wrong = d.guid.clone();
+    wrong.pop();
+    let guids = [
+        Some(CString::new(d.guid.as_str()).unwrap()),
+        Some(CString::new(wrong).unwrap()),
+        None,
+        Some(bad_utf8),
+    ];
+    let guid = &guids[if r.below(4) == 0 { 1 + r.below(3) } else { 0 }];
+    let fmu_type = if r.below(8) == 0 { r.u8() as i32 - 2 } else { 1 };
+    let resources = [
+        Some(c"file:///tmp/r"),
+        Some(c"file:/x/%zz"),
+        Some(c"http://host/r"),
+        None,
+        Some(c""),
+        Some(c"file:////a%2Fb/"),
+    ][r.below(6)];
+    let callbacks = match r.below(16) {
+        0 => Callback::Null,
+        1 => Callback::NoLogger,
+        _ => Callback::Logger,
+    };
+    let logging = r.below(2) == 1;
+    let valid_name = name
+        .as_ref()
+        .is_some_and(|n| n.to_str().is_ok_and(|s| !s.is_empty()));
+    let valid = valid_name
+        && guid.as_ref().is_some_and(|g| g.to_str() == Ok(&d.guid))
+        && fmu_type == 1
+        && callbacks == Callback::Logger;
+    let got = Component::<M>::instantiate(&Args {
+        name: name.as_deref(),
+        fmu_type,
+        guid: guid.as_deref(),
+        resources,
+        callbacks,
+        logging,
+    });
+    match got {
+        Ok(c) => {
+            assert!(valid, "an instance for invalid arguments");
+            Some(c)
+        }
+        Err(log) => {
+            assert!(!valid, "no instance for valid arguments: {:?}", log.lock().unwrap());
+            if callbacks == Callback::Logger {
+                let log = log.lock().unwrap();
+                assert_eq!(log.len(), 1, "{log:?}");
+                assert!(log[0].2.starts_with("fmi2Instantiate: "), "{log:?}");
+            }
+            None
+        }
+    }
+}
+
+impl Harness for Target {
+    fn run<M: Fmu>(data: &[u8]) {
+        let mut r = Bytes(data);
+        let mut live: Option<Live<M>> = None;
+        for _ in 0..256 {
+            if r.is_empty() {
+                break;
+            }
+            match live.as_mut() {
+                Some(l) => {
+                    if !l.call(&mut r) {
+                        // fmi2FreeInstance also frees the states not freed.
+                        live = None;
+                    }
+                }
+                None => match r.below(4) {
+                    0 => null_instance::<M>(&mut r),
+                    _ => {
+                        live = instantiate::<M>(&mut r).map(|c| Live {
+                            c,
+                            r: Ref::fresh(),
+                            states: vec![],
+                            blobs: vec![],
+                        })
+                    }
+                },
+            }
+        }
+    }
+}

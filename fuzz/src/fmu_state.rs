@@ -1,0 +1,321 @@
+//! fmi2DeSerializeFMUstate then fmi2SetFMUstate on damaged and crafted buffers.
+//!
+//! Input (after the mode byte): flags, a scenario, then edits. The scenario drives an
+//! instance into one of the machine states (instantiated with parameters set, initialising,
+//! stepping, after many steps, terminated, after an fmi2Error, with another structural
+//! variant); its serialized state is the intact buffer. The edits damage a copy (truncate,
+//! flip, overwrite a float, insert, delete), or, with flag 4, the rest of the input is the
+//! buffer itself. With flag 2 the checksum is made right again (FNV-1a, written here from its
+//! definition), so that the fuzzer also reaches the payload's checks.
+//!
+//! Properties: never a crash or leak; a refused buffer returns fmi2Error and no state, names
+//! the function, and leaves every variable as it was, and the instance continues exactly as
+//! the original after restoring its saved state; an accepted intact buffer continues bit for
+//! bit as the original instance that was never saved and restored; any accepted buffer is
+//! complete: its state serialized again and restored in a third instance continues the same.
+
+use crate::fmi2::{assert_refusal_logged, Component};
+use crate::fsm::{Call, Ty, S};
+use crate::host::{ERROR, OK};
+use crate::{Bytes, Fmu, Harness};
+use std::any::{Any, TypeId};
+use std::cell::RefCell;
+use std::ffi::c_void;
+
+/// The target.
+pub struct Target;
+
+/// Number of scenarios.
+pub const SCENARIOS: u8 = 7;
+
+/// A scenario's original: its serialized state, machine state, what it shows, how it
+/// continues, and an instance that holds it as a saved FMU state (kept across inputs, so that
+/// an input costs a restore instead of an initialisation).
+struct Original<M: Fmu> {
+    good: Vec<u8>,
+    state: S,
+    vars: Vec<u64>,
+    continuation: Vec<u64>,
+    a: Component<M>,
+    saved: *mut c_void,
+}
+
+/// Drives a fresh instance through scenario k; returns the machine state it ends in.
+fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
+    let d = M::description();
+    let set_parameters = |c: &Component<M>| {
+        for v in d.vars.iter().filter(|v| v.causality == "parameter") {
+            if v.ty == Ty::Real {
+                let start: f64 = v.start.as_deref().unwrap_or("0").parse().unwrap();
+                let x = if start == 0.0 { 0.01 } else { start * 1.25 };
+                assert_eq!(c.set_real(&[v.vr], &[x]), OK, "{}", v.name);
+            }
+        }
+    };
+    let init = |c: &Component<M>, stop: Option<f64>| {
+        assert_eq!(c.setup(0.0, stop), OK);
+        assert_eq!(c.enter(), OK);
+    };
+    let steps = |c: &Component<M>, n: usize| {
+        for k in 0..n {
+            assert_eq!(c.drive_inputs(k), OK);
+            assert_eq!(c.do_step(k as f64 * 0.01, 0.01), OK, "{}", c.last_message());
+        }
+    };
+    match k % SCENARIOS {
+        0 => {
+            set_parameters(c);
+            S::Instantiated
+        }
+        1 => {
+            assert_eq!(c.setup(0.5, None), OK);
+            assert_eq!(c.enter(), OK);
+            set_parameters(c);
+            S::Init
+        }
+        2 => {
+            init(c, None);
+            assert_eq!(c.exit(), OK);
+            steps(c, 1);
+            S::Step
+        }
+        3 => {
+            init(c, None);
+            set_parameters(c);
+            assert_eq!(c.exit(), OK, "{}", c.last_message());
+            steps(c, 37);
+            S::Step
+        }
+        4 => {
+            init(c, None);
+            assert_eq!(c.exit(), OK);
+            steps(c, 5);
+            assert_eq!(c.terminate(), OK);
+            S::Terminated
+        }
+        5 => {
+            init(c, None);
+            assert_eq!(c.exit(), OK);
+            steps(c, 3);
+            // A gap: fmi2Error, the machine in the Error state.
+            assert_eq!(c.do_step(1.0, 0.01), ERROR);
+            S::Error
+        }
+        _ => {
+            init(c, Some(10.0));
+            // Every enumeration at its last item: the other structural variants.
+            for v in &d.vars {
+                if let (Ty::Enumeration(items), "parameter") = (&v.ty, v.causality.as_str()) {
+                    let last = *items.last().unwrap();
+                    assert_eq!(c.set_integer(&[v.vr], &[last]), OK, "{}", v.name);
+                }
+            }
+            assert_eq!(c.exit(), OK, "{}", c.last_message());
+            steps(c, 12);
+            S::Step
+        }
+    }
+}
+
+/// What the instance does next from machine state s: reads, input sets and steps, with every
+/// status, bit for bit.
+fn continuation<M: Fmu>(c: &Component<M>, mut s: S) -> Vec<u64> {
+    let mut out = c.observe(s);
+    for k in 0..4 {
+        if s.allows(Call::Set) {
+            let st = c.drive_inputs(100 + k);
+            out.push(st as u64);
+            s = s.after(Call::Set, st);
+        }
+        let t = if s.allows(Call::Status) {
+            c.real_status(2).1
+        } else {
+            0.0
+        };
+        let st = c.do_step(t, 0.01);
+        out.push(st as u64);
+        s = s.after(Call::DoStep, st);
+        out.extend(c.observe(s));
+    }
+    out
+}
+
+/// The variables alone (no status queries), where the state allows reads.
+fn vars<M: Fmu>(c: &Component<M>, s: S) -> Option<Vec<u64>> {
+    // fmi2Error's state allows reads but not the status queries: compare the reads alone.
+    let n = if s.allows(Call::Status) { 2 } else { 0 };
+    s.allows(Call::Get).then(|| {
+        let mut v = c.observe(s);
+        v.truncate(v.len() - n);
+        v
+    })
+}
+
+/// Runs `f` on scenario k's original, made on first use.
+fn with_original<M: Fmu, R>(k: u8, f: impl FnOnce(&Original<M>) -> R) -> R {
+    thread_local! {
+        static CACHE: RefCell<Vec<(TypeId, u8, Box<dyn Any>)>> = const { RefCell::new(Vec::new()) };
+    }
+    let k = k % SCENARIOS;
+    let id = TypeId::of::<M>();
+    CACHE.with(|cache| {
+        let mut cache = cache.borrow_mut();
+        let i = match cache.iter().position(|e| e.0 == id && e.1 == k) {
+            Some(i) => i,
+            None => {
+                cache.push((id, k, Box::new(make_original::<M>(k))));
+                cache.len() - 1
+            }
+        };
+        f(cache[i].2.downcast_ref().unwrap())
+    })
+}
+
+fn make_original<M: Fmu>(k: u8) -> Original<M> {
+    let a = Component::<M>::new("original");
+    let state = drive(&a, k);
+    let mut saved = std::ptr::null_mut();
+    assert_eq!(a.get_state(&mut saved), OK);
+    let good = a.serialize(saved).unwrap();
+    let vars = vars(&a, state).unwrap_or_default();
+    // The original continues without ever being saved or restored.
+    let reference = continuation(&a, state);
+    // The saved state (which keeps the discretisations the scenario computed, so that an input
+    // costs no matrix exponential) continues the same.
+    assert_eq!(a.set_state(saved), OK);
+    assert_eq!(continuation(&a, state), reference);
+    Original {
+        good,
+        state,
+        vars,
+        continuation: reference,
+        a,
+        saved,
+    }
+}
+
+/// FNV-1a 64 (the state format's checksum), from its definition.
+fn fnv1a64(data: &[u8]) -> u64 {
+    data.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// The buffer an input describes.
+fn buffer(good: &[u8], flags: u8, r: &mut Bytes) -> Vec<u8> {
+    let mut b = if flags & 4 != 0 {
+        r.rest().to_vec()
+    } else {
+        let mut b = good.to_vec();
+        for _ in 0..16 {
+            if r.is_empty() {
+                break;
+            }
+            let op = r.below(6);
+            let at = r.u16() as usize;
+            match op {
+                0 => b.truncate(at % (b.len() + 1)),
+                1 if !b.is_empty() => {
+                    let i = at % b.len();
+                    b[i] ^= r.u8();
+                }
+                2 if b.len() >= 8 => {
+                    let i = at % (b.len() - 7);
+                    b[i..i + 8].copy_from_slice(&r.f64().to_le_bytes());
+                }
+                3 => {
+                    let i = at % (b.len() + 1);
+                    b.insert(i, r.u8());
+                }
+                4 if !b.is_empty() => {
+                    b.remove(at % b.len());
+                }
+                _ if !b.is_empty() => {
+                    let i = at % b.len();
+                    b[i] = r.u8();
+                }
+                _ => {}
+            }
+        }
+        b
+    };
+    if flags & 2 != 0 && b.len() >= 8 {
+        let n = b.len() - 8;
+        let sum = fnv1a64(&b[..n]);
+        b[n..].copy_from_slice(&sum.to_le_bytes());
+    }
+    b
+}
+
+impl Harness for Target {
+    fn run<M: Fmu>(data: &[u8]) {
+        let mut r = Bytes(data);
+        let flags = r.u8();
+        let k = r.u8();
+        with_original::<M, _>(k, |o| {
+            let buf = buffer(&o.good, flags, &mut r);
+            check(o, &buf)
+        })
+    }
+}
+
+fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) {
+    let a = &o.a;
+    a.log.lock().unwrap().clear();
+    assert_eq!(a.set_state(o.saved), OK);
+    assert_eq!(vars(a, o.state).unwrap_or_default(), o.vars);
+
+    let (st, mut s) = a.deserialize(buf);
+    if st != OK {
+        assert_eq!(st, ERROR);
+        assert!(s.is_null(), "a state was handed out for a refused buffer");
+        assert_refusal_logged(a, "fmi2DeSerializeFMUstate", st);
+        // Every variable as before (reads are allowed after fmi2Error).
+        if o.state != S::Instantiated {
+            assert_eq!(vars(a, S::Error).unwrap(), o.vars);
+        }
+        // The standard's way on: restore the saved state; it continues as the original.
+        assert_eq!(a.set_state(o.saved), OK);
+        assert_eq!(continuation(a, o.state), o.continuation);
+    } else {
+        assert!(!s.is_null());
+        assert_eq!(a.set_state(s), OK);
+        // The machine state is the buffer's: read it back from a fresh serialization.
+        let mut p = std::ptr::null_mut();
+        assert_eq!(a.get_state(&mut p), OK);
+        let again = a.serialize(p).unwrap();
+        assert_eq!(a.free_state(&mut p), OK);
+        let state = machine_state(&again);
+        let ours = continuation(a, state);
+        if buf == o.good {
+            assert_eq!(ours, o.continuation, "the intact state continues differently");
+        }
+        // Complete: the state serialized again continues the same in another instance.
+        let c = Component::<M>::new("c");
+        let (st, q) = c.deserialize(&again);
+        assert_eq!(st, OK, "{}", c.last_message());
+        assert_eq!(c.set_state(q), OK);
+        assert_eq!(continuation(&c, state), ours, "a restored state is incomplete");
+        assert_eq!(a.free_state(&mut s), OK);
+    }
+}
+
+/// The machine state of a serialized state that the FMU accepted, by how it answers: the
+/// frame's payload starts with the state's bit (see the FMU's state format).
+fn machine_state(bytes: &[u8]) -> S {
+    // The frame: magic (8), version (8), model identifier and GUID (each u64 length + bytes),
+    // payload length (8), then the payload.
+    let mut at = 16;
+    for _ in 0..2 {
+        let n = u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()) as usize;
+        at += 8 + n;
+    }
+    match bytes[at + 8] {
+        1 => S::Instantiated,
+        2 => S::Init,
+        4 => S::Step,
+        8 => S::Terminated,
+        16 => S::Error,
+        b => panic!("accepted a state with machine state {b}"),
+    }
+}

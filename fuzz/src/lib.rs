@@ -1,0 +1,130 @@
+//! Fuzz targets of the FMU's C boundary (cargo fuzz, libFuzzer): FMU-state deserialization
+//! ([`fmu_state`]), call sequences against the reference state machine ([`call_sequence`]),
+//! and the string arguments ([`string_args`]).
+//!
+//! The crate links the FMU as a Rust library and calls the generic bodies of the exports
+//! (`mars_rover::fmi2::ffi`), which the shared library's `extern "C"` functions forward to one
+//! for one; so one binary reaches both models. The first byte of every input picks the
+//! interface and model ([`by_model`]): a further interface (Model Exchange, FMI 3.0) is a new
+//! mode there and a new component wrapper beside [`fmi2`], with the same targets.
+
+#[path = "../../tests/common/fsm.rs"]
+pub mod fsm;
+#[path = "../../tests/common/host.rs"]
+pub mod host;
+
+pub mod call_sequence;
+pub mod fmi2;
+pub mod fmu_state;
+pub mod string_args;
+
+use fsm::Description;
+use mars_rover::fmi2::Model;
+use mars_rover::{rover::RoverFmu, terrain::TerrainFmu};
+use std::sync::OnceLock;
+
+/// A model as the fuzz targets see it: the FMI model plus its checked-in modelDescription.xml,
+/// which the reference reads (as a master would) instead of the FMU's own variable table.
+pub trait Fmu: Model {
+    /// The parsed description.
+    fn description() -> &'static Description;
+}
+
+impl Fmu for RoverFmu {
+    fn description() -> &'static Description {
+        static D: OnceLock<Description> = OnceLock::new();
+        D.get_or_init(|| {
+            Description::parse(include_str!(
+                "../../modelDescription/modelDescription.xml"
+            ))
+        })
+    }
+}
+
+impl Fmu for TerrainFmu {
+    fn description() -> &'static Description {
+        static D: OnceLock<Description> = OnceLock::new();
+        D.get_or_init(|| {
+            Description::parse(include_str!(
+                "../../modelDescription/Terrain/modelDescription.xml"
+            ))
+        })
+    }
+}
+
+/// A fuzz target, generic over the model.
+pub trait Harness {
+    /// Runs one input (without its mode byte).
+    fn run<M: Fmu>(data: &[u8]);
+}
+
+/// Runs a target on the interface and model that the input's first byte selects: even for
+/// the rover, odd for the terrain (FMI 2.0 co-simulation, the one interface so far).
+pub fn by_model<H: Harness>(data: &[u8]) {
+    let Some((&mode, rest)) = data.split_first() else {
+        return;
+    };
+    match mode & 1 {
+        0 => H::run::<RoverFmu>(rest),
+        _ => H::run::<TerrainFmu>(rest),
+    }
+}
+
+/// Reads the fuzz input as a stream of choices; past its end every read gives zeros.
+pub struct Bytes<'a>(pub &'a [u8]);
+
+impl<'a> Bytes<'a> {
+    /// Whether anything is left.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+    /// One byte.
+    pub fn u8(&mut self) -> u8 {
+        match self.0.split_first() {
+            Some((&b, rest)) => {
+                self.0 = rest;
+                b
+            }
+            None => 0,
+        }
+    }
+    /// A little-endian u16.
+    pub fn u16(&mut self) -> u16 {
+        u16::from_le_bytes([self.u8(), self.u8()])
+    }
+    /// A little-endian u32.
+    pub fn u32(&mut self) -> u32 {
+        u32::from_le_bytes([self.u8(), self.u8(), self.u8(), self.u8()])
+    }
+    /// Any f64, bit for bit.
+    pub fn f64(&mut self) -> f64 {
+        let mut b = [0; 8];
+        for x in &mut b {
+            *x = self.u8();
+        }
+        f64::from_le_bytes(b)
+    }
+    /// A number in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        self.u16() as f64 / 65536.0
+    }
+    /// One of `n` choices.
+    pub fn below(&mut self, n: usize) -> usize {
+        self.u8() as usize % n
+    }
+    /// Up to `n` bytes.
+    pub fn take(&mut self, n: usize) -> &'a [u8] {
+        let (a, b) = self.0.split_at(n.min(self.0.len()));
+        self.0 = b;
+        a
+    }
+    /// Everything left.
+    pub fn rest(&mut self) -> &'a [u8] {
+        std::mem::take(&mut self.0)
+    }
+}
+
+/// Bits of a list of floats, so that runs compare bit for bit (NaN included).
+pub fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}

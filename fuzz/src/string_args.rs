@@ -1,0 +1,156 @@
+//! The string arguments: fmi2Instantiate's instanceName, fmuGUID and fmuResourceLocation,
+//! and fmi2SetDebugLogging's categories, as any bytes (odd slashes, percent escapes, invalid
+//! UTF-8, strings up to 64 KiB).
+//!
+//! Input (after the mode byte): flags, a repeat count, then NUL-separated strings: name,
+//! GUID, resource location, categories. Flags choose NULL for some, the right GUID (or the
+//! right GUID with the fuzzed string after it), and logging.
+//!
+//! Properties: an instance exactly when the name is non-empty UTF-8 and the GUID is the
+//! description's; otherwise one error message that names the argument. With logging on, the
+//! instance reports the resource path that a reference decoding of the file URI (RFC 8089
+//! forms, percent escapes) gives, or says why the location is unusable. Logging categories
+//! are accepted exactly when each is one of the description's LogCategories.
+
+use crate::fmi2::{assert_refusal_logged, Args, Callback, Component};
+use crate::host::{ERROR, OK};
+use crate::{Bytes, Fmu, Harness};
+use mars_rover::fmi2::ffi as f;
+use std::ffi::{c_char, CStr, CString};
+
+/// The target.
+pub struct Target;
+
+/// The path of a file URI, decoded independently of the FMU: "file:" then an optional
+/// authority ("//" with an empty host or "localhost"), percent escapes decoded, UTF-8, leading
+/// slashes of the four-slash form collapsed to one; None where the URI gives no path.
+pub fn reference_path(uri: &str) -> Option<String> {
+    let rest = uri.strip_prefix("file:")?;
+    let rest = match rest.strip_prefix("//") {
+        Some(r) => r.strip_prefix("localhost").unwrap_or(r),
+        None => rest,
+    };
+    let mut out = vec![];
+    let mut it = rest.bytes();
+    while let Some(b) = it.next() {
+        if b == b'%' {
+            let hi = (it.next()? as char).to_digit(16)?;
+            let lo = (it.next()? as char).to_digit(16)?;
+            out.push((hi * 16 + lo) as u8);
+        } else {
+            out.push(b);
+        }
+    }
+    let path = String::from_utf8(out).ok()?;
+    // The four-slash form (file:////p) and its like: one leading slash.
+    let path = match path.strip_prefix('/') {
+        Some(p) => format!("/{}", p.trim_start_matches('/')),
+        None => path,
+    };
+    (!path.is_empty()).then_some(path)
+}
+
+fn categories(xml: &str) -> Vec<String> {
+    xml.split("<Category")
+        .skip(1)
+        .filter_map(|c| {
+            let s = c.find("name=\"")? + 6;
+            Some(c[s..s + c[s..].find('"')?].to_string())
+        })
+        .collect()
+}
+
+impl Harness for Target {
+    fn run<M: Fmu>(data: &[u8]) {
+        let d = M::description();
+        let mut r = Bytes(data);
+        let flags = r.u8();
+        let repeat = 1 + r.u8() as usize;
+        let mut parts = r.rest().split(|&b| b == 0).map(|p| p.to_vec());
+        let mut next = || parts.next().unwrap_or_default();
+        let name = next();
+        let guid_part = next();
+        let mut res = next();
+        // A long location: the fuzzed one repeated (up to 64 KiB).
+        if flags & 0x40 != 0 {
+            res = res.repeat(repeat.min(65536 / res.len().max(1)));
+        }
+        let cats: Vec<Vec<u8>> = std::iter::from_fn(|| parts.next()).take(8).collect();
+        let guid: Vec<u8> = match flags & 3 {
+            0 => guid_part.clone(),
+            1 => [d.guid.as_bytes(), &guid_part].concat(),
+            _ => d.guid.as_bytes().to_vec(),
+        };
+        let cs = |v: &[u8]| CString::new(v).unwrap();
+        let (name_c, guid_c, res_c) = (cs(&name), cs(&guid), cs(&res));
+        let logging = flags & 4 != 0;
+        let args = Args {
+            name: (flags & 8 == 0).then_some(name_c.as_c_str()),
+            guid: (flags & 0x10 == 0).then_some(guid_c.as_c_str()),
+            resources: (flags & 0x20 == 0).then_some(res_c.as_c_str()),
+            fmu_type: 1,
+            callbacks: Callback::Logger,
+            logging,
+        };
+        let name_ok = args
+            .name
+            .is_some_and(|n| n.to_str().is_ok_and(|s| !s.is_empty()));
+        let guid_ok = args.guid.is_some_and(|g| g.to_bytes() == d.guid.as_bytes());
+        let c = match Component::<M>::instantiate(&args) {
+            Err(log) => {
+                assert!(!(name_ok && guid_ok), "refused: {:?}", log.lock().unwrap());
+                let log = log.lock().unwrap();
+                assert_eq!(log.len(), 1, "{log:?}");
+                let (status, cat, msg) = &log[0];
+                assert_eq!((*status, cat.as_str()), (ERROR, "logStatusError"));
+                let names = if !name_ok { "instanceName" } else { "GUID" };
+                assert!(msg.contains(names), "{msg}");
+                return;
+            }
+            Ok(c) => {
+                assert!(name_ok && guid_ok, "an instance for invalid arguments");
+                c
+            }
+        };
+        if logging {
+            let log = c.log.lock().unwrap();
+            let msg = &log.first().expect("the instantiation traced").2;
+            let uri = args.resources.map(|r| r.to_str());
+            match uri {
+                Some(Ok(u)) if !u.is_empty() => match reference_path(u) {
+                    // The log shows an interior NUL as \0.
+                    Some(p) => assert_eq!(
+                        msg,
+                        &format!("fmi2Instantiate: resources at {}", p.replace('\0', "\\0"))
+                    ),
+                    None => assert!(msg.contains("(ignored: the model needs no resources)"), "{msg}"),
+                },
+                _ => assert!(msg.contains("no resourceLocation"), "{msg}"),
+            }
+        }
+        // Logging categories: each must be one of the description's.
+        let known = categories(include_str!("../../modelDescription/modelDescription.xml"));
+        let cstrs: Vec<CString> = cats.iter().map(|c| cs(c)).collect();
+        let mut ptrs: Vec<*const c_char> = cstrs.iter().map(|c| c.as_ptr()).collect();
+        if flags & 0x80 != 0 && !ptrs.is_empty() {
+            ptrs[0] = std::ptr::null();
+        }
+        let valid = ptrs.iter().all(|&p| {
+            !p.is_null()
+                && unsafe { CStr::from_ptr(p) }
+                    .to_str()
+                    .is_ok_and(|s| known.iter().any(|k| k == s))
+        });
+        let got = unsafe { f::set_debug_logging::<M>(c.c, 1, ptrs.len(), ptrs.as_ptr()) };
+        assert_eq!(got, if valid { OK } else { ERROR }, "{}", c.last_message());
+        assert_refusal_logged(&c, "fmi2SetDebugLogging", got);
+        // No String variables: a String set or get of any reference is refused, naming it.
+        if let Some(first) = ptrs.first().filter(|p| !p.is_null()) {
+            assert_eq!(c.reset(), OK);
+            let vr = [u32::from_le_bytes([flags, 0, 0, 0])];
+            let got = unsafe { f::set_string::<M>(c.c, vr.as_ptr(), 1, first) };
+            assert_eq!(got, ERROR);
+            assert!(c.last_message().contains("no String variables"));
+        }
+    }
+}
