@@ -623,10 +623,63 @@ fn the_terrain_seed_reads_back_through_fmi2_get_integer() {
         Fmu::load(&host::default_dir().with_file_name("Terrain")).expect("the built Terrain FMU");
     let t = terrain.instantiate("seed", false).unwrap();
     assert_eq!(t.setup(0.0, None), OK);
-    assert_eq!(t.get_integer(&["seed"]), (OK, vec![1]), "{}", t.last_message());
+    assert_eq!(
+        t.get_integer(&["seed"]),
+        (OK, vec![1]),
+        "{}",
+        t.last_message()
+    );
     assert_eq!(t.set_integer(&["seed", "profile"], &[987_654, 5]), OK);
     assert_eq!(t.get_integer(&["seed", "profile"]), (OK, vec![987_654, 5]));
     assert_eq!(t.exit_init(), OK);
     assert_eq!(t.do_step(0.0, 0.01), OK);
     assert_eq!(t.get_integer(&["profile", "seed"]), (OK, vec![5, 987_654]));
+}
+
+/// Found by the FMU-state fuzzer (fuzz/): an initialised rover state with its `initialized`
+/// flag cleared (checksum made right) was accepted; the instance then showed the outputs of
+/// the carried rover, which its own serialization dropped, so a state saved from it continued
+/// differently. Such a state is refused now.
+#[test]
+fn an_uninitialised_rover_state_that_carries_a_rover_is_refused() {
+    let fmu = fmu();
+    let d = fsm::Description::parse(&fmu.xml);
+    let inst = fmu.instantiate("flag", false).unwrap();
+    let (_, fresh) = inst.get_state();
+    let fresh = inst.serialize(fresh).unwrap();
+    inst.setup(0.0, None);
+    assert_eq!(inst.exit_init(), OK);
+    assert_eq!(inst.do_step(0.0, 0.01), OK);
+    let (_, s) = inst.get_state();
+    let good = inst.serialize(s).unwrap();
+    // The frame (magic, version, identifier, GUID, payload length), the instance's part of
+    // the payload (machine state, times, stop flag, the model's length), then the model's
+    // parameters (Real 8 bytes, Integer and Enumeration 4) and its `initialized` byte.
+    let id_len = u64::from_le_bytes(good[16..24].try_into().unwrap()) as usize;
+    let guid_at = 24 + id_len;
+    let guid_len = u64::from_le_bytes(good[guid_at..guid_at + 8].try_into().unwrap()) as usize;
+    let model_at = guid_at + 8 + guid_len + 8 + 34 + 8;
+    let params: usize = d
+        .vars
+        .iter()
+        .filter(|v| v.causality == "parameter")
+        .map(|v| if v.ty == fsm::Ty::Real { 8 } else { 4 })
+        .sum();
+    let flag = model_at + params;
+    assert_eq!((fresh[flag], good[flag]), (0, 1), "the initialized byte");
+    let mut b = good.clone();
+    b[flag] = 0;
+    let n = b.len() - 8;
+    let sum = fnv1a64(&b[..n]);
+    b[n..].copy_from_slice(&sum.to_le_bytes());
+    let (st, p) = inst.deserialize(&b);
+    assert_eq!(st, ERROR, "accepted an uninitialised state with a rover");
+    assert!(p.is_null());
+    assert!(
+        inst.last_message()
+            .contains("uninitialised state with a rover"),
+        "{}",
+        inst.last_message()
+    );
+    assert_eq!(inst.set_state(s), OK);
 }
