@@ -137,7 +137,9 @@ pub struct Description {
 impl Description {
     /// Reads the GUID, the enumeration types and the variables.
     pub fn parse(xml: &str) -> Description {
-        let root = xml.find("<fmiModelDescription").expect("fmiModelDescription");
+        let root = xml
+            .find("<fmiModelDescription")
+            .expect("fmiModelDescription");
         let guid = attr(&xml[root..], "guid").expect("guid");
         let mut types: Vec<(String, Vec<i32>)> = vec![];
         for chunk in xml.split("<SimpleType").skip(1) {
