@@ -630,6 +630,12 @@ impl Model for TerrainFmu {
     }
 
     fn do_step(&mut self, current_time: f64, h: f64) -> Result<(), String> {
+        // The layer's fast path leaves the step size to the model (Instance::do_step).
+        if !(h > 0.0 && h <= f64::MAX) {
+            return Err(format!(
+                "communicationStepSize = {h} must be finite and > 0"
+            ));
+        }
         self.time = current_time + h;
         Ok(())
     }
