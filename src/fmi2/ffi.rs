@@ -222,6 +222,8 @@ pub fn resource_path(uri: &str) -> Result<String, String> {
         if b[i] == b'%' {
             let hex = b
                 .get(i + 1..i + 3)
+                // Two hex digits exactly: from_str_radix alone would also take a sign ("%+1").
+                .filter(|h| h.iter().all(u8::is_ascii_hexdigit))
                 .and_then(|h| std::str::from_utf8(h).ok())
                 .and_then(|h| u8::from_str_radix(h, 16).ok())
                 .ok_or_else(|| format!("resourceLocation '{uri}' has an invalid percent escape"))?;
