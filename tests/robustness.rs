@@ -683,3 +683,54 @@ fn an_uninitialised_rover_state_that_carries_a_rover_is_refused() {
     );
     assert_eq!(inst.set_state(s), OK);
 }
+
+/// Found by the call-sequence fuzzer (fuzz/): the terrain accepted fmi2DoStep with h = 0 or
+/// h < 0 (the layer's fast path leaves the step size to the model, and the terrain did not
+/// check it), moving its time backwards. Both models refuse it now, naming the argument.
+#[test]
+fn a_step_size_of_zero_or_less_is_refused_by_both_models() {
+    let rover = fmu();
+    let terrain =
+        Fmu::load(&host::default_dir().with_file_name("Terrain")).expect("the built Terrain FMU");
+    for f in [&rover, &terrain] {
+        let inst = f.instantiate("h", false).unwrap();
+        assert_eq!(inst.init(0.0), OK);
+        assert_eq!(inst.do_step(0.0, 0.01), OK);
+        let (_, saved) = inst.get_state();
+        for h in [0.0, -0.0, -0.01, -1e300] {
+            assert_eq!(inst.do_step(0.01, h), ERROR, "h = {h}");
+            assert!(
+                inst.last_message().contains("communicationStepSize"),
+                "{}",
+                inst.last_message()
+            );
+            assert_eq!(inst.set_state(saved), OK);
+            let mut t = f64::NAN;
+            unsafe { (f.f.get_real_status)(inst.c, 2, &mut t) };
+            assert_eq!(t, 0.01, "the time after a refused step of {h}");
+        }
+        assert_eq!(inst.free_state(saved), OK);
+    }
+}
+
+/// Found by the string-argument fuzzer (fuzz/): a resourceLocation with "%+1" was decoded as
+/// the byte 0x01 (u8::from_str_radix takes a sign); a percent escape is two hex digits.
+#[test]
+fn a_percent_escape_is_two_hex_digits() {
+    let fmu = fmu();
+    for (uri, path) in [
+        ("file:///a%2Fb%20c", Some("/a/b c")),
+        ("file:///a%+1b", None),
+        ("file:///a%-1b", None),
+        ("file:///a%1", None),
+    ] {
+        let inst = fmu
+            .instantiate_with("res", &fmu.guid, Some(uri), 1, true)
+            .unwrap();
+        let first = inst.messages()[0].2.clone();
+        match path {
+            Some(p) => assert_eq!(first, format!("fmi2Instantiate: resources at {p}")),
+            None => assert!(first.contains("invalid percent escape"), "{uri}: {first}"),
+        }
+    }
+}
