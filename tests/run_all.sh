@@ -59,3 +59,63 @@ cargo run --release -q --example bench -- --quick
 step "Python tests"
 MARS_ROVER_FMU="$root/$fmu" MARS_ROVER_TERRAIN_FMU="$root/target/fmu/Terrain.fmu" \
   .venv/bin/python -m pytest -q -p no:cacheprovider tests/python
+
+# Coverage-guided fuzzing and AddressSanitizer need the nightly toolchain. Without it these two
+# stages are skipped, and the line below says so: they never pass silently.
+if ! cargo +nightly --version > /dev/null 2>&1; then
+  step "Fuzzing and AddressSanitizer"
+  echo "SKIPPED: no nightly toolchain (cargo +nightly): the fuzz targets and the AddressSanitizer run of fmi_host and robustness did not run"
+else
+  step "Fuzzing: each target of fuzz/ for 60 s with its corpus and dictionary (fails on a crash, leak or timeout)"
+  fuzz_version=0.13.2
+  if ! cargo fuzz --version 2> /dev/null | grep -q " $fuzz_version\$"; then
+    cargo install --locked cargo-fuzz --version "$fuzz_version"
+  fi
+  (cd fuzz && cargo +nightly fuzz build -O)
+  work=target/fuzz
+  mkdir -p "$work"
+  for t in fmu_state call_sequence string_args; do
+    # New inputs go to a scratch directory; the checked-in corpus is only read.
+    rm -rf "${work:?}/$t"
+    mkdir -p "$work/$t"
+    cat fuzz/dict/fmi2.dict "fuzz/dict/$t.dict" > "$work/$t.dict"
+    if ! fuzz/target/x86_64-unknown-linux-gnu/release/$t -max_total_time=60 -timeout=10 \
+        -print_final_stats=1 -dict="$work/$t.dict" -artifact_prefix="$work/$t-" \
+        "$work/$t" "fuzz/corpus/$t" > "$work/$t.log" 2>&1; then
+      tail -60 "$work/$t.log" >&2
+      echo "fuzz target $t failed: its input is in $work/ (replay: fuzz/target/x86_64-unknown-linux-gnu/release/$t FILE)" >&2
+      exit 1
+    fi
+    echo "$t: $(grep -E '^stat::number_of_executed_units' "$work/$t.log" | awk '{print $2}') executions in 60 s, $(grep -oE 'cov: [0-9]+' "$work/$t.log" | tail -1), 0 crashes"
+  done
+
+  step "AddressSanitizer + LeakSanitizer: fmi_host and robustness against sanitized builds of the libraries"
+  asan=target/asan
+  triple=x86_64-unknown-linux-gnu
+  export ASAN_OPTIONS=detect_leaks=1
+  asan_build() { # target dir, features...
+    RUSTFLAGS=-Zsanitizer=address CARGO_TARGET_DIR="$1" cargo +nightly build --release --lib \
+      --target "$triple" "${@:2}"
+  }
+  asan_build "$asan"
+  asan_build "$asan/terrain" --features terrain-fmu
+  asan_build "$asan/panic" --features panic-injection
+  # The unpacked FMUs of fmu_build with the sanitized libraries in place of the shipped ones.
+  for m in MarsRover Terrain; do
+    rm -rf "${asan:?}/fmu/$m"
+    mkdir -p "$asan/fmu"
+    cp -r "target/fmu/$m" "$asan/fmu/$m"
+  done
+  cp "$asan/$triple/release/libmars_rover.so" "$asan/fmu/MarsRover/binaries/linux64/MarsRover.so"
+  cp "$asan/terrain/$triple/release/libmars_rover.so" "$asan/fmu/Terrain/binaries/linux64/Terrain.so"
+  MARS_ROVER_FMU_DIR="$root/$asan/fmu/MarsRover" \
+    MARS_ROVER_PANIC_SO="$root/$asan/panic/$triple/release/libmars_rover.so" \
+    RUSTFLAGS=-Zsanitizer=address CARGO_TARGET_DIR="$asan" \
+    cargo +nightly test --release --target "$triple" --test fmi_host --test robustness 2>&1 |
+    tee "$asan/tests.log"
+  if grep -qE 'ERROR: (AddressSanitizer|LeakSanitizer)' "$asan/tests.log"; then
+    echo "AddressSanitizer/LeakSanitizer reported errors (see $asan/tests.log)" >&2
+    exit 1
+  fi
+  echo "AddressSanitizer/LeakSanitizer: 0 reports"
+fi

@@ -182,6 +182,12 @@ impl<M: Fmu> Live<M> {
             e = Expect::OkOrError;
         }
         let got = self.c.do_step(cp, h);
+        assert!(
+            e == Expect::Is(got) || e == Expect::OkOrError && (got == OK || got == ERROR),
+            "fmi2DoStep({cp}, {h}) in {:?}: {got}, expected {e:?}: {}",
+            self.r,
+            self.c.last_message()
+        );
         self.check(Call::DoStep, "fmi2DoStep", e, got);
         if got == OK {
             self.r.t = end;
