@@ -15,10 +15,15 @@ impl Modal {
     /// From the complex eigenvalue pairs of the state matrix, as damp() reports them. Real
     /// eigenvalues (the compliant mount's pole, the pinned model's unused pin state, overdamped
     /// motion) are no vibration mode; a mode without a complex pair is reported as f = 0, zeta = 1.
+    /// The eigenvalue iteration is bounded: for parameters many orders of magnitude off (a
+    /// mass of 1e-300 kg) it may not converge, and then no mode is reported rather than the
+    /// call never returning.
     pub fn new(sys: &System) -> Self {
-        let eig = sys.a.complex_eigenvalues();
+        let eig = nalgebra::linalg::Schur::try_new(sys.a, f64::EPSILON, 10_000)
+            .map(|s| s.complex_eigenvalues());
         let mut modes: Vec<(f64, f64)> = eig
             .iter()
+            .flat_map(|e| e.iter())
             .filter(|l| l.im > 0.0)
             .map(|l| {
                 let mag = l.norm();
