@@ -734,3 +734,43 @@ fn a_percent_escape_is_two_hex_digits() {
         }
     }
 }
+
+/// Found by the FMU-state fuzzer (fuzz/): a parameter many orders of magnitude off (a
+/// subnormal number in a crafted state) made the eigenvalue iteration of the modal data run
+/// forever inside fmi2GetReal. Extreme finite parameters now get an answer, whatever it is.
+#[test]
+fn extreme_parameters_get_an_answer_from_every_read() {
+    let fmu = fmu();
+    let d = fsm::Description::parse(&fmu.xml);
+    let reals: Vec<&str> = d
+        .vars
+        .iter()
+        .filter(|v| v.ty == fsm::Ty::Real && v.causality != "input")
+        .map(|v| v.name.as_str())
+        .collect();
+    let params: Vec<&str> = d
+        .vars
+        .iter()
+        .filter(|v| v.ty == fsm::Ty::Real && v.causality == "parameter")
+        .map(|v| v.name.as_str())
+        .collect();
+    let started = std::time::Instant::now();
+    let mut answers = [0usize; 5];
+    for p in &params {
+        for x in [5e-324, 1.5e-320, 1e-300, 1e300, f64::MAX, -1e300] {
+            let inst = fmu.instantiate("extreme", false).unwrap();
+            assert_eq!(inst.setup(0.0, None), OK);
+            assert_eq!(inst.set_real(&[p], &[x]), OK, "{p} = {x}");
+            let (st, _) = inst.get_real(&reals);
+            assert!(st == OK || st == ERROR, "{p} = {x}: {st}");
+            answers[st as usize] += 1;
+        }
+    }
+    println!(
+        "extreme parameters: {} reads answered in {:.2} s (OK {}, Error {})",
+        params.len() * 6,
+        started.elapsed().as_secs_f64(),
+        answers[0],
+        answers[3]
+    );
+}
