@@ -71,7 +71,7 @@ else
   if ! cargo fuzz --version 2> /dev/null | grep -q " $fuzz_version\$"; then
     cargo install --locked cargo-fuzz --version "$fuzz_version"
   fi
-  (cd fuzz && cargo +nightly fuzz build -O)
+  (cd fuzz && cargo fmt -- --check && cargo +nightly fuzz build -O)
   work=target/fuzz
   mkdir -p "$work"
   for t in fmu_state call_sequence string_args; do
@@ -92,25 +92,25 @@ else
   step "AddressSanitizer + LeakSanitizer: fmi_host and robustness against sanitized builds of the libraries"
   asan=target/asan
   triple=x86_64-unknown-linux-gnu
+  lib="$asan/$triple/release/libmars_rover.so"
   export ASAN_OPTIONS=detect_leaks=1
-  asan_build() { # target dir, features...
-    RUSTFLAGS=-Zsanitizer=address CARGO_TARGET_DIR="$1" cargo +nightly build --release --lib \
-      --target "$triple" "${@:2}"
-  }
-  asan_build "$asan"
-  asan_build "$asan/terrain" --features terrain-fmu
-  asan_build "$asan/panic" --features panic-injection
-  # The unpacked FMUs of fmu_build with the sanitized libraries in place of the shipped ones.
+  # One target directory for the three libraries and the tests (the dependencies are built
+  # once); without LTO and with parallel code generation, as only the checks matter here.
+  export RUSTFLAGS=-Zsanitizer=address CARGO_TARGET_DIR="$asan" \
+    CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16
+  # The unpacked FMUs of fmu_build with sanitized libraries in place of the shipped ones.
+  mkdir -p "$asan/fmu"
   for m in MarsRover Terrain; do
     rm -rf "${asan:?}/fmu/$m"
-    mkdir -p "$asan/fmu"
     cp -r "target/fmu/$m" "$asan/fmu/$m"
   done
-  cp "$asan/$triple/release/libmars_rover.so" "$asan/fmu/MarsRover/binaries/linux64/MarsRover.so"
-  cp "$asan/terrain/$triple/release/libmars_rover.so" "$asan/fmu/Terrain/binaries/linux64/Terrain.so"
-  MARS_ROVER_FMU_DIR="$root/$asan/fmu/MarsRover" \
-    MARS_ROVER_PANIC_SO="$root/$asan/panic/$triple/release/libmars_rover.so" \
-    RUSTFLAGS=-Zsanitizer=address CARGO_TARGET_DIR="$asan" \
+  cargo +nightly build --release --lib --target "$triple" --features terrain-fmu
+  cp "$lib" "$asan/fmu/Terrain/binaries/linux64/Terrain.so"
+  cargo +nightly build --release --lib --target "$triple" --features panic-injection
+  cp "$lib" "$asan/panic-injection.so"
+  cargo +nightly build --release --lib --target "$triple"
+  cp "$lib" "$asan/fmu/MarsRover/binaries/linux64/MarsRover.so"
+  MARS_ROVER_FMU_DIR="$root/$asan/fmu/MarsRover" MARS_ROVER_PANIC_SO="$root/$asan/panic-injection.so" \
     cargo +nightly test --release --target "$triple" --test fmi_host --test robustness 2>&1 |
     tee "$asan/tests.log"
   if grep -qE 'ERROR: (AddressSanitizer|LeakSanitizer)' "$asan/tests.log"; then
@@ -118,4 +118,5 @@ else
     exit 1
   fi
   echo "AddressSanitizer/LeakSanitizer: 0 reports"
+  unset RUSTFLAGS CARGO_TARGET_DIR CARGO_PROFILE_RELEASE_LTO CARGO_PROFILE_RELEASE_CODEGEN_UNITS
 fi

@@ -103,7 +103,10 @@ fn vr(r: &mut Bytes, d: &Description) -> u32 {
 fn real(r: &mut Bytes, v: Option<&Var>) -> (f64, bool) {
     match r.below(8) {
         0 => (r.f64(), true),
-        1 => ([f64::NAN, f64::INFINITY, f64::NEG_INFINITY][r.below(3)], true),
+        1 => (
+            [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][r.below(3)],
+            true,
+        ),
         _ => {
             let start: f64 = v
                 .and_then(|v| v.start.as_deref())
@@ -123,13 +126,9 @@ impl<M: Fmu> Live<M> {
     /// Checks an answer against the expectation and moves the reference on.
     fn check(&mut self, call: Call, what: &str, expected: Expect, got: i32) {
         match expected {
-            Expect::Is(e) => assert_eq!(
-                got,
-                e,
-                "{what} in {:?}: {}",
-                self.r,
-                self.c.last_message()
-            ),
+            Expect::Is(e) => {
+                assert_eq!(got, e, "{what} in {:?}: {}", self.r, self.c.last_message())
+            }
             Expect::OkOrError => assert!(
                 got == OK || got == ERROR,
                 "{what} in {:?}: {got}: {}",
@@ -313,7 +312,12 @@ impl<M: Fmu> Live<M> {
                         out.as_mut_ptr(),
                     )
                 };
-                self.check(Call::GetOutputDerivatives, "fmi2GetRealOutputDerivatives", e, got);
+                self.check(
+                    Call::GetOutputDerivatives,
+                    "fmi2GetRealOutputDerivatives",
+                    e,
+                    got,
+                );
             }
             1 => {
                 let (vrs, valid) = self.vrs(r, |v| v.causality == "input", 0);
@@ -377,7 +381,11 @@ impl<M: Fmu> Live<M> {
                     if got == OK {
                         assert_eq!(v.to_bits(), self.r.t.to_bits(), "last successful time");
                     }
-                    (got, if kind == 2 { OK } else { DISCARD }, "fmi2GetRealStatus")
+                    (
+                        got,
+                        if kind == 2 { OK } else { DISCARD },
+                        "fmi2GetRealStatus",
+                    )
                 }
                 1 => {
                     let mut v = 7;
@@ -385,7 +393,11 @@ impl<M: Fmu> Live<M> {
                     if got == OK {
                         assert_eq!(v, 0, "fmi2Terminated");
                     }
-                    (got, if kind == 3 { OK } else { DISCARD }, "fmi2GetBooleanStatus")
+                    (
+                        got,
+                        if kind == 3 { OK } else { DISCARD },
+                        "fmi2GetBooleanStatus",
+                    )
                 }
                 2 => (
                     f::get_integer_status::<M>(self.c.c, kind, &mut 0),
@@ -476,7 +488,10 @@ impl<M: Fmu> Live<M> {
                 };
                 let (got, what) = match r.below(3) {
                     0 => (self.c.set_state(foreign), "fmi2SetFMUstate"),
-                    1 => (self.c.serialize(foreign).err().unwrap_or(OK), "fmi2Serialize"),
+                    1 => (
+                        self.c.serialize(foreign).err().unwrap_or(OK),
+                        "fmi2Serialize",
+                    ),
                     _ => {
                         let mut p = foreign;
                         let got = self.c.free_state(&mut p);
@@ -511,7 +526,9 @@ impl<M: Fmu> Live<M> {
 
     fn logging(&mut self, r: &mut Bytes) {
         let n = r.below(4);
-        let cats: Vec<&str> = (0..n).map(|_| CATEGORIES[r.below(CATEGORIES.len())]).collect();
+        let cats: Vec<&str> = (0..n)
+            .map(|_| CATEGORIES[r.below(CATEGORIES.len())])
+            .collect();
         let known = cats.iter().all(|c| CATEGORIES[..6].contains(c));
         let c: Vec<CString> = cats.iter().map(|&s| CString::new(s).unwrap()).collect();
         let p: Vec<*const i8> = c.iter().map(|s| s.as_ptr()).collect();
@@ -617,7 +634,11 @@ fn instantiate<M: Fmu>(r: &mut Bytes) -> Option<Component<M>> {
         Some(bad_utf8),
     ];
     let guid = &guids[if r.below(4) == 0 { 1 + r.below(3) } else { 0 }];
-    let fmu_type = if r.below(8) == 0 { r.u8() as i32 - 2 } else { 1 };
+    let fmu_type = if r.below(8) == 0 {
+        r.u8() as i32 - 2
+    } else {
+        1
+    };
     let resources = [
         Some(c"file:///tmp/r"),
         Some(c"file:/x/%zz"),
@@ -653,7 +674,11 @@ fn instantiate<M: Fmu>(r: &mut Bytes) -> Option<Component<M>> {
             Some(c)
         }
         Err(log) => {
-            assert!(!valid, "no instance for valid arguments: {:?}", log.lock().unwrap());
+            assert!(
+                !valid,
+                "no instance for valid arguments: {:?}",
+                log.lock().unwrap()
+            );
             if callbacks == Callback::Logger {
                 let log = log.lock().unwrap();
                 assert_eq!(log.len(), 1, "{log:?}");

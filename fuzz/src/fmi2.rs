@@ -109,11 +109,6 @@ impl<M: Fmu> Component<M> {
             .unwrap_or_default()
     }
 
-    /// The number of messages logged.
-    pub fn messages(&self) -> usize {
-        self.log.lock().unwrap().len()
-    }
-
     pub fn setup(&self, start: f64, stop: Option<f64>) -> i32 {
         unsafe {
             f::setup_experiment::<M>(

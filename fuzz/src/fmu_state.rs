@@ -153,8 +153,10 @@ fn vars<M: Fmu>(c: &Component<M>, s: S) -> Option<Vec<u64>> {
 
 /// Runs `f` on scenario k's original, made on first use.
 fn with_original<M: Fmu, R>(k: u8, f: impl FnOnce(&Original<M>) -> R) -> R {
+    // The originals made so far, by model and scenario.
+    type Cache = RefCell<Vec<(TypeId, u8, Box<dyn Any>)>>;
     thread_local! {
-        static CACHE: RefCell<Vec<(TypeId, u8, Box<dyn Any>)>> = const { RefCell::new(Vec::new()) };
+        static CACHE: Cache = const { RefCell::new(Vec::new()) };
     }
     let k = k % SCENARIOS;
     let id = TypeId::of::<M>();
@@ -288,14 +290,21 @@ fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) {
         let state = machine_state(&again);
         let ours = continuation(a, state);
         if buf == o.good {
-            assert_eq!(ours, o.continuation, "the intact state continues differently");
+            assert_eq!(
+                ours, o.continuation,
+                "the intact state continues differently"
+            );
         }
         // Complete: the state serialized again continues the same in another instance.
         let c = Component::<M>::new("c");
         let (st, q) = c.deserialize(&again);
         assert_eq!(st, OK, "{}", c.last_message());
         assert_eq!(c.set_state(q), OK);
-        assert_eq!(continuation(&c, state), ours, "a restored state is incomplete");
+        assert_eq!(
+            continuation(&c, state),
+            ours,
+            "a restored state is incomplete"
+        );
         assert_eq!(a.free_state(&mut s), OK);
     }
 }

@@ -9,12 +9,12 @@
 //! mode there and a new component wrapper beside [`fmi2`], with the same targets.
 
 #[path = "../../tests/common/fsm.rs"]
-pub mod fsm;
+mod fsm;
 #[path = "../../tests/common/host.rs"]
-pub mod host;
+mod host;
 
 pub mod call_sequence;
-pub mod fmi2;
+mod fmi2;
 pub mod fmu_state;
 pub mod string_args;
 
@@ -34,9 +34,7 @@ impl Fmu for RoverFmu {
     fn description() -> &'static Description {
         static D: OnceLock<Description> = OnceLock::new();
         D.get_or_init(|| {
-            Description::parse(include_str!(
-                "../../modelDescription/modelDescription.xml"
-            ))
+            Description::parse(include_str!("../../modelDescription/modelDescription.xml"))
         })
     }
 }

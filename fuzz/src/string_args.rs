@@ -123,7 +123,10 @@ impl Harness for Target {
                         msg,
                         &format!("fmi2Instantiate: resources at {}", p.replace('\0', "\\0"))
                     ),
-                    None => assert!(msg.contains("(ignored: the model needs no resources)"), "{msg}"),
+                    None => assert!(
+                        msg.contains("(ignored: the model needs no resources)"),
+                        "{msg}"
+                    ),
                 },
                 _ => assert!(msg.contains("no resourceLocation"), "{msg}"),
             }
