@@ -48,7 +48,15 @@ impl Discretisation {
         for i in 0..NU {
             m[(NX + i, NX + NU + i)] = h;
         }
-        let e = m.exp();
+        // nalgebra's exp squares ceil(log2 |m^k|) times (k up to 10): a power that overflows
+        // (parameters many orders of magnitude off) would make that never end. Such a map is
+        // all NaN instead, and the step that uses it is refused as not finite. Real vehicles
+        // stay below |A h| = 1e12 or so.
+        let e = if m.norm() < 1e30 {
+            m.exp()
+        } else {
+            SMatrix::<f64, NAUG, NAUG>::from_element(f64::NAN)
+        };
         Discretisation {
             phi: Columns::of(&e.fixed_view::<NX, NX>(0, 0).into_owned()),
             gamma0: Columns::of(&e.fixed_view::<NX, NU>(0, NX).into_owned()),
