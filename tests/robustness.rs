@@ -737,7 +737,8 @@ fn a_percent_escape_is_two_hex_digits() {
 
 /// Found by the FMU-state fuzzer (fuzz/): a parameter many orders of magnitude off (a
 /// subnormal number in a crafted state) made the eigenvalue iteration of the modal data run
-/// forever inside fmi2GetReal. Extreme finite parameters now get an answer, whatever it is.
+/// forever inside fmi2GetReal, and the matrix exponential of a step square without end.
+/// Extreme finite parameters now get an answer from every read and step, whatever it is.
 #[test]
 fn extreme_parameters_get_an_answer_from_every_read() {
     let fmu = fmu();
@@ -764,10 +765,16 @@ fn extreme_parameters_get_an_answer_from_every_read() {
             let (st, _) = inst.get_real(&reals);
             assert!(st == OK || st == ERROR, "{p} = {x}: {st}");
             answers[st as usize] += 1;
+            // And a step: its matrix exponential squared without end for an overflowing norm.
+            if inst.exit_init() == OK {
+                let st = inst.do_step(0.0, 0.01);
+                assert!(st == OK || st == ERROR, "{p} = {x}: step {st}");
+                answers[st as usize] += 1;
+            }
         }
     }
     println!(
-        "extreme parameters: {} reads answered in {:.2} s (OK {}, Error {})",
+        "extreme parameters: {} reads and the steps after them answered in {:.2} s (OK {}, Error {})",
         params.len() * 6,
         started.elapsed().as_secs_f64(),
         answers[0],
