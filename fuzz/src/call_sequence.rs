@@ -301,7 +301,8 @@ impl<M: Fmu> Live<M> {
                 let (vrs, valid) = self.vrs(r, |v| v.causality == "output", 0);
                 let order: Vec<i32> = vrs.iter().map(|_| 1 + (r.below(8) == 0) as i32).collect();
                 let valid = valid && order.iter().all(|&o| o == 1);
-                let e = self.expect(Call::GetOutputDerivatives, valid, !vrs.is_empty());
+                // The model's outputs are brought up to date even for an empty list.
+                let e = self.expect(Call::GetOutputDerivatives, valid, true);
                 let mut out = vec![0.0; vrs.len()];
                 let got = unsafe {
                     f::get_real_output_derivatives::<M>(
@@ -350,8 +351,7 @@ impl<M: Fmu> Live<M> {
                 );
                 let dv: Vec<f64> = knowns.iter().map(|_| real(r, None).0).collect();
                 let valid = u_ok && k_ok && dv.iter().all(|x| x.is_finite());
-                let judged = !unknowns.is_empty() && !knowns.is_empty();
-                let e = self.expect(Call::Get, valid, judged);
+                let e = self.expect(Call::Get, valid, true);
                 let mut out = vec![0.0; unknowns.len()];
                 let got = unsafe {
                     f::get_directional_derivative::<M>(
