@@ -32,13 +32,23 @@ pub enum StepError {
     /// The state would become non-finite (an unstable parameter set or the euler solver beyond
     /// its stability limit); the state is left as it was before the step.
     NonFinite,
+    /// The euler solver would need more than [`MAX_EULER_STEPS`] internal steps (h /
+    /// solver_step, given): a step must return in bounded time.
+    TooManyEulerSteps(f64),
 }
+
+/// The most internal steps one euler step may take (about a second of arithmetic).
+pub const MAX_EULER_STEPS: f64 = 1e7;
 
 impl fmt::Display for StepError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             StepError::BadStep(h) => write!(f, "step size {h} must be finite and > 0"),
             StepError::NonFinite => f.write_str("the state would become non-finite"),
+            StepError::TooManyEulerSteps(n) => write!(
+                f,
+                "h / solver_step = {n:e} internal euler steps, more than {MAX_EULER_STEPS:e}"
+            ),
         }
     }
 }
@@ -190,6 +200,10 @@ impl Rover {
                 }
             }
             Solver::Euler => {
+                let n = h / self.sys.params().solver_step;
+                if !(n <= MAX_EULER_STEPS) {
+                    return Err(StepError::TooManyEulerSteps(n));
+                }
                 let xi = self.euler(h);
                 let finite = all_finite(&xi);
                 if finite {
