@@ -200,8 +200,9 @@ impl Rover {
                 }
             }
             Solver::Euler => {
+                // h and solver_step are finite and > 0: n is a number (inf at worst).
                 let n = h / self.sys.params().solver_step;
-                if !(n <= MAX_EULER_STEPS) {
+                if n > MAX_EULER_STEPS {
                     return Err(StepError::TooManyEulerSteps(n));
                 }
                 let xi = self.euler(h);
