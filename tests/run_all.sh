@@ -95,8 +95,9 @@ else
   lib="$asan/$triple/release/libmars_rover.so"
   export ASAN_OPTIONS=detect_leaks=1
   # One target directory for the three libraries and the tests (the dependencies are built
-  # once); without LTO and with parallel code generation, as only the checks matter here.
-  export RUSTFLAGS=-Zsanitizer=address CARGO_TARGET_DIR="$asan" \
+  # once); without LTO and with parallel code generation, as only the checks matter here. The
+  # test binaries hold the sanitizer runtime and export it to the libraries they load.
+  export RUSTFLAGS="-Zsanitizer=address -Clink-arg=-Wl,--export-dynamic" CARGO_TARGET_DIR="$asan" \
     CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16
   # The unpacked FMUs of fmu_build with sanitized libraries in place of the shipped ones.
   mkdir -p "$asan/fmu"
