@@ -111,7 +111,11 @@ else
   cp "$lib" "$asan/panic-injection.so"
   cargo +nightly build --release --lib --target "$triple"
   cp "$lib" "$asan/fmu/MarsRover/binaries/linux64/MarsRover.so"
-  MARS_ROVER_FMU_DIR="$root/$asan/fmu/MarsRover" MARS_ROVER_PANIC_SO="$root/$asan/panic-injection.so" \
+  # RUST_BACKTRACE=0: a backtrace printed for an injected panic fills std's symbol cache inside
+  # the panic-injection library, which is lost when the library is unloaded (a report that is
+  # not the FMU's).
+  RUST_BACKTRACE=0 MARS_ROVER_FMU_DIR="$root/$asan/fmu/MarsRover" \
+    MARS_ROVER_PANIC_SO="$root/$asan/panic-injection.so" \
     cargo +nightly test --release --target "$triple" --test fmi_host --test robustness 2>&1 |
     tee "$asan/tests.log"
   if grep -qE 'ERROR: (AddressSanitizer|LeakSanitizer)' "$asan/tests.log"; then
