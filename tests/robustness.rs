@@ -2,6 +2,8 @@
 //! sequences against a reference model of the state machine, mutated FMU states, a long run,
 //! instances on threads, and injected panics. Each test prints its figures (`--nocapture`).
 
+#[path = "common/fsm.rs"]
+mod fsm;
 #[path = "common/host.rs"]
 mod host;
 
@@ -714,4 +716,197 @@ fn foreign_and_future_version_states_are_refused_with_a_reason() {
     let (st, s) = r.deserialize(&same);
     assert_eq!(st, OK);
     assert_eq!(r.free_state(s), OK);
+}
+/// answered fmi2Fatal.
+#[test]
+fn the_terrain_seed_reads_back_through_fmi2_get_integer() {
+    let terrain =
+        Fmu::load(&host::default_dir().with_file_name("Terrain")).expect("the built Terrain FMU");
+    let t = terrain.instantiate("seed", false).unwrap();
+    assert_eq!(t.setup(0.0, None), OK);
+    assert_eq!(
+        t.get_integer(&["seed"]),
+        (OK, vec![1]),
+        "{}",
+        t.last_message()
+    );
+    assert_eq!(t.set_integer(&["seed", "profile"], &[987_654, 5]), OK);
+    assert_eq!(t.get_integer(&["seed", "profile"]), (OK, vec![987_654, 5]));
+    assert_eq!(t.exit_init(), OK);
+    assert_eq!(t.do_step(0.0, 0.01), OK);
+    assert_eq!(t.get_integer(&["profile", "seed"]), (OK, vec![5, 987_654]));
+}
+
+/// Found by the FMU-state fuzzer (fuzz/): an initialised rover state with its `initialized`
+/// flag cleared (checksum made right) was accepted; the instance then showed the outputs of
+/// the carried rover, which its own serialization dropped, so a state saved from it continued
+/// differently. Such a state is refused now.
+#[test]
+fn an_uninitialised_rover_state_that_carries_a_rover_is_refused() {
+    let fmu = fmu();
+    let d = fsm::Description::parse(&fmu.xml);
+    let inst = fmu.instantiate("flag", false).unwrap();
+    let (_, fresh) = inst.get_state();
+    let fresh = inst.serialize(fresh).unwrap();
+    inst.setup(0.0, None);
+    assert_eq!(inst.exit_init(), OK);
+    assert_eq!(inst.do_step(0.0, 0.01), OK);
+    let (_, s) = inst.get_state();
+    let good = inst.serialize(s).unwrap();
+    // The frame (magic, version, identifier, GUID, payload length), the instance's part of
+    // the payload (machine state, times, stop flag, the model's length), then the model's
+    // parameters (Real 8 bytes, Integer and Enumeration 4) and its `initialized` byte.
+    let id_len = u64::from_le_bytes(good[16..24].try_into().unwrap()) as usize;
+    let guid_at = 24 + id_len;
+    let guid_len = u64::from_le_bytes(good[guid_at..guid_at + 8].try_into().unwrap()) as usize;
+    let model_at = guid_at + 8 + guid_len + 8 + 34 + 8;
+    let params: usize = d
+        .vars
+        .iter()
+        .filter(|v| v.causality == "parameter")
+        .map(|v| if v.ty == fsm::Ty::Real { 8 } else { 4 })
+        .sum();
+    let flag = model_at + params;
+    assert_eq!((fresh[flag], good[flag]), (0, 1), "the initialized byte");
+    let mut b = good.clone();
+    b[flag] = 0;
+    let n = b.len() - 8;
+    let sum = fnv1a64(&b[..n]);
+    b[n..].copy_from_slice(&sum.to_le_bytes());
+    let (st, p) = inst.deserialize(&b);
+    assert_eq!(st, ERROR, "accepted an uninitialised state with a rover");
+    assert!(p.is_null());
+    assert!(
+        inst.last_message()
+            .contains("uninitialised state with a rover"),
+        "{}",
+        inst.last_message()
+    );
+    assert_eq!(inst.set_state(s), OK);
+}
+
+/// Found by the call-sequence fuzzer (fuzz/): the terrain accepted fmi2DoStep with h = 0 or
+/// h < 0 (the layer's fast path leaves the step size to the model, and the terrain did not
+/// check it), moving its time backwards. Both models refuse it now, naming the argument.
+#[test]
+fn a_step_size_of_zero_or_less_is_refused_by_both_models() {
+    let rover = fmu();
+    let terrain =
+        Fmu::load(&host::default_dir().with_file_name("Terrain")).expect("the built Terrain FMU");
+    for f in [&rover, &terrain] {
+        let inst = f.instantiate("h", false).unwrap();
+        assert_eq!(inst.init(0.0), OK);
+        assert_eq!(inst.do_step(0.0, 0.01), OK);
+        let (_, saved) = inst.get_state();
+        for h in [0.0, -0.0, -0.01, -1e300] {
+            assert_eq!(inst.do_step(0.01, h), ERROR, "h = {h}");
+            assert!(
+                inst.last_message().contains("communicationStepSize"),
+                "{}",
+                inst.last_message()
+            );
+            assert_eq!(inst.set_state(saved), OK);
+            let mut t = f64::NAN;
+            unsafe { (f.f.get_real_status)(inst.c, 2, &mut t) };
+            assert_eq!(t, 0.01, "the time after a refused step of {h}");
+        }
+        assert_eq!(inst.free_state(saved), OK);
+    }
+}
+
+/// Found by the string-argument fuzzer (fuzz/): a resourceLocation with "%+1" was decoded as
+/// the byte 0x01 (u8::from_str_radix takes a sign); a percent escape is two hex digits.
+#[test]
+fn a_percent_escape_is_two_hex_digits() {
+    let fmu = fmu();
+    for (uri, path) in [
+        ("file:///a%2Fb%20c", Some("/a/b c")),
+        ("file:///a%+1b", None),
+        ("file:///a%-1b", None),
+        ("file:///a%1", None),
+    ] {
+        let inst = fmu
+            .instantiate_with("res", &fmu.guid, Some(uri), 1, true)
+            .unwrap();
+        let first = inst.messages()[0].2.clone();
+        match path {
+            Some(p) => assert_eq!(first, format!("fmi2Instantiate: resources at {p}")),
+            None => assert!(first.contains("invalid percent escape"), "{uri}: {first}"),
+        }
+    }
+}
+
+/// Found by the FMU-state fuzzer (fuzz/): a parameter many orders of magnitude off (a
+/// subnormal number in a crafted state) made the eigenvalue iteration of the modal data run
+/// forever inside fmi2GetReal, and the matrix exponential of a step square without end.
+/// Extreme finite parameters now get an answer from every read and step, whatever it is.
+#[test]
+fn extreme_parameters_get_an_answer_from_every_read() {
+    let fmu = fmu();
+    let d = fsm::Description::parse(&fmu.xml);
+    let reals: Vec<&str> = d
+        .vars
+        .iter()
+        .filter(|v| v.ty == fsm::Ty::Real && v.causality != "input")
+        .map(|v| v.name.as_str())
+        .collect();
+    let params: Vec<&str> = d
+        .vars
+        .iter()
+        .filter(|v| v.ty == fsm::Ty::Real && v.causality == "parameter")
+        .map(|v| v.name.as_str())
+        .collect();
+    let started = std::time::Instant::now();
+    let mut answers = [0usize; 5];
+    for p in &params {
+        for x in [5e-324, 1.5e-320, 1e-300, 1e300, f64::MAX, -1e300] {
+            let inst = fmu.instantiate("extreme", false).unwrap();
+            assert_eq!(inst.setup(0.0, None), OK);
+            assert_eq!(inst.set_real(&[p], &[x]), OK, "{p} = {x}");
+            let (st, _) = inst.get_real(&reals);
+            assert!(st == OK || st == ERROR, "{p} = {x}: {st}");
+            answers[st as usize] += 1;
+            // And a step: its matrix exponential squared without end for an overflowing norm.
+            if inst.exit_init() == OK {
+                let st = inst.do_step(0.0, 0.01);
+                assert!(st == OK || st == ERROR, "{p} = {x}: step {st}");
+                answers[st as usize] += 1;
+            }
+        }
+    }
+    println!(
+        "extreme parameters: {} reads and the steps after them answered in {:.2} s (OK {}, Error {})",
+        params.len() * 6,
+        started.elapsed().as_secs_f64(),
+        answers[0],
+        answers[3]
+    );
+}
+
+/// Found by the FMU-state fuzzer (fuzz/): the euler solver with a tiny solver_step took
+/// h / solver_step internal steps, so a step of 10 ms at solver_step = 1e-300 never returned.
+/// A step that would take more than 10^7 internal steps is refused, naming solver_step.
+#[test]
+fn an_euler_step_of_unbounded_work_is_refused() {
+    let fmu = fmu();
+    let inst = fmu.instantiate("euler", false).unwrap();
+    assert_eq!(inst.setup(0.0, None), OK);
+    assert_eq!(inst.set_integer(&["solver"], &[2]), OK);
+    assert_eq!(inst.set_real(&["solver_step"], &[1e-300]), OK);
+    assert_eq!(inst.exit_init(), OK, "{}", inst.last_message());
+    let started = std::time::Instant::now();
+    assert_eq!(inst.do_step(0.0, 0.01), ERROR);
+    assert!(started.elapsed().as_secs_f64() < 1.0);
+    assert!(
+        inst.last_message().contains("solver_step"),
+        "{}",
+        inst.last_message()
+    );
+    // A step within the bound still runs: 10 ms at 1 us is 10,000 internal steps.
+    let ok = fmu.instantiate("euler-ok", false).unwrap();
+    assert_eq!(ok.setup(0.0, None), OK);
+    assert_eq!(ok.set_integer(&["solver"], &[2]), OK);
+    assert_eq!(ok.set_real(&["solver_step"], &[1e-6]), OK);
+    assert_eq!(ok.exit_init(), OK);
+    assert_eq!(ok.do_step(0.0, 0.01), OK, "{}", ok.last_message());
 }

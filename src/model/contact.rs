@@ -177,6 +177,11 @@ impl ContactModel {
         match p.solver {
             Solver::Exact => self.advance_exact(cache, x, u, ud, h),
             Solver::Euler => {
+                // Bounded work, as for the bilateral euler step.
+                let n = h / p.solver_step;
+                if n > super::MAX_EULER_STEPS {
+                    return Err(StepError::TooManyEulerSteps(n));
+                }
                 let y = self.euler(x, u, ud, h, p.solver_step);
                 if !y.iter().all(|v| v.is_finite()) {
                     return Err(StepError::NonFinite);

@@ -38,7 +38,13 @@ pub enum StepError {
     NonFinite,
     /// The supports switched on and off without end inside one step (unilateral contact).
     Chattering,
+    /// The euler solver would need more than [`MAX_EULER_STEPS`] internal steps (h /
+    /// solver_step, given): a step must return in bounded time.
+    TooManyEulerSteps(f64),
 }
+
+/// The most internal steps one euler step may take (about a second of arithmetic).
+pub const MAX_EULER_STEPS: f64 = 1e7;
 
 impl fmt::Display for StepError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -53,6 +59,10 @@ impl fmt::Display for StepError {
             StepError::NonFinite => f.write_str("the state would become non-finite"),
             StepError::Chattering => f.write_str(
                 "the wheels switched between ground and air without end inside the step",
+            ),
+            StepError::TooManyEulerSteps(n) => write!(
+                f,
+                "h / solver_step = {n:e} internal euler steps, more than {MAX_EULER_STEPS:e}"
             ),
         }
     }
@@ -301,6 +311,11 @@ impl Rover {
                 }
             }
             Solver::Euler => {
+                // h and solver_step are finite and > 0: n is a number (inf at worst).
+                let n = h / self.sys.params().solver_step;
+                if n > MAX_EULER_STEPS {
+                    return Err(StepError::TooManyEulerSteps(n));
+                }
                 let xi = self.euler(h);
                 let finite = all_finite(&xi);
                 if finite {
