@@ -1311,17 +1311,10 @@ fn file_size(p: &std::path::Path) -> String {
 // One scenario for valgrind: K calls after the setup
 // ---------------------------------------------------------------------------------------------
 
-/// The switching scenario's road: every 50 steps the ground under the rear-left wheel drops by
-/// 3 cm (more than the wheel's static compression on Mars: it leaves the ground) or comes back
-/// (it lands with the damper's impulse).
+/// The switching scenario's road: a 5 Hz, 1 cm sine under the rear-left wheel on Mars, set every
+/// step: the wheel leaves the ground and lands again inside steps, every cycle.
 fn switching_road(k: usize) -> Option<f64> {
-    k.is_multiple_of(50).then(|| {
-        if (k / 50).is_multiple_of(2) {
-            -0.03
-        } else {
-            0.0
-        }
-    })
+    Some(0.01 * (2.0 * std::f64::consts::PI * 5.0 * k as f64 * H).sin())
 }
 
 /// Switches per step of the switching scenario, from the linked model over the same road.
