@@ -49,7 +49,10 @@ def traverse(g, terrain, h=0.001, rover_fmu=None, terrain_fmu=None, extra=None, 
                       h=h, derivatives=True, outputs=OUTPUTS, booleans=("lift_off",) + SUPPORTS,
                       read="after")
     lift = run["lift_off"]
-    off = {w: bool(np.any(run[w] < 0.0)) for w in LOADS}
+    # A wheel lifts off: its linear load goes below zero (bilateral) or its support leaves the
+    # ground (unilateral).
+    flag = {"N_rl": "contact_rl", "N_rr": "contact_rr", "N_fl": "contact_f", "N_fr": "contact_f"}
+    off = {w: bool(np.any(run[w] < 0.0) or not np.all(run[flag[w]])) for w in LOADS}
     res = {
         "peak_y_ddot": float(np.max(np.abs(run["y_ddot"]))),
         "peak_theta_z_ddot": float(np.max(np.abs(run["theta_z_ddot"]))),

@@ -30,6 +30,8 @@ pub const NAMES: [&str; NS] = ["rear-left wheel", "rear-right wheel", "front pai
 const MAX_PIECE: f64 = 0.002;
 // More switches than this in one step is a chattering parameter set, refused.
 const MAX_SWITCHES: u32 = 10_000;
+// Switches of one switching function in one step beyond which its support slides (held off).
+const SLIDING: u32 = 4;
 // Switch times are located to this, in seconds.
 const TIME_TOL: f64 = 1e-13;
 
@@ -232,10 +234,17 @@ impl ContactModel {
         let mut signs = signs_of(&g);
         let mut here = Some((support::ALL, g, dg));
         let mut switches = 0u32;
+        // A sliding contact: under the thesis coupling a support's load rate can jump at its
+        // switch, so that the load, at zero, is driven back across from both sides. After a few
+        // switches of one function in a step its support is held off the ground for the rest
+        // of the step (its load stays zero, never below), and decided afresh at the next
+        // communication point.
+        let mut count = [0u32; 2 * NS];
+        let mut held_off = 0u8;
         for k in 0..n {
             let t_end = if k + 1 == n { h } else { (k + 1) as f64 * dt };
             loop {
-                let mask = mask_of(&signs);
+                let mask = mask_of(&signs) & !held_off;
                 let sys = self.system(mask);
                 let ut = u0 + ud * t;
                 let len = t_end - t;
@@ -253,7 +262,7 @@ impl ContactModel {
                 };
                 let (g1, d1) = self.switching(mask, &x_end, &(u0 + ud * t_end), ud);
                 let mut first: Option<(f64, usize, VecX)> = None;
-                for s in 0..NS {
+                for s in (0..NS).filter(|&s| held_off & BITS[s] == 0) {
                     for f in 0..2 {
                         let found = self.crossing(
                             (mask, s, f, signs[s][f]),
@@ -278,6 +287,10 @@ impl ContactModel {
                         xc = xt;
                         t += tau;
                         signs[i / 2][i % 2] = !signs[i / 2][i % 2];
+                        count[i] += 1;
+                        if count[i] > SLIDING && mask_of(&signs) & BITS[i / 2] == 0 {
+                            held_off |= BITS[i / 2];
+                        }
                         switches += 1;
                         if switches > MAX_SWITCHES {
                             return Err(StepError::Chattering);

@@ -100,3 +100,18 @@ def test_mars_bump_under_both_laws_in_libcosim(osp_dir, fmu_path, terrain_fmu_pa
     assert_agree(got, want, REALS + ["z_fl", "z_rl"], 1e-12, f"libcosim, contact = {contact}")
     loads = min(got[n].min() for n in ["N_rl", "N_rr", "N_fl", "N_fr"])
     assert (loads >= 0.0) if contact == 2 else (loads < -1.0)
+
+
+def test_a_sliding_contact_is_held_off_and_the_run_completes(fmu_path, terrain_fmu_path):
+    """A design point where, under the thesis coupling, the rear-left load at zero is driven back
+    across from both sides (its rate jumps at the switch): the FMU holds the wheel off for the
+    rest of such a step instead of switching without end; loads never go below zero."""
+    k, c = 6736.8421052631575, 38.94736842105263
+    terrain = {"speed": 1.0, "height": 0.01, "length": 0.3, "feature_start": 0.5}
+    run = rc.run_pair(fmu_path, terrain_fmu_path,
+                      rover={"g": MARS, "k_r": k, "k_f": k, "c_r": c, "c_f": c, "contact": 2},
+                      terrain=terrain, t_end=3.0, h=H, outputs=REALS, booleans=FLAGS,
+                      derivatives=True)
+    assert min(run[n].min() for n in ["N_rl", "N_rr", "N_fl", "N_fr"]) >= 0.0
+    assert not run["contact_rl"].all()
+    assert all(np.isfinite(run[n]).all() for n in REALS)
