@@ -64,7 +64,7 @@ step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries o
 shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so)
 bash tests/portability/audit_libs.sh "${shipped[@]}"
 # The size budget: 300 KB was the goal, kept up to the contact law (289 KB); its event location
-# brought the archive to 314 KB. The check keeps it from growing further unnoticed.
+# brought the archive to 316 KB. The check keeps it from growing further unnoticed.
 fmu_kb=$(( $(stat -c %s "$fmu") / 1000 ))
 echo "$fmu: $fmu_kb KB"
 if [ "$fmu_kb" -ge 320 ]; then
