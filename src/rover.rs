@@ -723,6 +723,7 @@ impl Model for RoverFmu {
                     w.u8(g as u8);
                 }
                 write_vec(&mut w, &s.u_cp);
+                w.u8(s.mask_end.unwrap_or(u8::MAX));
                 write_params(out, r.params());
             }
             _ => w.u8(0),
@@ -753,6 +754,11 @@ impl Model for RoverFmu {
                 *g = r.bool()?;
             }
             let u_cp = read_vec(&mut r)?;
+            let mask_end = match r.u8()? {
+                u8::MAX => None,
+                m if m <= crate::model::support::ALL => Some(m),
+                m => return Err(format!("invalid contact state {m} in the state")),
+            };
             let active = read_params(&mut r)?;
             let rover = Rover::from_state(
                 active,
@@ -762,6 +768,7 @@ impl Model for RoverFmu {
                     ud,
                     ud_given,
                     u_cp,
+                    mask_end,
                 },
             )
             .map_err(|e| format!("invalid parameters in the state: {e}"))?;

@@ -166,15 +166,15 @@ impl ContactModel {
     }
 
     /// Advances the physical state x by h with inputs u + ud t, switching supports on and off
-    /// as they meet and leave the ground. Returns the number of switches; on an error x is
-    /// left as it was.
+    /// as they meet and leave the ground. Returns the number of switches and the contact state
+    /// in force at the end of the step; on an error x is left as it was.
     pub fn advance(
         &self,
         cache: &mut Cache,
         x: &mut VecX,
         (u, ud): (&VecU, &VecU),
         h: f64,
-    ) -> Result<u32, StepError> {
+    ) -> Result<(u32, u8), StepError> {
         let p = self.system(support::ALL).params();
         match p.solver {
             Solver::Exact => self.advance_exact(cache, x, u, ud, h),
@@ -189,7 +189,7 @@ impl ContactModel {
                     return Err(StepError::NonFinite);
                 }
                 *x = y;
-                Ok(0)
+                Ok((0, self.mask(x, &(u + ud * h), ud)))
             }
         }
     }
@@ -222,7 +222,7 @@ impl ContactModel {
         u0: &VecU,
         ud: &VecU,
         h: f64,
-    ) -> Result<u32, StepError> {
+    ) -> Result<(u32, u8), StepError> {
         let n = (h / MAX_PIECE).ceil().max(1.0);
         let dt = h / n;
         let n = n as u64;
@@ -300,7 +300,7 @@ impl ContactModel {
             }
         }
         *x = xc;
-        Ok(switches)
+        Ok((switches, mask_of(&signs) & !held_off))
     }
 
     /// The first time in (0, before) at which switching function (s, f) leaves the side

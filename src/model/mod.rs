@@ -92,6 +92,9 @@ pub struct Rover {
     u_cp: VecU,
     // Unilateral contact: how many switches the steps have located.
     switches: u64,
+    // Unilateral contact: the contact state in force at the end of the last step, until an
+    // input or slope is set (then it is decided afresh from the state).
+    mask_end: Option<u8>,
 }
 
 impl Rover {
@@ -131,6 +134,7 @@ impl Rover {
             contact,
             u_cp: u,
             switches: 0,
+            mask_end: None,
         })
     }
 
@@ -151,9 +155,10 @@ impl Rover {
 
     /// The supports on the ground now (bits of [`support`]; all with bilateral contact).
     pub fn contact_mask(&self) -> u8 {
-        match &self.contact {
-            Some(c) => c.mask(&self.settled(c), &self.u, &self.ud),
-            None => support::ALL,
+        match (&self.contact, self.mask_end) {
+            (Some(_), Some(m)) => m,
+            (Some(c), None) => c.mask(&self.settled(c), &self.u, &self.ud),
+            (None, _) => support::ALL,
         }
     }
 
@@ -194,6 +199,7 @@ impl Rover {
     /// as an impulse. Without a slope given since the last step the input is held from now on.
     pub fn set_input(&mut self, i: usize, value: f64) {
         self.u[i] = value;
+        self.mask_end = None;
         if !self.ud_given[i] {
             self.ud[i] = 0.0;
             self.ramp = any_slope(&self.ud);
@@ -203,6 +209,7 @@ impl Rover {
     /// Sets the slope of input `i` over the coming steps (first-order hold).
     pub fn set_input_slope(&mut self, i: usize, slope: f64) {
         self.ud[i] = slope;
+        self.mask_end = None;
         self.ud_given[i] = true;
         self.ramp = any_slope(&self.ud);
     }
@@ -223,7 +230,7 @@ impl Rover {
                 .outputs_shifted(&self.xi, &self.u, &self.ud, self.ramp),
             Some(c) => {
                 let x = self.settled(c);
-                let mask = c.mask(&x, &self.u, &self.ud);
+                let mask = self.contact_mask();
                 let mut o = c.system(mask).outputs(&x, &self.u, &self.ud);
                 for (s, bit) in contact::BITS.iter().enumerate() {
                     o.contact[s] = mask & bit != 0;
@@ -274,6 +281,7 @@ impl Rover {
         self.modal = Modal::new(&sys);
         self.sys = std::sync::Arc::new(sys);
         self.cache.clear();
+        self.mask_end = None;
         Ok(())
     }
 
@@ -345,7 +353,9 @@ impl Rover {
         }
         let c = self.contact.as_deref().expect("unilateral");
         let mut x = self.settled(c);
-        self.switches += c.advance(&mut self.cache, &mut x, (&self.u, &self.ud), h)? as u64;
+        let (switches, mask) = c.advance(&mut self.cache, &mut x, (&self.u, &self.ud), h)?;
+        self.switches += switches as u64;
+        self.mask_end = Some(mask);
         self.u = u_end;
         self.u_cp = u_end;
         self.xi = self.sys.shifted(&x, &u_end);
@@ -414,6 +424,8 @@ pub struct RoverState {
     /// The inputs of the last communication point (unilateral contact: a change since is an
     /// ideal step still to pass on).
     pub u_cp: VecU,
+    /// The contact state in force at the end of the last step, if no input was set since.
+    pub mask_end: Option<u8>,
 }
 
 impl Rover {
@@ -425,6 +437,7 @@ impl Rover {
             ud: self.ud,
             ud_given: self.ud_given,
             u_cp: self.u_cp,
+            mask_end: self.mask_end,
         }
     }
 
@@ -437,6 +450,7 @@ impl Rover {
         r.ud = s.ud;
         r.ud_given = s.ud_given;
         r.u_cp = s.u_cp;
+        r.mask_end = s.mask_end;
         r.ramp = any_slope(&s.ud);
         Ok(r)
     }
