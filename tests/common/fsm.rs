@@ -163,7 +163,14 @@ impl Description {
             let body = &chunk[chunk.find(&format!("<{element}")).unwrap()..];
             let ty = match element {
                 "Real" => Ty::Real,
-                "Integer" => Ty::Integer,
+                // A switch: an Integer with min and max, its values named in the description
+                // (FMI 2.0 Enumerations are ignored by libcosim); the values it takes.
+                "Integer" => match (attr(body, "min"), attr(body, "max")) {
+                    (Some(lo), Some(hi)) => Ty::Enumeration(
+                        (lo.parse().expect("min")..=hi.parse().expect("max")).collect(),
+                    ),
+                    _ => Ty::Integer,
+                },
                 "Boolean" => Ty::Boolean,
                 "String" => Ty::String,
                 _ => {
