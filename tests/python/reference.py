@@ -138,6 +138,21 @@ def _axle_rate(p, yF, yFd, ya, zbar, zbard):
     )
 
 
+
+def _accelerations(consts, angles, forces, moment_forces, loads):
+    """The equations of motion: y'', theta_x'', theta_z'' from the wheel forces (the rear
+    forces as they enter the roll and the pitch equation) and the external loads."""
+    m, Ixx, Izz, g, h, a, b, l1, l2 = consts
+    tx, tz = angles
+    F_rr, F_rl, F_f = forces
+    F_rr_roll, F_rl_roll, F_rr_pitch, F_rl_pitch = moment_forces
+    F_y, M_x, M_z = loads
+    W = m * g
+    ydd = (F_rr + F_rl + F_f + F_y) / m
+    txdd = (-l1 * F_rr_roll + l2 * F_rl_roll + W * h * tx + M_x) / Ixx
+    tzdd = (-a * (F_rr_pitch + F_rl_pitch) + b * F_f + W * h * tz + M_z) / Izz
+    return ydd, txdd, tzdd
+
 def _direct_rates(p, x, u, ud):
     """Return (x', wheel forces dict) for state x, inputs u and input rates ud."""
     m, Ixx, Izz = p["m_r"], p["I_xx"], p["I_zz"]
@@ -181,10 +196,9 @@ def _direct_rates(p, x, u, ud):
         yad = _axle_rate(p, yF, yFd, ya, zbar, zbard)
         F_f = -p["k_2"] * (yF - ya) - p["c_2"] * (yFd - yad)
 
-    W = m * g
-    ydd = (F_rr + F_rl + F_f + F_y) / m
-    txdd = (-l1 * F_rr_roll + l2 * F_rl_roll + W * h * tx + M_x) / Ixx
-    tzdd = (-a * (F_rr_pitch + F_rl_pitch) + b * F_f + W * h * tz + M_z) / Izz
+    ydd, txdd, tzdd = _accelerations(
+        (m, Ixx, Izz, g, h, a, b, l1, l2), (tx, tz), (F_rr, F_rl, F_f),
+        (F_rr_roll, F_rl_roll, F_rr_pitch, F_rl_pitch), (F_y, M_x, M_z))
 
     rates = [yd, txd, tzd, ydd, txdd, tzdd]
     if yad is not None:
@@ -680,10 +694,9 @@ def _unilateral_rates(p, x, u, ud, on):
             F_f = -W_f
         d_f, dd_f = ya - zbar, yad - zbard
 
-    W = m * g
-    ydd = (F_rr + F_rl + F_f + F_y) / m
-    txdd = (-l1 * F_rr_roll + l2 * F_rl_roll + W * h * tx + M_x) / Ixx
-    tzdd = (-a * (F_rr_pitch + F_rl_pitch) + b * F_f + W * h * tz + M_z) / Izz
+    ydd, txdd, tzdd = _accelerations(
+        (m, Ixx, Izz, g, h, a, b, l1, l2), (tx, tz), (F_rr, F_rl, F_f),
+        (F_rr_roll, F_rl_roll, F_rr_pitch, F_rl_pitch), (F_y, M_x, M_z))
     rates = [yd, txd, tzd, ydd, txdd, tzdd]
     if yad is not None:
         rates.append(yad)
