@@ -885,28 +885,35 @@ fn extreme_parameters_get_an_answer_from_every_read() {
 
 /// Found by the FMU-state fuzzer (fuzz/): the euler solver with a tiny solver_step took
 /// h / solver_step internal steps, so a step of 10 ms at solver_step = 1e-300 never returned.
-/// A step that would take more than 10^7 internal steps is refused, naming solver_step.
+/// A step that would take more than 10^6 internal steps is refused, naming solver_step, under
+/// either contact law. (At 10^7 a unilateral euler step at solver_step = 1e-9 took about 18 s
+/// in the instrumented fuzz build, and the FMU-state target timed out on it.)
 #[test]
 fn an_euler_step_of_unbounded_work_is_refused() {
     let fmu = fmu();
-    let inst = fmu.instantiate("euler", false).unwrap();
-    assert_eq!(inst.setup(0.0, None), OK);
-    assert_eq!(inst.set_integer(&["solver"], &[2]), OK);
-    assert_eq!(inst.set_real(&["solver_step"], &[1e-300]), OK);
-    assert_eq!(inst.exit_init(), OK, "{}", inst.last_message());
-    let started = std::time::Instant::now();
-    assert_eq!(inst.do_step(0.0, 0.01), ERROR);
-    assert!(started.elapsed().as_secs_f64() < 1.0);
-    assert!(
-        inst.last_message().contains("solver_step"),
-        "{}",
-        inst.last_message()
-    );
-    // A step within the bound still runs: 10 ms at 1 us is 10,000 internal steps.
-    let ok = fmu.instantiate("euler-ok", false).unwrap();
-    assert_eq!(ok.setup(0.0, None), OK);
-    assert_eq!(ok.set_integer(&["solver"], &[2]), OK);
-    assert_eq!(ok.set_real(&["solver_step"], &[1e-6]), OK);
-    assert_eq!(ok.exit_init(), OK);
-    assert_eq!(ok.do_step(0.0, 0.01), OK, "{}", ok.last_message());
+    for contact in [1, 2] {
+        let euler = |name: &str, dt: f64| {
+            let inst = fmu.instantiate(name, false).unwrap();
+            assert_eq!(inst.setup(0.0, None), OK);
+            assert_eq!(inst.set_integer(&["solver", "contact"], &[2, contact]), OK);
+            assert_eq!(inst.set_real(&["solver_step"], &[dt]), OK);
+            assert_eq!(inst.exit_init(), OK, "{}", inst.last_message());
+            inst
+        };
+        // Just past the bound (10 ms at 9.99e-9 s is 1.001e6 internal steps), and far past it.
+        for dt in [1e-300, 9.99e-9] {
+            let inst = euler("euler", dt);
+            let y = inst.get_real(&["y"]).1;
+            assert_eq!(inst.do_step(0.0, 0.01), ERROR);
+            assert!(
+                inst.last_message().contains("solver_step"),
+                "{}",
+                inst.last_message()
+            );
+            assert_eq!(inst.get_real(&["y"]).1, y, "contact {contact}");
+        }
+        // Within the bound the step runs: 10 ms at 1.0001e-8 s is 999,901 internal steps.
+        let ok = euler("euler-ok", 1.0001e-8);
+        assert_eq!(ok.do_step(0.0, 0.01), OK, "{}", ok.last_message());
+    }
 }

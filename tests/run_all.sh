@@ -117,7 +117,9 @@ else
     rm -rf "${work:?}/$t"
     mkdir -p "$work/$t"
     cat fuzz/dict/fmi2.dict "fuzz/dict/$t.dict" > "$work/$t.dict"
-    if ! fuzz/target/x86_64-unknown-linux-gnu/release/$t -max_total_time=60 -timeout=10 \
+    # The timeout catches a call that never returns; a legitimate slow input (an accepted state
+    # whose euler steps take the most internal steps allowed) takes about 20 s instrumented.
+    if ! fuzz/target/x86_64-unknown-linux-gnu/release/$t -max_total_time=60 -timeout=60 \
         -print_final_stats=1 -dict="$work/$t.dict" -artifact_prefix="$work/$t-" \
         "$work/$t" "fuzz/corpus/$t" > "$work/$t.log" 2>&1; then
       tail -60 "$work/$t.log" >&2

@@ -43,8 +43,9 @@ pub enum StepError {
     TooManyEulerSteps(f64),
 }
 
-/// The most internal steps one euler step may take (about a second of arithmetic).
-pub const MAX_EULER_STEPS: f64 = 1e7;
+/// The most internal steps one euler step may take: about 0.1 s of arithmetic with unilateral
+/// contact (a thousand seconds at DYNAMO's DT); a step must return in bounded time.
+pub const MAX_EULER_STEPS: f64 = 1e6;
 
 impl fmt::Display for StepError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
