@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{51299e3c-396f-92ca-594a-c9559896a1eb}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{96ad1f29-5f66-97e7-6ec3-b74d1b53e20c}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="6">
+  <ModelExchange modelIdentifier="MarsRover" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="MarsRover" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -260,32 +261,74 @@
     <ScalarVariable name="contact_f" valueReference="60" description="True while the front pair is on the ground (always true when bilateral)" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
+    <ScalarVariable name="s_y_dot" valueReference="61" description="Model-exchange state: y_dot less the dampers' response to the ground displacement (M^-1 C_w u of the supports on the ground); an ideal ground step leaves it unchanged, so the dampers' impulse appears in y_dot" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="s_theta_x_dot" valueReference="62" description="Model-exchange state: theta_x_dot less the dampers' response to the ground displacement" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="s_theta_z_dot" valueReference="63" description="Model-exchange state: theta_z_dot less the dampers' response to the ground displacement" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="s_y_a" valueReference="64" description="Model-exchange state: the compliant mount's axle pin y_a less its damper's response to the front ground displacement (inert, zero, when pinned)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(y)" valueReference="65" description="Rate of the state y (equals y_dot)" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="33" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(theta_x)" valueReference="66" description="Rate of the state theta_x (equals theta_x_dot)" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="36" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(theta_z)" valueReference="67" description="Rate of the state theta_z (equals theta_z_dot)" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="39" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(s_y_dot)" valueReference="68" description="Rate of the state s_y_dot" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="62" unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(s_theta_x_dot)" valueReference="69" description="Rate of the state s_theta_x_dot" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="63" unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(s_theta_z_dot)" valueReference="70" description="Rate of the state s_theta_z_dot" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="64" unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(s_y_a)" valueReference="71" description="Rate of the state s_y_a" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="65" unit="m/s"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="33" dependencies="" dependenciesKind=""/>
-      <Unknown index="34" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="35" dependencies="26 27 28 29 30" dependenciesKind="tunable tunable tunable tunable fixed"/>
+      <Unknown index="34" dependencies="26 27 28 29 62" dependenciesKind="tunable tunable tunable tunable constant"/>
+      <Unknown index="35" dependencies="26 27 28 29 30 33 36 39 62 63 64 65" dependenciesKind="tunable tunable tunable tunable fixed tunable tunable tunable tunable tunable tunable tunable"/>
       <Unknown index="36" dependencies="" dependenciesKind=""/>
-      <Unknown index="37" dependencies="26 27" dependenciesKind="tunable tunable"/>
-      <Unknown index="38" dependencies="26 27 28 29 31" dependenciesKind="tunable tunable tunable tunable fixed"/>
+      <Unknown index="37" dependencies="26 27 63" dependenciesKind="tunable tunable constant"/>
+      <Unknown index="38" dependencies="26 27 28 29 31 33 36 39 62 63 64" dependenciesKind="tunable tunable tunable tunable fixed tunable tunable tunable tunable tunable tunable"/>
       <Unknown index="39" dependencies="" dependenciesKind=""/>
-      <Unknown index="40" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="41" dependencies="26 27 28 29 32" dependenciesKind="tunable tunable tunable tunable fixed"/>
-      <Unknown index="42" dependencies="28 29" dependenciesKind="tunable tunable"/>
-      <Unknown index="43" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="44" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="45" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="46" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="47" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="48" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="49" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="50" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="51" dependencies="26 27 28 29" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="59" dependencies="26 27 28 29" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="60" dependencies="26 27 28 29" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="61" dependencies="26 27 28 29" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="40" dependencies="26 27 28 29 64" dependenciesKind="tunable tunable tunable tunable constant"/>
+      <Unknown index="41" dependencies="26 27 28 29 32 33 36 39 62 63 64 65" dependenciesKind="tunable tunable tunable tunable fixed tunable tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="42" dependencies="28 29 33 39 65" dependenciesKind="tunable tunable constant fixed constant"/>
+      <Unknown index="43" dependencies="26 27 28 29 33 36 39 62 63 64" dependenciesKind="tunable tunable tunable tunable tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="44" dependencies="26 27 28 29 33 36 39 62 63 64" dependenciesKind="tunable tunable tunable tunable tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="45" dependencies="26 27 28 29 33 39 62 64 65" dependenciesKind="tunable tunable tunable tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="46" dependencies="26 27 28 29 33 39 62 64 65" dependenciesKind="tunable tunable tunable tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="47" dependencies="26 27 28 29 33 36 39 62 63 64" dependenciesKind="tunable tunable tunable tunable tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="48" dependencies="26 27 28 29 33 36 39 62 63 64" dependenciesKind="tunable tunable tunable tunable tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="49" dependencies="26 27 28 29 33 39 62 64 65" dependenciesKind="tunable tunable tunable tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="50" dependencies="26 27 28 29 33 39 62 64 65" dependenciesKind="tunable tunable tunable tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="51" dependencies="26 27 28 29 33 36 39 62 63 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="59" dependencies="26 27 28 29 33 36 39 62 63 64" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="60" dependencies="26 27 28 29 33 36 39 62 63 64" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="61" dependencies="26 27 28 29 33 39 62 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="66" dependencies="26 27 28 29 62" dependenciesKind="tunable tunable tunable tunable constant"/>
+      <Unknown index="67" dependencies="26 27 63" dependenciesKind="tunable tunable constant"/>
+      <Unknown index="68" dependencies="26 27 28 29 64" dependenciesKind="tunable tunable tunable tunable constant"/>
+      <Unknown index="69" dependencies="26 27 28 29 30 33 36 39 62 63 64 65" dependenciesKind="tunable tunable tunable tunable fixed tunable tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="70" dependencies="26 27 28 29 31 33 36 39 62 63 64" dependenciesKind="tunable tunable tunable tunable fixed tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="71" dependencies="26 27 28 29 32 33 36 39 62 63 64 65" dependenciesKind="tunable tunable tunable tunable fixed tunable tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="72" dependencies="26 27 28 29 33 39 62 64 65" dependenciesKind="tunable tunable tunable tunable tunable tunable tunable tunable tunable"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="33" dependencies="20" dependenciesKind="constant"/>
       <Unknown index="34" dependencies="23" dependenciesKind="constant"/>
@@ -315,6 +358,17 @@
       <Unknown index="59" dependencies="1 4 5 6 7 9 10 12 20 21 22 23 24 25 26" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="60" dependencies="1 4 5 6 7 9 10 12 20 21 22 23 24 25 27" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="61" dependencies="1 4 5 9 11 13 14 15 16 20 22 23 25 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="62" dependencies="1 12 13 15 16 23 26 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent constant dependent dependent dependent dependent"/>
+      <Unknown index="63" dependencies="2 6 7 12 24 26 27" dependenciesKind="dependent dependent dependent dependent constant dependent dependent"/>
+      <Unknown index="64" dependencies="3 4 5 12 13 15 16 25 26 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent constant dependent dependent dependent dependent"/>
+      <Unknown index="65" dependencies="5 11 13 14 15 16 20 22 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="66" dependencies="23" dependenciesKind="constant"/>
+      <Unknown index="67" dependencies="24" dependenciesKind="constant"/>
+      <Unknown index="68" dependencies="25" dependenciesKind="constant"/>
+      <Unknown index="69" dependencies="1 4 5 6 7 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="70" dependencies="1 2 4 6 7 8 9 10 12 17 20 21 22 23 24 25 26 27 31" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="71" dependencies="1 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 20 21 22 23 24 25 26 27 28 29 32" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="72" dependencies="5 13 15 16 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -7,7 +7,7 @@
 
 use crate::fmi2::instance::LOG_CATEGORIES;
 use crate::fmi2::serial::fnv1a64;
-use crate::fmi2::Model;
+use crate::fmi2::{Mode, Model};
 use crate::variables::{Access, BaseType, Causality, Initial, Variability, Variable};
 use serde::Serialize;
 
@@ -40,7 +40,9 @@ struct Fmd {
     #[serde(rename = "@variableNamingConvention")]
     naming: &'static str,
     #[serde(rename = "@numberOfEventIndicators")]
-    event_indicators: u32,
+    event_indicators: usize,
+    #[serde(rename = "ModelExchange")]
+    model_exchange: MeX,
     #[serde(rename = "CoSimulation")]
     co_simulation: CoSim,
     #[serde(rename = "UnitDefinitions")]
@@ -53,6 +55,26 @@ struct Fmd {
     variables: ModelVariables,
     #[serde(rename = "ModelStructure")]
     structure: ModelStructure,
+}
+
+#[derive(Serialize)]
+struct MeX {
+    #[serde(rename = "@modelIdentifier")]
+    model_identifier: &'static str,
+    #[serde(rename = "@needsExecutionTool")]
+    needs_execution_tool: bool,
+    #[serde(rename = "@completedIntegratorStepNotNeeded")]
+    completed_step_not_needed: bool,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
+    once_per_process: bool,
+    #[serde(rename = "@canNotUseMemoryManagementFunctions")]
+    no_memory_management: bool,
+    #[serde(rename = "@canGetAndSetFMUstate")]
+    get_set_state: bool,
+    #[serde(rename = "@canSerializeFMUstate")]
+    serialize_state: bool,
+    #[serde(rename = "@providesDirectionalDerivative")]
+    directional_derivative: bool,
 }
 
 #[derive(Serialize)]
@@ -185,6 +207,8 @@ struct ScalarVariableX {
 
 #[derive(Serialize)]
 struct RealX {
+    #[serde(rename = "@derivative", skip_serializing_if = "Option::is_none")]
+    derivative: Option<usize>,
     #[serde(rename = "@unit", skip_serializing_if = "Option::is_none")]
     unit: Option<&'static str>,
     #[serde(rename = "@displayUnit", skip_serializing_if = "Option::is_none")]
@@ -213,6 +237,8 @@ struct BooleanX {
 struct ModelStructure {
     #[serde(rename = "Outputs")]
     outputs: UnknownList,
+    #[serde(rename = "Derivatives", skip_serializing_if = "UnknownList::is_empty")]
+    derivatives: UnknownList,
     #[serde(rename = "InitialUnknowns")]
     initial_unknowns: UnknownList,
 }
@@ -221,6 +247,12 @@ struct ModelStructure {
 struct UnknownList {
     #[serde(rename = "Unknown")]
     unknowns: Vec<UnknownX>,
+}
+
+impl UnknownList {
+    fn is_empty(&self) -> bool {
+        self.unknowns.is_empty()
+    }
 }
 
 #[derive(Serialize)]
@@ -239,6 +271,7 @@ fn causality_name(c: Causality) -> &'static str {
         Causality::CalculatedParameter => "calculatedParameter",
         Causality::Input => "input",
         Causality::Output => "output",
+        Causality::Local => "local",
     }
 }
 
@@ -406,20 +439,109 @@ fn same(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
-/// The Outputs' dependencies on the inputs at a communication point, with their kinds.
+/// The 1-based index of the state whose derivative is the variable `name`, if it is one.
+fn derivative_of<M: Model>(name: &str) -> Option<usize> {
+    let (state, _) = M::states().iter().find(|s| s.1 == name)?;
+    Some(M::variables().iter().position(|v| v.name == *state)? + 1)
+}
+
+/// The table index of continuous state j.
+fn state_index<M: Model>(j: usize) -> usize {
+    let name = M::states()[j].0;
+    M::variables()
+        .iter()
+        .position(|v| v.name == name)
+        .expect("a state of the table")
+}
+
+/// How unknown `u` of `base` (in Continuous-Time Mode) responds to continuous state j.
+fn state_sensitivity<M: Model>(base: &M, u: &Variable<M>, j: usize, deltas: &[f64]) -> Sensitivity {
+    let mut x = vec![0.0; M::states().len()];
+    base.continuous_states(&mut x);
+    let x0 = x[j];
+    let f0 = read(base, u);
+    let mut values = vec![f0];
+    let mut slopes = vec![];
+    for d in deltas {
+        let mut m = base.clone();
+        x[j] = x0 + d * 1e-2;
+        m.set_continuous_states(&x);
+        let f = read(&updated(m), u);
+        values.push(f);
+        slopes.push((f - f0) / (x[j] - x0));
+    }
+    let scale = values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let depends = values.iter().any(|v| (v - f0).abs() > 1e-10 * scale);
+    let s0 = slopes[0];
+    let linear = slopes
+        .iter()
+        .all(|s| (s - s0).abs() <= 1e-7 * s0.abs().max(1e-300));
+    Sensitivity {
+        depends,
+        linear,
+        slope: s0,
+    }
+}
+
+/// A known of the ModelStructure: an input, or (model exchange) a continuous state.
+#[derive(Clone, Copy)]
+enum Known {
+    Input(usize),
+    State(usize),
+}
+
+/// The Outputs' dependencies on the inputs and continuous states, with their kinds.
 fn output_dependencies<M: Model>() -> Vec<(usize, Vec<(usize, DepKind)>)> {
     let vars = M::variables();
+    // An output that is a state is a known itself: it depends on nothing.
+    let states: Vec<usize> = (0..M::states().len()).map(state_index::<M>).collect();
     let outputs: Vec<usize> = (0..vars.len())
         .filter(|&i| vars[i].causality == Causality::Output)
         .collect();
-    let inputs: Vec<usize> = (0..vars.len())
-        .filter(|&i| vars[i].causality == Causality::Input)
+    let deps = unknown_dependencies::<M>(&outputs);
+    deps.into_iter()
+        .map(|(o, d)| (o, if states.contains(&o) { vec![] } else { d }))
+        .collect()
+}
+
+/// The Derivatives' dependencies on the inputs and continuous states, with their kinds.
+fn derivative_dependencies<M: Model>() -> Vec<(usize, Vec<(usize, DepKind)>)> {
+    let vars = M::variables();
+    let derivatives: Vec<usize> = M::states()
+        .iter()
+        .map(|(_, d)| {
+            vars.iter()
+                .position(|v| v.name == *d)
+                .expect("a derivative")
+        })
         .collect();
+    unknown_dependencies::<M>(&derivatives)
+}
+
+/// The dependencies of `unknowns` on the inputs and continuous states in Continuous-Time Mode
+/// (where an input is a continuous signal with the states held, the same map as an input set at
+/// a co-simulation communication point), with their kinds.
+fn unknown_dependencies<M: Model>(unknowns: &[usize]) -> Vec<(usize, Vec<(usize, DepKind)>)> {
+    let vars = M::variables();
+    let outputs = unknowns;
+    let mut knowns: Vec<(usize, Known)> = (0..vars.len())
+        .filter(|&i| vars[i].causality == Causality::Input)
+        .map(|i| (i, Known::Input(i)))
+        .collect();
+    knowns.extend((0..M::states().len()).map(|j| (state_index::<M>(j), Known::State(j))));
+    knowns.sort_by_key(|k| k.0);
+    let inputs: Vec<usize> = knowns.iter().map(|k| k.0).collect();
     let init = |m: M| {
         let mut m = m;
+        m.set_mode(Mode::Event);
         m.exit_initialization(0.0)
             .unwrap_or_else(|e| panic!("dependency probe refused: {e}"));
+        m.set_mode(Mode::ContinuousTime);
         updated(m)
+    };
+    let sens = |base: &M, o: usize, b: usize, deltas: &[f64]| match knowns[b].1 {
+        Known::Input(k) => sensitivity(base, &vars[o], &vars[k], deltas, &updated),
+        Known::State(j) => state_sensitivity(base, &vars[o], j, deltas),
     };
     let scaled = |var: Variability| {
         move |v: &Variable<M>| {
@@ -437,22 +559,16 @@ fn output_dependencies<M: Model>() -> Vec<(usize, Vec<(usize, DepKind)>)> {
         let tuned = init(probe_base::<M>(&probe, scaled(Variability::Tunable)));
         let fixed = init(probe_base::<M>(&probe, scaled(Variability::Fixed)));
         for (a, &o) in outputs.iter().enumerate() {
-            for (b, &k) in inputs.iter().enumerate() {
-                let s = sensitivity(&base, &vars[o], &vars[k], &deltas, &updated);
+            for b in 0..inputs.len() {
+                let s = sens(&base, o, b, &deltas);
                 if !s.depends {
                     continue;
                 }
                 let kind = if !s.linear {
                     DepKind::Dependent
-                } else if !same(
-                    s.slope,
-                    sensitivity(&tuned, &vars[o], &vars[k], &deltas, &updated).slope,
-                ) {
+                } else if !same(s.slope, sens(&tuned, o, b, &deltas).slope) {
                     DepKind::Tunable
-                } else if !same(
-                    s.slope,
-                    sensitivity(&fixed, &vars[o], &vars[k], &deltas, &updated).slope,
-                ) {
+                } else if !same(s.slope, sens(&fixed, o, b, &deltas).slope) {
                     DepKind::Fixed
                 } else {
                     DepKind::Constant
@@ -490,7 +606,8 @@ fn initial_dependencies<M: Model>() -> Vec<(usize, Vec<(usize, DepKind)>)> {
         .filter(|&i| {
             let v = &vars[i];
             v.causality == Causality::CalculatedParameter
-                || (v.causality == Causality::Output && v.initial == Initial::Calculated)
+                || (matches!(v.causality, Causality::Output | Causality::Local)
+                    && v.initial == Initial::Calculated)
         })
         .collect();
     let knowns: Vec<usize> = (0..vars.len())
@@ -653,6 +770,7 @@ fn description_xml<M: Model>(guid: &str, date: Option<String>) -> String {
             match v.access {
                 Access::Real(g, _) => {
                     sv.real = Some(RealX {
+                        derivative: derivative_of::<M>(v.name),
                         unit: v.unit,
                         display_unit: v.display_unit,
                         start: has_start.then(|| g(&start)),
@@ -694,7 +812,17 @@ fn description_xml<M: Model>(guid: &str, date: Option<String>) -> String {
         ),
         generation_date_and_time: date,
         naming: "flat",
-        event_indicators: 0,
+        event_indicators: M::event_indicator_count(),
+        model_exchange: MeX {
+            model_identifier: info.model_name,
+            needs_execution_tool: false,
+            completed_step_not_needed: true,
+            once_per_process: false,
+            no_memory_management: true,
+            get_set_state: true,
+            serialize_state: true,
+            directional_derivative: true,
+        },
         co_simulation: CoSim {
             model_identifier: info.model_name,
             needs_execution_tool: false,
@@ -750,6 +878,7 @@ fn description_xml<M: Model>(guid: &str, date: Option<String>) -> String {
         variables: ModelVariables { variables },
         structure: ModelStructure {
             outputs: unknown_list(derived::<M>(output_dependencies::<M>())),
+            derivatives: unknown_list(derivative_dependencies::<M>()),
             initial_unknowns: unknown_list(derived::<M>(initial_dependencies::<M>())),
         },
     };

@@ -2,11 +2,11 @@
 //! FMI values and [`crate::model::Rover`].
 
 use crate::fmi2::serial::{Reader, Writer};
-use crate::fmi2::Model;
+use crate::fmi2::{EventUpdate, Mode, Model};
 use crate::model::{
     Contact, Coupling, FrontMount, Outputs, Params, Rover, RoverState, Solver, VecU, VecX, NU, NX,
 };
-use crate::variables::Causality::{self, CalculatedParameter, Input, Output, Parameter};
+use crate::variables::Causality::{self, CalculatedParameter, Input, Local, Output, Parameter};
 use crate::variables::Initial::{Calculated, Exact};
 use crate::variables::Variability::{Continuous, Discrete, Fixed, Tunable};
 use crate::variables::{Access, DisplayUnit, EnumItem, EnumType, ModelInfo, Unit, Variable};
@@ -32,6 +32,8 @@ pub struct RoverFmu {
     warned: bool,
     // A warning for the FMI logger, taken by the layer after the step.
     warning: Option<String>,
+    // The interface and mode (model exchange: inputs are continuous signals between events).
+    mode: Mode,
 }
 
 /// A refused step's message.
@@ -55,6 +57,7 @@ impl RoverFmu {
             out_valid: false,
             warned: false,
             warning: None,
+            mode: Mode::CoSimulation,
         }
     }
 
@@ -94,7 +97,11 @@ impl RoverFmu {
     fn set_input(&mut self, i: usize, v: f64) {
         if self.initialized {
             if let Some(r) = self.rover.as_mut() {
-                r.set_input(i, v);
+                match self.mode {
+                    Mode::CoSimulation => r.set_input(i, v),
+                    Mode::Event => r.me_set_input_at_event(i, v),
+                    Mode::ContinuousTime => r.me_set_input(i, v),
+                }
             }
             self.out_valid = false;
         } else {
@@ -134,6 +141,16 @@ impl RoverFmu {
         self.rover
             .as_ref()
             .ok_or_else(|| "the model is not initialised".to_string())
+    }
+
+    /// Model exchange: continuous state i (0 before initialisation has built the rover).
+    fn me_state(&self, i: usize) -> f64 {
+        self.rover.as_ref().map_or(0.0, |r| r.me_state()[i])
+    }
+
+    /// Model exchange: the derivative of continuous state i.
+    fn me_derivative(&self, i: usize) -> f64 {
+        self.rover.as_ref().map_or(0.0, |r| r.me_derivatives()[i])
     }
 
     fn modal_f(&self, i: usize) -> f64 {
@@ -442,11 +459,58 @@ macro_rules! contact {
     };
 }
 
+macro_rules! state {
+    ($vr:expr, $name:literal, $unit:literal, $i:expr, $desc:literal) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            causality: Local,
+            variability: Continuous,
+            initial: Calculated,
+            unit: Some($unit),
+            display_unit: None,
+            description: $desc,
+            access: Access::Real(|m| m.me_state($i), None),
+            depends_like: &[],
+        }
+    };
+}
+
+macro_rules! derivative {
+    ($vr:expr, $name:literal, $unit:literal, $i:expr, $desc:literal) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            causality: Local,
+            variability: Continuous,
+            initial: Calculated,
+            unit: Some($unit),
+            display_unit: None,
+            description: $desc,
+            access: Access::Real(|m| m.me_derivative($i), None),
+            depends_like: &[],
+        }
+    };
+}
+
+/// Model exchange: the continuous states (state, derivative), in state-vector order.
+static STATES: [(&str, &str); NX] = [
+    ("y", "der(y)"),
+    ("theta_x", "der(theta_x)"),
+    ("theta_z", "der(theta_z)"),
+    ("s_y_dot", "der(s_y_dot)"),
+    ("s_theta_x_dot", "der(s_theta_x_dot)"),
+    ("s_theta_z_dot", "der(s_theta_z_dot)"),
+    ("s_y_a", "der(s_y_a)"),
+];
+
 /// Table index of the first input, and of the first Real output (outputs follow in
 /// [`Outputs::to_vector`] order).
 const IN0: usize = 25;
 const OUT0: usize = IN0 + NU;
-const N_VARS: usize = OUT0 + 19 + 6 + 4;
+/// Table index of the first model-exchange state and derivative variable.
+const ME0: usize = OUT0 + 19 + 6 + 4;
+const N_VARS: usize = ME0 + 4 + NX;
 
 static VARS: [Variable<RoverFmu>; N_VARS] = [
     param!(0, "m_r", Fixed, "kg", Some("slug"), m_r, "Sprung (rolling) mass"),
@@ -521,6 +585,17 @@ static VARS: [Variable<RoverFmu>; N_VARS] = [
     contact!(58, "contact_rl", 0, &["N_rl"], "True while the rear-left wheel is on the ground (always true when bilateral)"),
     contact!(59, "contact_rr", 1, &["N_rr"], "True while the rear-right wheel is on the ground (always true when bilateral)"),
     contact!(60, "contact_f", 2, &["N_fl", "N_fr"], "True while the front pair is on the ground (always true when bilateral)"),
+    state!(61, "s_y_dot", "m/s", 3, "Model-exchange state: y_dot less the dampers' response to the ground displacement (M^-1 C_w u of the supports on the ground); an ideal ground step leaves it unchanged, so the dampers' impulse appears in y_dot"),
+    state!(62, "s_theta_x_dot", "rad/s", 4, "Model-exchange state: theta_x_dot less the dampers' response to the ground displacement"),
+    state!(63, "s_theta_z_dot", "rad/s", 5, "Model-exchange state: theta_z_dot less the dampers' response to the ground displacement"),
+    state!(64, "s_y_a", "m", 6, "Model-exchange state: the compliant mount's axle pin y_a less its damper's response to the front ground displacement (inert, zero, when pinned)"),
+    derivative!(65, "der(y)", "m/s", 0, "Rate of the state y (equals y_dot)"),
+    derivative!(66, "der(theta_x)", "rad/s", 1, "Rate of the state theta_x (equals theta_x_dot)"),
+    derivative!(67, "der(theta_z)", "rad/s", 2, "Rate of the state theta_z (equals theta_z_dot)"),
+    derivative!(68, "der(s_y_dot)", "m/s2", 3, "Rate of the state s_y_dot"),
+    derivative!(69, "der(s_theta_x_dot)", "rad/s2", 4, "Rate of the state s_theta_x_dot"),
+    derivative!(70, "der(s_theta_z_dot)", "rad/s2", 5, "Rate of the state s_theta_z_dot"),
+    derivative!(71, "der(s_y_a)", "m/s", 6, "Rate of the state s_y_a"),
 ];
 
 /// The row of a Real output in [`Outputs::to_vector`].
@@ -628,7 +703,12 @@ impl Model for RoverFmu {
     }
 
     fn exit_initialization(&mut self, _start_time: f64) -> Result<(), String> {
-        self.rover = Some(self.build()?);
+        let mut r = self.build()?;
+        if self.mode != Mode::CoSimulation {
+            // Model exchange starts in Event Mode with its contact state decided.
+            r.me_freeze();
+        }
+        self.rover = Some(r);
         self.stale = false;
         self.initialized = true;
         self.out_valid = false;
@@ -684,12 +764,29 @@ impl Model for RoverFmu {
     }
 
     fn partial_derivative(&mut self, unknown: usize, known: usize) -> Result<f64, String> {
+        let state = |i: usize| STATES.iter().position(|s| s.0 == VARS[i].name);
+        let derivative = STATES.iter().position(|s| s.1 == VARS[unknown].name);
+        if VARS[unknown].causality == CalculatedParameter {
+            return Ok(0.0); // the modes depend on neither inputs nor states
+        }
+        if let Some(j) = state(known) {
+            // x = s + B1 u: the outputs move with the states through cx; the derivatives by A.
+            let r = self.rover()?;
+            if let Some(row) = derivative {
+                return Ok(r.me_jacobian().0[(row, j)]);
+            }
+            let row = unknown
+                .checked_sub(OUT0)
+                .filter(|&r| r < crate::model::system::NY)
+                .ok_or_else(|| format!("'{}' is not a Real output", VARS[unknown].name))?;
+            return Ok(r.system_now().out.cx[(row, j)]);
+        }
         let col = known
             .checked_sub(IN0)
             .filter(|&i| i < NU)
             .ok_or("known is not an input")?;
-        if VARS[unknown].causality == CalculatedParameter {
-            return Ok(0.0); // the modes do not depend on the inputs
+        if let Some(row) = derivative {
+            return Ok(self.rover()?.me_jacobian().1[(row, col)]);
         }
         let row = unknown
             .checked_sub(OUT0)
@@ -702,6 +799,70 @@ impl Model for RoverFmu {
             sys.initial_feedthrough()
         };
         Ok(d[(row, col)])
+    }
+
+    fn states() -> &'static [(&'static str, &'static str)] {
+        &STATES
+    }
+
+    fn event_indicator_count() -> usize {
+        crate::model::exchange::NZ
+    }
+
+    fn set_mode(&mut self, mode: Mode) {
+        self.mode = mode;
+    }
+
+    fn set_time(&mut self, _t: f64) {
+        // Time-invariant: the equations do not depend on the time.
+    }
+
+    fn continuous_states(&self, out: &mut [f64]) {
+        match &self.rover {
+            Some(r) => out.copy_from_slice(r.me_state().as_slice()),
+            None => out.fill(0.0),
+        }
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        if let Some(r) = self.rover.as_mut() {
+            r.set_me_state(&VecX::from_column_slice(x));
+            self.out_valid = false;
+        }
+    }
+
+    fn derivatives(&mut self, out: &mut [f64]) -> Result<(), String> {
+        out.copy_from_slice(self.rover()?.me_derivatives().as_slice());
+        Ok(())
+    }
+
+    fn event_indicators(&mut self, out: &mut [f64]) -> Result<(), String> {
+        out.copy_from_slice(&self.rover()?.event_indicators());
+        Ok(())
+    }
+
+    fn nominals(&self, out: &mut [f64]) {
+        out.copy_from_slice(&crate::model::exchange::NOMINALS);
+    }
+
+    fn event_update(&mut self) -> Result<EventUpdate, String> {
+        let rover = self.rover.as_mut().ok_or("the model is not initialised")?;
+        let before = rover.me_state_held();
+        if self.pending {
+            // Tunable parameters set in Event Mode act from here on (x kept, so s may move).
+            let mut r = rover.clone();
+            r.set_params(self.params.clone())
+                .map_err(|e| e.to_string())?;
+            *rover = r;
+            self.pending = false;
+        }
+        rover.me_freeze();
+        let states_changed = before != rover.me_state();
+        self.out_valid = false;
+        Ok(EventUpdate {
+            states_changed,
+            next_time: None,
+        })
     }
 
     fn serialize(&self, out: &mut Vec<u8>) {

@@ -4,7 +4,7 @@
 //! inputs, and their first derivatives the rover's input derivatives.
 
 use crate::fmi2::serial::{Reader, Writer};
-use crate::fmi2::Model;
+use crate::fmi2::{EventUpdate, Mode, Model};
 use crate::model::Rule;
 use crate::num::Num;
 use crate::variables::Causality::{Output, Parameter};
@@ -159,6 +159,10 @@ pub struct TerrainFmu {
     roads: Option<[RandomRoad; 2]>,
     // (class, seed) the roads were built for.
     roads_key: Option<(i32, i32)>,
+    // Model exchange: the time of the last event; at a breakpoint (a step, a bump's or a
+    // washboard's ends) reached later the outputs are the limits from the left until its event.
+    epoch: f64,
+    mode: Mode,
 }
 
 /// A validity rule: the parameter's name, how to read it, its rule.
@@ -187,7 +191,9 @@ impl TerrainFmu {
         Ok(())
     }
 
-    fn profile(&self, track: usize, x: f64) -> (f64, f64) {
+    /// The profile and its slope at x; at a breakpoint the limit from the right (the value and
+    /// slope that hold after it), or with `left` from the left.
+    fn profile(&self, track: usize, x: f64, left: bool) -> (f64, f64) {
         let p = &self.p;
         let carries = match p.tracks {
             Tracks::Both | Tracks::Independent => true,
@@ -198,11 +204,14 @@ impl TerrainFmu {
             return (0.0, 0.0);
         }
         let s = x - p.feature_start;
+        // Past the feature's start: from the right at s = 0, from the left only beyond it.
+        let started = if left { s > 0.0 } else { s >= 0.0 };
         match p.profile {
             Profile::Flat => (0.0, 0.0),
-            Profile::Step => (if s >= 0.0 { p.height } else { 0.0 }, 0.0),
+            Profile::Step => (if started { p.height } else { 0.0 }, 0.0),
             Profile::Bump => {
-                if (0.0..=p.length).contains(&s) {
+                let before_end = if left { s <= p.length } else { s < p.length };
+                if started && before_end {
                     let k = PI / p.length;
                     (p.height * (k * s).sin(), p.height * k * (k * s).cos())
                 } else {
@@ -210,7 +219,7 @@ impl TerrainFmu {
                 }
             }
             Profile::Washboard => {
-                if s >= 0.0 {
+                if started {
                     let k = 2.0 * PI / p.length;
                     (p.height * (k * s).sin(), p.height * k * (k * s).cos())
                 } else {
@@ -234,16 +243,42 @@ impl TerrainFmu {
         }
     }
 
-    /// Ground displacement and its time rate under [rl, rr, fl, fr] at time t.
+    /// Ground displacement and its time rate under [rl, rr, fl, fr] at time t (at a breakpoint
+    /// the values after it, except in model exchange before its event).
     fn wheels(&self, t: f64) -> [(f64, f64); 4] {
         let p = &self.p;
         let x_front = p.x_start + p.speed * (t - self.start_time);
         let x_rear = x_front - p.wheelbase;
+        let left = self.mode != Mode::CoSimulation && t > self.epoch;
         let w = |track, x| {
-            let (z, dzdx) = self.profile(track, x);
+            let (z, dzdx) = self.profile(track, x, left);
             (z, dzdx * p.speed)
         };
         [w(0, x_rear), w(1, x_rear), w(0, x_front), w(1, x_front)]
+    }
+
+    /// The times at which a wheel reaches a breakpoint of the profile (where a value or a slope
+    /// jumps), ascending: model exchange's time events.
+    fn breakpoints(&self) -> Vec<f64> {
+        let p = &self.p;
+        let at: &[f64] = match p.profile {
+            Profile::Step | Profile::Washboard => &[0.0],
+            Profile::Bump => &[0.0, p.length],
+            Profile::Flat | Profile::Random => &[],
+        };
+        let mut times: Vec<f64> = Vec::new();
+        if p.speed > 0.0 {
+            for s in at {
+                for behind in [0.0, p.wheelbase] {
+                    let t = self.start_time + (p.feature_start + s + behind - p.x_start) / p.speed;
+                    if t.is_finite() {
+                        times.push(t);
+                    }
+                }
+            }
+        }
+        times.sort_by(f64::total_cmp);
+        times
     }
 
     fn z(&self, i: usize) -> f64 {
@@ -648,6 +683,8 @@ impl Model for TerrainFmu {
             time: 0.0,
             roads: None,
             roads_key: None,
+            epoch: f64::NEG_INFINITY,
+            mode: Mode::CoSimulation,
         }
     }
 
@@ -665,6 +702,7 @@ impl Model for TerrainFmu {
         self.validate()?;
         self.start_time = start_time;
         self.time = start_time;
+        self.epoch = start_time;
         self.prepare();
         Ok(())
     }
@@ -704,6 +742,46 @@ impl Model for TerrainFmu {
         Err("the terrain has no inputs".into())
     }
 
+    fn states() -> &'static [(&'static str, &'static str)] {
+        &[]
+    }
+
+    fn event_indicator_count() -> usize {
+        0
+    }
+
+    fn set_mode(&mut self, mode: Mode) {
+        self.mode = mode;
+    }
+
+    fn set_time(&mut self, t: f64) {
+        self.time = t;
+    }
+
+    fn continuous_states(&self, _out: &mut [f64]) {}
+
+    fn set_continuous_states(&mut self, _x: &[f64]) {}
+
+    fn derivatives(&mut self, _out: &mut [f64]) -> Result<(), String> {
+        Ok(())
+    }
+
+    fn event_indicators(&mut self, _out: &mut [f64]) -> Result<(), String> {
+        Ok(())
+    }
+
+    fn nominals(&self, _out: &mut [f64]) {}
+
+    fn event_update(&mut self) -> Result<EventUpdate, String> {
+        // From here on the values after any breakpoint at this time hold.
+        self.epoch = self.time;
+        let next_time = self.breakpoints().into_iter().find(|&t| t > self.time);
+        Ok(EventUpdate {
+            states_changed: false,
+            next_time,
+        })
+    }
+
     fn serialize(&self, out: &mut Vec<u8>) {
         let mut w = Writer(out);
         // The parameters in table order: the Reals, the times, then the Integers and switches.
@@ -714,6 +792,7 @@ impl Model for TerrainFmu {
         }
         w.f64(self.start_time);
         w.f64(self.time);
+        w.f64(self.epoch);
         for v in params() {
             if let Some((get, _)) = v.access.integer() {
                 w.i32(get(self));
@@ -729,9 +808,14 @@ impl Model for TerrainFmu {
                 set(&mut m, r.f64()?);
             }
         }
-        let (start_time, time) = (r.f64()?, r.f64()?);
+        let (start_time, time, epoch) = (r.f64()?, r.f64()?, r.f64()?);
         m.start_time = start_time;
         m.time = time;
+        // The last event: none yet (-inf) or a finite time not after the present one.
+        if !(epoch == f64::NEG_INFINITY || (epoch.is_finite() && epoch <= time)) {
+            return Err(format!("invalid event time {} in the state", Num(epoch)));
+        }
+        m.epoch = epoch;
         for v in params() {
             if let Some((_, Some(set))) = v.access.integer() {
                 let x = r.i32()?;
@@ -903,7 +987,7 @@ mod tests {
         let n = 100_000;
         let (mut s1, mut s2) = (0.0, 0.0);
         for k in 0..n {
-            let z = faded.profile(0, 5.0 + 0.2 * k as f64).0;
+            let z = faded.profile(0, 5.0 + 0.2 * k as f64, false).0;
             s1 += z;
             s2 += z * z;
         }

@@ -14,6 +14,8 @@ pub enum Causality {
     Input,
     /// Computed by the model.
     Output,
+    /// Internal: the continuous states and their derivatives (model exchange).
+    Local,
 }
 
 /// FMI 2.0 variability.

@@ -2083,9 +2083,9 @@ fn instantiate_refuses_bad_arguments() {
         ),
         ("NULL instance name", None, 1, Some(&guid), "instanceName"),
         (
-            "fmuType = ModelExchange",
+            "fmuType = 2 (neither interface)",
             Some("rover"),
-            0,
+            2,
             Some(&guid),
             "fmuType",
         ),

@@ -565,7 +565,7 @@ fn a_panic_in_any_export_becomes_fmi2fatal_and_never_crosses_the_boundary() {
     );
     // Every export that takes an instance; the panic is injected before any argument is used.
     type Call = unsafe fn(&Instance) -> i32;
-    let calls: [(&str, Call); 32] = [
+    let calls: [(&str, Call); 42] = [
         ("fmi2SetDebugLogging", |i| unsafe {
             (i.fmu.f.set_debug_logging)(i.c, 1, 0, std::ptr::null())
         }),
@@ -624,6 +624,16 @@ fn a_panic_in_any_export_becomes_fmi2fatal_and_never_crosses_the_boundary() {
         ("fmi2GetStringStatus", |i| unsafe {
             (i.fmu.f.get_string_status)(i.c, 1, &mut std::ptr::null())
         }),
+        ("fmi2EnterEventMode", |i| i.enter_event()),
+        ("fmi2NewDiscreteStates", |i| i.new_discrete().0),
+        ("fmi2EnterContinuousTimeMode", |i| i.enter_continuous()),
+        ("fmi2CompletedIntegratorStep", |i| i.completed_step().0),
+        ("fmi2SetTime", |i| i.set_time(0.0)),
+        ("fmi2SetContinuousStates", |i| i.set_states(&[0.0; 7])),
+        ("fmi2GetDerivatives", |i| i.derivatives(7).0),
+        ("fmi2GetEventIndicators", |i| i.indicators(6).0),
+        ("fmi2GetContinuousStates", |i| i.states(7).0),
+        ("fmi2GetNominalsOfContinuousStates", |i| i.nominals(7).0),
         // A second round on the main paths, after a normal start.
         ("fmi2DoStep", |i| {
             let _ = i.init(0.0);
@@ -656,7 +666,7 @@ fn a_panic_in_any_export_becomes_fmi2fatal_and_never_crosses_the_boundary() {
         "injected panics: fmi2Instantiate and {} calls of the {} exports that take an instance: \
          each became fmi2Fatal (or a null instance) with the panic logged; the host went on",
         calls.len(),
-        30 // all 34 exports but fmi2GetTypesPlatform, fmi2GetVersion, fmi2Instantiate, fmi2FreeInstance
+        40 // all 44 exports but fmi2GetTypesPlatform, fmi2GetVersion, fmi2Instantiate, fmi2FreeInstance
     );
 }
 
@@ -754,12 +764,12 @@ fn an_uninitialised_rover_state_that_carries_a_rover_is_refused() {
     let (_, s) = inst.get_state();
     let good = inst.serialize(s).unwrap();
     // The frame (magic, version, identifier, GUID, payload length), the instance's part of
-    // the payload (machine state, times, stop flag, the model's length), then the model's
+    // the payload (machine state, interface, times, stop flag, the model's length), then the model's
     // parameters (Real 8 bytes, Integer and Enumeration 4) and its `initialized` byte.
     let id_len = u64::from_le_bytes(good[16..24].try_into().unwrap()) as usize;
     let guid_at = 24 + id_len;
     let guid_len = u64::from_le_bytes(good[guid_at..guid_at + 8].try_into().unwrap()) as usize;
-    let model_at = guid_at + 8 + guid_len + 8 + 34 + 8;
+    let model_at = guid_at + 8 + guid_len + 8 + 35 + 8;
     let params: usize = d
         .vars
         .iter()

@@ -6,7 +6,9 @@
 
 #![allow(non_camel_case_types, clippy::missing_safety_doc)]
 
-use super::instance::{error, CallResult, Failure, Instance, LogSink, Snapshot, State, Status};
+use super::instance::{
+    error, CallResult, EventInfo, Failure, Instance, Kind, LogSink, Snapshot, State, Status,
+};
 use super::model::Model;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -301,11 +303,11 @@ pub unsafe fn instantiate<M: Model>(
             );
             None
         };
-        if fmu_type != 1 {
+        let Some(kind) = Kind::from_fmi(fmu_type) else {
             return fail(format!(
-                "fmuType = {fmu_type}: this FMU supports co-simulation (fmi2CoSimulation = 1) only"
+                "fmuType = {fmu_type} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
             ));
-        }
+        };
         match unsafe { c_str(guid) } {
             Some(Ok(g)) if g == M::guid() => {}
             Some(Ok(g)) => {
@@ -328,7 +330,7 @@ pub unsafe fn instantiate<M: Model>(
         let logger = std::sync::Arc::new(logger);
         let sink_logger = logger.clone();
         let sink: LogSink = Box::new(move |s, c, m| sink_logger.log(s, c, m));
-        let inst = Instance::<M>::new(name, sink, logging_on != 0);
+        let inst = Instance::<M>::new(name, kind, sink, logging_on != 0);
         inst.trace(|| format!("fmi2Instantiate: {resources}"));
         let handle = Box::new(Handle {
             magic: LIVE,
@@ -813,8 +815,136 @@ pub unsafe fn get_string_status<M: Model>(
     })
 }
 
-/// Declares every FMI 2.0 export (common and co-simulation) for one model type. Use it once
-/// per shared library.
+/// fmi2EventInfo.
+#[repr(C)]
+pub struct fmi2EventInfo {
+    /// newDiscreteStatesNeeded.
+    pub new_discrete_states_needed: fmi2Boolean,
+    /// terminateSimulation.
+    pub terminate_simulation: fmi2Boolean,
+    /// nominalsOfContinuousStatesChanged.
+    pub nominals_of_continuous_states_changed: fmi2Boolean,
+    /// valuesOfContinuousStatesChanged.
+    pub values_of_continuous_states_changed: fmi2Boolean,
+    /// nextEventTimeDefined.
+    pub next_event_time_defined: fmi2Boolean,
+    /// nextEventTime.
+    pub next_event_time: f64,
+}
+
+/// fmi2SetTime.
+pub unsafe fn set_time<M: Model>(c: fmi2Component, t: f64) -> fmi2Status {
+    call!(M, c, "fmi2SetTime", |h| h.inst.set_time(t))
+}
+
+/// fmi2SetContinuousStates.
+pub unsafe fn set_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *const f64,
+    nx: usize,
+) -> fmi2Status {
+    const F: &str = "fmi2SetContinuousStates";
+    call!(M, c, "fmi2SetContinuousStates", |h| {
+        let x = unsafe { slice(x, nx, F, "x[]") }?;
+        h.inst.set_continuous_states(x)
+    })
+}
+
+/// fmi2EnterEventMode.
+pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    call!(M, c, "fmi2EnterEventMode", |h| h.inst.enter_event_mode())
+}
+
+/// fmi2NewDiscreteStates.
+pub unsafe fn new_discrete_states<M: Model>(
+    c: fmi2Component,
+    info: *mut fmi2EventInfo,
+) -> fmi2Status {
+    call!(M, c, "fmi2NewDiscreteStates", |h| {
+        // SAFETY: checked for NULL; the master's struct (FMI contract).
+        let info = unsafe { info.as_mut() }
+            .ok_or_else(|| error("fmi2NewDiscreteStates: fmi2eventInfo is NULL"))?;
+        let e: EventInfo = h.inst.new_discrete_states()?;
+        *info = fmi2EventInfo {
+            new_discrete_states_needed: e.new_discrete_states_needed as fmi2Boolean,
+            terminate_simulation: e.terminate_simulation as fmi2Boolean,
+            nominals_of_continuous_states_changed: e.nominals_changed as fmi2Boolean,
+            values_of_continuous_states_changed: e.values_changed as fmi2Boolean,
+            next_event_time_defined: e.next_event_time.is_some() as fmi2Boolean,
+            next_event_time: e.next_event_time.unwrap_or(0.0),
+        };
+        Ok(())
+    })
+}
+
+/// fmi2EnterContinuousTimeMode.
+pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    call!(M, c, "fmi2EnterContinuousTimeMode", |h| h
+        .inst
+        .enter_continuous_time_mode())
+}
+
+/// fmi2CompletedIntegratorStep.
+pub unsafe fn completed_integrator_step<M: Model>(
+    c: fmi2Component,
+    _no_prior: fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate: *mut fmi2Boolean,
+) -> fmi2Status {
+    call!(M, c, "fmi2CompletedIntegratorStep", |h| {
+        if enter_event_mode.is_null() || terminate.is_null() {
+            return Err(error(
+                "fmi2CompletedIntegratorStep: enterEventMode or terminateSimulation is NULL",
+            ));
+        }
+        let (event, stop) = h.inst.completed_integrator_step()?;
+        // SAFETY: checked for NULL; the master's variables (FMI contract).
+        unsafe {
+            *enter_event_mode = event as fmi2Boolean;
+            *terminate = stop as fmi2Boolean;
+        }
+        Ok(())
+    })
+}
+
+macro_rules! me_array {
+    ($fn:ident, $name:literal, $what:literal, $method:ident) => {
+        #[doc = concat!($name, ".")]
+        pub unsafe fn $fn<M: Model>(c: fmi2Component, out: *mut f64, n: usize) -> fmi2Status {
+            call!(M, c, $name, |h| {
+                let out = unsafe { slice_mut(out, n, $name, $what) }?;
+                h.inst.$method(out)
+            })
+        }
+    };
+}
+me_array!(
+    get_derivatives,
+    "fmi2GetDerivatives",
+    "derivatives[]",
+    get_derivatives
+);
+me_array!(
+    get_event_indicators,
+    "fmi2GetEventIndicators",
+    "eventIndicators[]",
+    get_event_indicators
+);
+me_array!(
+    get_continuous_states,
+    "fmi2GetContinuousStates",
+    "x[]",
+    get_continuous_states
+);
+me_array!(
+    get_nominals_of_continuous_states,
+    "fmi2GetNominalsOfContinuousStates",
+    "x_nominal[]",
+    get_nominals
+);
+
+/// Declares every FMI 2.0 export (common, co-simulation and model exchange: all 44) for one
+/// model type. Use it once per shared library.
 #[macro_export]
 macro_rules! export_fmi2 {
     ($m:ty) => {
@@ -823,8 +953,8 @@ macro_rules! export_fmi2 {
             use super::*;
             use std::ffi::{c_char, c_int};
             use $crate::fmi2::ffi::{
-                self as f, fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate,
-                fmi2Status, fmi2String,
+                self as f, fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2EventInfo,
+                fmi2FMUstate, fmi2Status, fmi2String,
             };
             type M = $m;
 
@@ -1091,6 +1221,74 @@ macro_rules! export_fmi2 {
                 v: *mut fmi2String,
             ) -> fmi2Status {
                 unsafe { f::get_string_status::<M>(c, k, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                unsafe { f::enter_event_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: fmi2Component,
+                info: *mut fmi2EventInfo,
+            ) -> fmi2Status {
+                unsafe { f::new_discrete_states::<M>(c, info) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                unsafe { f::enter_continuous_time_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                np: fmi2Boolean,
+                event: *mut fmi2Boolean,
+                stop: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { f::completed_integrator_step::<M>(c, np, event, stop) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, t: f64) -> fmi2Status {
+                unsafe { f::set_time::<M>(c, t) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                x: *const f64,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { f::set_continuous_states::<M>(c, x, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: fmi2Component,
+                dx: *mut f64,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { f::get_derivatives::<M>(c, dx, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: fmi2Component,
+                z: *mut f64,
+                ni: usize,
+            ) -> fmi2Status {
+                unsafe { f::get_event_indicators::<M>(c, z, ni) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: fmi2Component,
+                x: *mut f64,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { f::get_continuous_states::<M>(c, x, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                x: *mut f64,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { f::get_nominals_of_continuous_states::<M>(c, x, nx) }
             }
         }
     };

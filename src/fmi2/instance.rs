@@ -1,8 +1,12 @@
-//! One FMU instance: the standard's co-simulation state machine, logging with categories,
-//! value dispatch through the variable table, FMU states. Safe Rust: the export layer
-//! (`ffi.rs`) has already turned every pointer into a checked slice or string.
+//! One FMU instance: the standard's state machines (co-simulation here, model exchange in
+//! [`exchange`]), logging with categories, value dispatch through the variable table, FMU
+//! states. Safe Rust: the export layer (`ffi.rs`) has already turned every pointer into a
+//! checked slice or string.
 
-use super::model::Model;
+mod exchange;
+pub use exchange::EventInfo;
+
+use super::model::{Mode, Model};
 use super::serial::{self, Reader, Writer};
 use crate::num::Num;
 use crate::variables::{Access, BaseType, Causality, Variability, Variable};
@@ -24,7 +28,29 @@ pub enum Status {
     Fatal = 4,
 }
 
-/// The states of the co-simulation state machine (FMI 2.0, section 4.2.4), as bits.
+/// The interface an instance was made for (fmi2Type).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Kind {
+    /// fmi2ModelExchange.
+    ModelExchange = 0,
+    /// fmi2CoSimulation.
+    CoSimulation = 1,
+}
+
+impl Kind {
+    /// fmi2Type's value, if it is one.
+    pub fn from_fmi(t: i32) -> Option<Kind> {
+        match t {
+            0 => Some(Kind::ModelExchange),
+            1 => Some(Kind::CoSimulation),
+            _ => None,
+        }
+    }
+}
+
+/// The states of the co-simulation and model-exchange state machines (FMI 2.0, sections 4.2.4
+/// and 3.2.3), as bits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum State {
@@ -40,6 +66,10 @@ pub enum State {
     Error = 16,
     /// After fmi2Fatal: only free is allowed.
     Fatal = 32,
+    /// Model exchange: Event Mode (also right after initialisation).
+    EventMode = 64,
+    /// Model exchange: Continuous-Time Mode.
+    ContinuousTimeMode = 128,
 }
 
 impl State {
@@ -50,6 +80,8 @@ impl State {
             State::StepComplete,
             State::Terminated,
             State::Error,
+            State::EventMode,
+            State::ContinuousTimeMode,
         ]
         .into_iter()
         .find(|s| *s as u8 == v)
@@ -81,17 +113,60 @@ pub mod allowed {
         StepComplete,
         Terminated,
         Error,
+        EventMode,
+        ContinuousTimeMode,
     ]);
     /// fmi2SetupExperiment, fmi2EnterInitializationMode.
     pub const INSTANTIATED: u8 = m(&[Instantiated]);
     /// fmi2ExitInitializationMode.
     pub const INIT: u8 = m(&[InitializationMode]);
-    /// fmi2Terminate, fmi2DoStep.
+    /// fmi2DoStep.
     pub const STEP: u8 = m(&[StepComplete]);
+    /// fmi2Terminate.
+    pub const TERMINATE: u8 = m(&[StepComplete, EventMode, ContinuousTimeMode]);
     /// fmi2GetXXX, fmi2GetDirectionalDerivative.
-    pub const GET: u8 = m(&[InitializationMode, StepComplete, Terminated, Error]);
-    /// fmi2SetReal/Integer/Boolean.
-    pub const SET: u8 = m(&[Instantiated, InitializationMode, StepComplete]);
+    pub const GET: u8 = m(&[
+        InitializationMode,
+        StepComplete,
+        Terminated,
+        Error,
+        EventMode,
+        ContinuousTimeMode,
+    ]);
+    /// fmi2SetReal (fmi2SetInteger/Boolean: not in Continuous-Time Mode).
+    pub const SET: u8 = m(&[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        EventMode,
+        ContinuousTimeMode,
+    ]);
+    /// fmi2SetRealInputDerivatives (co-simulation).
+    pub const INPUT_DERIVATIVES: u8 = m(&[Instantiated, InitializationMode, StepComplete]);
+    /// fmi2NewDiscreteStates, fmi2EnterContinuousTimeMode.
+    pub const EVENT: u8 = m(&[EventMode]);
+    /// fmi2SetContinuousStates, fmi2CompletedIntegratorStep.
+    pub const CONTINUOUS: u8 = m(&[ContinuousTimeMode]);
+    /// fmi2EnterEventMode, fmi2SetTime.
+    pub const EVENT_OR_CONTINUOUS: u8 = m(&[EventMode, ContinuousTimeMode]);
+    /// fmi2GetContinuousStates, fmi2GetEventIndicators.
+    pub const STATES: u8 = m(&[
+        InitializationMode,
+        EventMode,
+        ContinuousTimeMode,
+        Terminated,
+        Error,
+    ]);
+    /// fmi2GetDerivatives.
+    pub const DERIVATIVES: u8 = m(&[EventMode, ContinuousTimeMode, Terminated, Error]);
+    /// fmi2GetNominalsOfContinuousStates.
+    pub const NOMINALS: u8 = m(&[
+        Instantiated,
+        EventMode,
+        ContinuousTimeMode,
+        Terminated,
+        Error,
+    ]);
     /// fmi2GetRealOutputDerivatives.
     pub const OUTPUT_DERIVATIVES: u8 = m(&[StepComplete, Terminated, Error]);
     /// fmi2GetStatus and friends.
@@ -158,6 +233,7 @@ pub type LogSink = Box<dyn Fn(Status, &str, &str) + Send>;
 #[derive(Clone)]
 pub struct Snapshot<M> {
     model: M,
+    kind: Kind,
     state: State,
     time: f64,
     start_time: f64,
@@ -180,9 +256,10 @@ fn step_limit(stop: Option<f64>) -> f64 {
 }
 
 impl<M: Model> Snapshot<M> {
-    fn fresh(model: M) -> Self {
+    fn fresh(model: M, kind: Kind) -> Self {
         Snapshot {
             model,
+            kind,
             state: State::Instantiated,
             time: 0.0,
             start_time: 0.0,
@@ -196,6 +273,7 @@ impl<M: Model> Snapshot<M> {
     fn write_payload(&self, out: &mut Vec<u8>) {
         let mut w = Writer(out);
         w.u8(self.state as u8);
+        w.u8(self.kind as u8);
         w.f64(self.time);
         w.f64(self.start_time);
         w.u8(self.stop_time.is_some() as u8);
@@ -220,6 +298,18 @@ impl<M: Model> Snapshot<M> {
         let mut r = Reader::new(payload);
         let state = r.u8()?;
         let state = State::from_u8(state).ok_or(format!("invalid machine state {state}"))?;
+        let kind = match r.u8()? {
+            0 => Kind::ModelExchange,
+            1 => Kind::CoSimulation,
+            k => return Err(format!("invalid interface {k}")),
+        };
+        let foreign = match kind {
+            Kind::ModelExchange => State::StepComplete,
+            Kind::CoSimulation => State::EventMode,
+        };
+        if state == foreign || (kind == Kind::CoSimulation && state == State::ContinuousTimeMode) {
+            return Err(format!("machine state {state} in a {kind:?} state"));
+        }
         let time = r.f64()?;
         let start_time = r.f64()?;
         let has_stop = r.bool()?;
@@ -232,7 +322,8 @@ impl<M: Model> Snapshot<M> {
         {
             return Err("non-finite time in the state".into());
         }
-        let model = M::deserialize(r.bytes()?)?;
+        let mut model = M::deserialize(r.bytes()?)?;
+        model.set_mode(mode_of(kind, state));
         r.finish()?;
         if last_successful_time != time {
             return Err(format!(
@@ -244,6 +335,7 @@ impl<M: Model> Snapshot<M> {
         let stop_time = has_stop.then_some(stop);
         Ok(Snapshot {
             model,
+            kind,
             state,
             time,
             start_time,
@@ -253,9 +345,19 @@ impl<M: Model> Snapshot<M> {
     }
 }
 
+/// The mode a model is in for an instance of `kind` in machine state `state`.
+fn mode_of(kind: Kind, state: State) -> Mode {
+    match (kind, state) {
+        (Kind::CoSimulation, _) => Mode::CoSimulation,
+        (Kind::ModelExchange, State::ContinuousTimeMode) => Mode::ContinuousTime,
+        (Kind::ModelExchange, _) => Mode::Event,
+    }
+}
+
 /// An FMU instance.
 pub struct Instance<M: Model> {
     name: String,
+    kind: Kind,
     log: LogSink,
     logging_on: bool,
     categories: [bool; LOG_CATEGORIES.len()],
@@ -264,6 +366,10 @@ pub struct Instance<M: Model> {
     now: Snapshot<M>,
     // Table index of each value reference, per base type (dense value references).
     lookup: [Vec<Option<u16>>; 3],
+    // Model exchange: the table indices of the states and of their derivatives.
+    states: Vec<(usize, usize)>,
+    // Model exchange: the earliest time fmi2SetTime may set (the last event or completed step).
+    earliest: f64,
 }
 
 fn type_slot(t: BaseType) -> usize {
@@ -275,8 +381,8 @@ fn type_slot(t: BaseType) -> usize {
 }
 
 impl<M: Model> Instance<M> {
-    /// A new instance in state Instantiated with every start value.
-    pub fn new(name: String, log: LogSink, logging_on: bool) -> Self {
+    /// A new instance of `kind` in state Instantiated with every start value.
+    pub fn new(name: String, kind: Kind, log: LogSink, logging_on: bool) -> Self {
         let mut lookup: [Vec<Option<u16>>; 3] = Default::default();
         for (i, v) in M::variables().iter().enumerate() {
             let l = &mut lookup[type_slot(v.base_type())];
@@ -286,15 +392,41 @@ impl<M: Model> Instance<M> {
             }
             l[vr] = Some(i as u16);
         }
-        Instance {
+        let index = |name: &str| {
+            M::variables()
+                .iter()
+                .position(|v| v.name == name)
+                .expect("a state or derivative of the model's table")
+        };
+        let states = M::states()
+            .iter()
+            .map(|(s, d)| (index(s), index(d)))
+            .collect();
+        let mut inst = Instance {
             name,
+            kind,
             log,
             logging_on,
             categories: [logging_on; LOG_CATEGORIES.len()],
             state: State::Instantiated,
-            now: Snapshot::fresh(M::new()),
+            now: Snapshot::fresh(M::new(), kind),
             lookup,
-        }
+            states,
+            earliest: f64::NEG_INFINITY,
+        };
+        inst.enter(State::Instantiated);
+        inst
+    }
+
+    /// The interface the instance was made for.
+    pub fn kind(&self) -> Kind {
+        self.kind
+    }
+
+    /// Moves the machine to `state`, telling the model its mode.
+    fn enter(&mut self, state: State) {
+        self.state = state;
+        self.now.model.set_mode(mode_of(self.kind, state));
     }
 
     /// The instance name.
@@ -395,14 +527,44 @@ impl<M: Model> Instance<M> {
     #[inline]
     pub fn require(&self, function: &str, mask: u8) -> CallResult {
         if self.state as u8 & mask == 0 {
-            return Err(self.not_allowed(function));
+            return Err(self.not_allowed(function, mask));
+        }
+        Ok(())
+    }
+
+    /// Refuses a function of the other interface.
+    #[inline]
+    pub fn require_kind(&self, function: &str, kind: Kind) -> CallResult {
+        if self.kind != kind {
+            let mask = match kind {
+                Kind::CoSimulation => State::StepComplete as u8,
+                Kind::ModelExchange => State::EventMode as u8,
+            };
+            return Err(self.not_allowed(function, mask));
         }
         Ok(())
     }
 
     #[cold]
     #[inline(never)]
-    fn not_allowed(&self, function: &str) -> Failure {
+    fn not_allowed(&self, function: &str, mask: u8) -> Failure {
+        // A function of the other interface says so.
+        let cs = State::StepComplete as u8;
+        let me = State::EventMode as u8 | State::ContinuousTimeMode as u8;
+        let other = match self.kind {
+            Kind::ModelExchange if mask & cs != 0 && mask & me == 0 => Some("co-simulation"),
+            Kind::CoSimulation if mask & me != 0 && mask & cs == 0 => Some("model-exchange"),
+            _ => None,
+        };
+        if let Some(other) = other {
+            return error(format!(
+                "{function} is a {other} function; this instance is {}",
+                match self.kind {
+                    Kind::ModelExchange => "model exchange (fmi2ModelExchange)",
+                    Kind::CoSimulation => "co-simulation (fmi2CoSimulation)",
+                }
+            ));
+        }
         let hint = if self.state == State::Error {
             " (after fmi2Error only fmi2SetFMUstate, fmi2Reset, fmi2FreeInstance and reads are allowed)"
         } else {
@@ -483,22 +645,26 @@ impl<M: Model> Instance<M> {
         let mut model = self.now.model.clone();
         model.exit_initialization(self.now.time).map_err(error)?;
         self.now.model = model;
-        self.state = State::StepComplete;
+        match self.kind {
+            Kind::CoSimulation => self.enter(State::StepComplete),
+            Kind::ModelExchange => self.exit_to_event_mode()?,
+        }
         Ok(())
     }
 
     /// fmi2Terminate.
     pub fn terminate(&mut self) -> CallResult {
-        self.require("fmi2Terminate", allowed::STEP)?;
-        self.state = State::Terminated;
+        self.require("fmi2Terminate", allowed::TERMINATE)?;
+        self.enter(State::Terminated);
         Ok(())
     }
 
     /// fmi2Reset: back to the freshly instantiated instance (start values, time, caches).
     pub fn reset(&mut self) -> CallResult {
         self.require("fmi2Reset", allowed::ANY)?;
-        self.now = Snapshot::fresh(M::new());
-        self.state = State::Instantiated;
+        self.now = Snapshot::fresh(M::new(), self.kind);
+        self.enter(State::Instantiated);
+        self.earliest = f64::NEG_INFINITY;
         Ok(())
     }
 
@@ -596,12 +762,12 @@ impl<M: Model> Instance<M> {
     /// Checks that variable `i` may be set now.
     fn check_settable(&self, function: &str, i: usize) -> CallResult {
         let v = &M::variables()[i];
+        let before_init = matches!(self.state, State::Instantiated | State::InitializationMode);
         let settable_now = match (v.causality, v.variability) {
             (Causality::Input, _) => true,
-            (Causality::Parameter, Variability::Tunable) => true,
-            (Causality::Parameter, _) => {
-                matches!(self.state, State::Instantiated | State::InitializationMode)
-            }
+            // Tunable: between steps, or in Event Mode (not while the importer integrates).
+            (Causality::Parameter, Variability::Tunable) => self.state != State::ContinuousTimeMode,
+            (Causality::Parameter, _) => before_init,
             _ => false,
         };
         if settable_now {
@@ -612,6 +778,14 @@ impl<M: Model> Instance<M> {
             Causality::CalculatedParameter => {
                 format!("{function}: '{}' is a calculated parameter and cannot be set", v.name)
             }
+            Causality::Local => format!(
+                "{function}: '{}' is a continuous state or derivative and cannot be set (fmi2SetContinuousStates sets the states)",
+                v.name
+            ),
+            Causality::Parameter if v.variability == Variability::Tunable => format!(
+                "{function}: '{}' is a tunable parameter and can be set in Event Mode, not in Continuous-Time Mode",
+                v.name
+            ),
             _ => format!(
                 "{function}: '{}' is a fixed parameter and can only be set before fmi2ExitInitializationMode",
                 v.name
@@ -717,7 +891,8 @@ impl<M: Model> Instance<M> {
         values: &[f64],
     ) -> CallResult {
         let function = "fmi2SetRealInputDerivatives";
-        self.require(function, allowed::SET)?;
+        self.require_kind(function, Kind::CoSimulation)?;
+        self.require(function, allowed::INPUT_DERIVATIVES)?;
         let vars = M::variables();
         let mut idx = Vec::with_capacity(vrs.len());
         for ((&vr, &order), &x) in vrs.iter().zip(orders).zip(values) {
@@ -761,6 +936,7 @@ impl<M: Model> Instance<M> {
         out: &mut [f64],
     ) -> CallResult {
         let function = "fmi2GetRealOutputDerivatives";
+        self.require_kind(function, Kind::CoSimulation)?;
         self.require(function, allowed::OUTPUT_DERIVATIVES)?;
         let vars = M::variables();
         let mut idx = Vec::with_capacity(vrs.len());
@@ -794,8 +970,9 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// fmi2GetDirectionalDerivative: unknowns are outputs or calculated parameters. Knowns are
-    /// the inputs (exact, from the model's linear map), and in Initialization Mode also the
+    /// fmi2GetDirectionalDerivative: unknowns are outputs, calculated parameters or (model
+    /// exchange) state derivatives. Knowns are the inputs and (model exchange) the continuous
+    /// states (exact, from the model's linear map), and in Initialization Mode also the
     /// Real parameters (their start values are knowns there): a Richardson-extrapolated central
     /// difference through the model, exact up to rounding where the dependence is linear (the
     /// initial values) and to about 1e-9 relative otherwise.
@@ -812,13 +989,21 @@ impl<M: Model> Instance<M> {
         let mut ui = Vec::with_capacity(unknowns.len());
         for &vr in unknowns {
             let i = self.index(function, BaseType::Real, vr)?;
-            if !matches!(
-                vars[i].causality,
-                Causality::Output | Causality::CalculatedParameter
-            ) {
+            let derivative =
+                self.kind == Kind::ModelExchange && self.states.iter().any(|s| s.1 == i);
+            if !(derivative
+                || matches!(
+                    vars[i].causality,
+                    Causality::Output | Causality::CalculatedParameter
+                ))
+            {
                 return Err(error(format!(
-                    "{function}: unknown '{}' is not an output or calculated parameter",
-                    vars[i].name
+                    "{function}: unknown '{}' is not an output, calculated parameter{}",
+                    vars[i].name,
+                    match self.kind {
+                        Kind::ModelExchange => " or state derivative",
+                        Kind::CoSimulation => " (state derivatives are unknowns in model exchange)",
+                    }
                 )));
             }
             ui.push(i);
@@ -827,15 +1012,20 @@ impl<M: Model> Instance<M> {
         let mut ki = Vec::with_capacity(knowns.len());
         for (&vr, &dv) in knowns.iter().zip(dv_known) {
             let i = self.index(function, BaseType::Real, vr)?;
+            let state = self.kind == Kind::ModelExchange && self.states.iter().any(|s| s.0 == i);
             let ok = match vars[i].causality {
                 Causality::Input => true,
                 Causality::Parameter => init,
-                _ => false,
+                _ => state,
             };
             if !ok {
                 return Err(error(format!(
-                    "{function}: known '{}' is not an input{}",
+                    "{function}: known '{}' is not an input{}{}",
                     vars[i].name,
+                    match self.kind {
+                        Kind::ModelExchange => " or continuous state",
+                        Kind::CoSimulation => "",
+                    },
                     if init {
                         " or a parameter"
                     } else {
@@ -899,6 +1089,7 @@ impl<M: Model> Instance<M> {
     pub fn do_step(&mut self, current: f64, h: f64) -> CallResult {
         let function = "fmi2DoStep";
         self.require(function, allowed::STEP)?;
+        // (A model-exchange instance never reaches StepComplete: the mask refuses it and says so.)
         let t = self.now.time;
         let end = current + h;
         // The usual call passes in four comparisons (any with NaN is false): the time exactly
@@ -974,6 +1165,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetRealStatus: fmi2LastSuccessfulTime; other kinds are fmi2Discard.
     pub fn get_real_status(&mut self, kind: i32, out: &mut f64) -> CallResult {
+        self.require_kind("fmi2GetRealStatus", Kind::CoSimulation)?;
         self.require("fmi2GetRealStatus", allowed::STATUS)?;
         if kind == 2 {
             // A refused step does not move the time: it is the last successful one.
@@ -988,6 +1180,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetBooleanStatus: fmi2Terminated (the slave never asks to end early).
     pub fn get_boolean_status(&mut self, kind: i32, out: &mut i32) -> CallResult {
+        self.require_kind("fmi2GetBooleanStatus", Kind::CoSimulation)?;
         self.require("fmi2GetBooleanStatus", allowed::STATUS)?;
         if kind == 3 {
             *out = 0;
@@ -1003,6 +1196,7 @@ impl<M: Model> Instance<M> {
     /// so there is no pending status to report: fmi2Discard, as the standard prescribes for a
     /// status the slave cannot give.
     pub fn get_other_status(&mut self, function: &str, kind: i32) -> CallResult {
+        self.require_kind(function, Kind::CoSimulation)?;
         self.require(function, allowed::STATUS)?;
         Err(discard(format!(
             "{function}: status kind {kind} is not available (fmi2DoStep never returns fmi2Pending)"
@@ -1020,8 +1214,15 @@ impl<M: Model> Instance<M> {
     /// fmi2SetFMUstate: restores a copy (also out of the Error state).
     pub fn set_state(&mut self, s: &Snapshot<M>) -> CallResult {
         self.require("fmi2SetFMUstate", allowed::ANY)?;
+        if s.kind != self.kind {
+            return Err(error(format!(
+                "fmi2SetFMUstate: the state was saved from a {:?} instance; this one is {:?}",
+                s.kind, self.kind
+            )));
+        }
         self.now = s.clone();
-        self.state = s.state;
+        self.enter(s.state);
+        self.earliest = s.time;
         Ok(())
     }
 }

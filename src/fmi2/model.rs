@@ -1,6 +1,29 @@
-//! What a model must offer to be exported as an FMI 2.0 co-simulation FMU.
+//! What a model must offer to be exported as an FMI 2.0 FMU (co-simulation and model
+//! exchange).
 
 use crate::variables::{ModelInfo, Variable};
+
+/// Which interface and mode the instance is in, as far as the model's setters care: in
+/// co-simulation an input set is a value at a communication point; in model exchange it is a
+/// continuous signal in continuous-time mode and may jump in event mode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Co-simulation (and any instance before initialisation ends).
+    CoSimulation,
+    /// Model exchange, event mode (and initialisation).
+    Event,
+    /// Model exchange, continuous-time mode.
+    ContinuousTime,
+}
+
+/// What an event update reports (fmi2NewDiscreteStates).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventUpdate {
+    /// The continuous states changed (the importer must read them again).
+    pub states_changed: bool,
+    /// The next time event, if there is one.
+    pub next_time: Option<f64>,
+}
 
 /// A model behind the FMI layer. Values are read and written through the variable table; the
 /// layer checks states, pointers, value references, causality and enumeration ranges before it
@@ -39,9 +62,32 @@ pub trait Model: Clone + Send + Sized + 'static {
     fn output_derivative_exists(&self, var: usize) -> Result<(), String>;
     /// The first time derivative of the Real output at table index `var`.
     fn output_derivative(&mut self, var: usize) -> Result<f64, String>;
-    /// d(unknown)/d(known) for table indices of an output or calculated parameter and an
-    /// input, at the current point.
+    /// d(unknown)/d(known) for table indices of an output, calculated parameter or state
+    /// derivative and an input or continuous state, at the current point.
     fn partial_derivative(&mut self, unknown: usize, known: usize) -> Result<f64, String>;
+    /// Model exchange: the continuous states as (state variable, derivative variable) names, in
+    /// the order of the state vector (a fixed length for every variant).
+    fn states() -> &'static [(&'static str, &'static str)];
+    /// Model exchange: the number of event indicators (the same for every variant).
+    fn event_indicator_count() -> usize;
+    /// Tells the model the interface and mode it is in (see [`Mode`]).
+    fn set_mode(&mut self, mode: Mode);
+    /// Model exchange: the time of what is read next (time-varying models; the layer has
+    /// checked it is finite and does not go back).
+    fn set_time(&mut self, t: f64);
+    /// Model exchange: the continuous states (length checked by the layer).
+    fn continuous_states(&self, out: &mut [f64]);
+    /// Model exchange: sets the continuous states (checked finite, length checked).
+    fn set_continuous_states(&mut self, x: &[f64]);
+    /// Model exchange: the states' time derivatives.
+    fn derivatives(&mut self, out: &mut [f64]) -> Result<(), String>;
+    /// Model exchange: the event indicators.
+    fn event_indicators(&mut self, out: &mut [f64]) -> Result<(), String>;
+    /// Model exchange: the states' nominal magnitudes.
+    fn nominals(&self, out: &mut [f64]);
+    /// Model exchange: the event update at the current time (fmi2NewDiscreteStates), also at
+    /// the end of initialisation; on `Err` the model is left as it was.
+    fn event_update(&mut self) -> Result<EventUpdate, String>;
     /// Appends the complete state to `out`.
     fn serialize(&self, out: &mut Vec<u8>);
     /// Rebuilds an instance from [`Model::serialize`]'s bytes, validating them.

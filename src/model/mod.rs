@@ -14,6 +14,7 @@
 mod columns;
 pub mod contact;
 pub mod discrete;
+pub mod exchange;
 pub mod modal;
 pub mod params;
 pub mod system;

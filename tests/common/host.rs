@@ -1,4 +1,4 @@
-//! A small native FMI 2.0 co-simulation host over libloading: loads an unpacked FMU, reads the
+//! A small native FMI 2.0 host (co-simulation and model exchange) over libloading: loads an unpacked FMU, reads the
 //! value references from its modelDescription.xml, and calls the C functions as a master does.
 //! Shared by the native tests and the examples (included with `#[path]`).
 
@@ -126,6 +126,28 @@ functions! {
     get_integer_status: b"fmi2GetIntegerStatus": unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
     get_boolean_status: b"fmi2GetBooleanStatus": unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
     get_string_status: b"fmi2GetStringStatus": unsafe extern "C" fn(C, c_int, *mut *const c_char) -> c_int,
+    enter_event_mode: b"fmi2EnterEventMode": unsafe extern "C" fn(C) -> c_int,
+    new_discrete_states: b"fmi2NewDiscreteStates": unsafe extern "C" fn(C, *mut EventInfo) -> c_int,
+    enter_continuous_time_mode: b"fmi2EnterContinuousTimeMode": unsafe extern "C" fn(C) -> c_int,
+    completed_integrator_step: b"fmi2CompletedIntegratorStep": unsafe extern "C" fn(C, c_int, *mut c_int, *mut c_int) -> c_int,
+    set_time: b"fmi2SetTime": unsafe extern "C" fn(C, f64) -> c_int,
+    set_continuous_states: b"fmi2SetContinuousStates": unsafe extern "C" fn(C, *const f64, usize) -> c_int,
+    get_derivatives: b"fmi2GetDerivatives": unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
+    get_event_indicators: b"fmi2GetEventIndicators": unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
+    get_continuous_states: b"fmi2GetContinuousStates": unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
+    get_nominals_of_continuous_states: b"fmi2GetNominalsOfContinuousStates": unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
+}
+
+/// fmi2EventInfo.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: c_int,
+    pub terminate_simulation: c_int,
+    pub nominals_changed: c_int,
+    pub values_changed: c_int,
+    pub next_event_time_defined: c_int,
+    pub next_event_time: f64,
 }
 
 /// A loaded FMU.
@@ -225,6 +247,11 @@ impl Fmu {
         self.instantiate_with(name, &self.guid, Some(&self.resource_uri()), 1, logging)
     }
 
+    /// A model-exchange instance with the right GUID.
+    pub fn instantiate_me(&self, name: &str, logging: bool) -> Result<Instance<'_>, Box<Log>> {
+        self.instantiate_with(name, &self.guid, Some(&self.resource_uri()), 0, logging)
+    }
+
     /// An instance with any arguments; on failure the log of the attempt.
     pub fn instantiate_with(
         &self,
@@ -304,6 +331,83 @@ impl<'a> Instance<'a> {
     /// exitInitializationMode.
     pub fn exit_init(&self) -> i32 {
         unsafe { (self.fmu.f.exit_initialization_mode)(self.c) }
+    }
+
+    /// Model exchange: fmi2SetTime.
+    pub fn set_time(&self, t: f64) -> i32 {
+        unsafe { (self.fmu.f.set_time)(self.c, t) }
+    }
+
+    /// Model exchange: fmi2SetContinuousStates.
+    pub fn set_states(&self, x: &[f64]) -> i32 {
+        unsafe { (self.fmu.f.set_continuous_states)(self.c, x.as_ptr(), x.len()) }
+    }
+
+    /// Model exchange: fmi2GetContinuousStates of n states.
+    pub fn states(&self, n: usize) -> (i32, Vec<f64>) {
+        let mut x = vec![f64::NAN; n];
+        let s = unsafe { (self.fmu.f.get_continuous_states)(self.c, x.as_mut_ptr(), n) };
+        (s, x)
+    }
+
+    /// Model exchange: fmi2GetDerivatives of n states.
+    pub fn derivatives(&self, n: usize) -> (i32, Vec<f64>) {
+        let mut x = vec![f64::NAN; n];
+        let s = unsafe { (self.fmu.f.get_derivatives)(self.c, x.as_mut_ptr(), n) };
+        (s, x)
+    }
+
+    /// Model exchange: fmi2GetEventIndicators, n of them.
+    pub fn indicators(&self, n: usize) -> (i32, Vec<f64>) {
+        let mut x = vec![f64::NAN; n];
+        let s = unsafe { (self.fmu.f.get_event_indicators)(self.c, x.as_mut_ptr(), n) };
+        (s, x)
+    }
+
+    /// Model exchange: fmi2GetNominalsOfContinuousStates of n states.
+    pub fn nominals(&self, n: usize) -> (i32, Vec<f64>) {
+        let mut x = vec![f64::NAN; n];
+        let s =
+            unsafe { (self.fmu.f.get_nominals_of_continuous_states)(self.c, x.as_mut_ptr(), n) };
+        (s, x)
+    }
+
+    /// Model exchange: fmi2EnterEventMode.
+    pub fn enter_event(&self) -> i32 {
+        unsafe { (self.fmu.f.enter_event_mode)(self.c) }
+    }
+
+    /// Model exchange: fmi2NewDiscreteStates.
+    pub fn new_discrete(&self) -> (i32, EventInfo) {
+        let mut e = EventInfo::default();
+        let s = unsafe { (self.fmu.f.new_discrete_states)(self.c, &mut e) };
+        (s, e)
+    }
+
+    /// Model exchange: fmi2EnterContinuousTimeMode.
+    pub fn enter_continuous(&self) -> i32 {
+        unsafe { (self.fmu.f.enter_continuous_time_mode)(self.c) }
+    }
+
+    /// Model exchange: fmi2CompletedIntegratorStep: (status, enterEventMode, terminate).
+    pub fn completed_step(&self) -> (i32, bool, bool) {
+        let (mut e, mut t) = (7, 7);
+        let s = unsafe { (self.fmu.f.completed_integrator_step)(self.c, 1, &mut e, &mut t) };
+        (s, e != 0, t != 0)
+    }
+
+    /// Model exchange: setup, initialisation, the event iteration, into Continuous-Time Mode.
+    pub fn init_me(&self, start: f64) -> i32 {
+        for s in [
+            self.init(start),
+            self.new_discrete().0,
+            self.enter_continuous(),
+        ] {
+            if s != OK {
+                return s;
+            }
+        }
+        OK
     }
 
     /// setup + exit: ready to step at `start`.

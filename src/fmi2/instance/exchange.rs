@@ -1,0 +1,167 @@
+//! The model-exchange state machine (FMI 2.0, section 3.2.3) of an [`Instance`]: time, the
+//! continuous states, their derivatives, event indicators and event iteration. The calls it
+//! shares with co-simulation (values, FMU states, derivatives of outputs) are the instance's.
+
+use super::{allowed, error, CallResult, Failure, Instance, Kind, State};
+use crate::fmi2::model::Model;
+use crate::num::Num;
+
+/// fmi2EventInfo, as the layer reports it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventInfo {
+    /// Another event iteration is needed (never: one update settles the model).
+    pub new_discrete_states_needed: bool,
+    /// The model asks to end the simulation (never).
+    pub terminate_simulation: bool,
+    /// The nominals changed (never: they are fixed).
+    pub nominals_changed: bool,
+    /// The continuous states changed: the importer must read them again.
+    pub values_changed: bool,
+    /// The next time event, if any.
+    pub next_event_time: Option<f64>,
+}
+
+impl<M: Model> Instance<M> {
+    /// fmi2ExitInitializationMode of a model-exchange instance: into Event Mode.
+    pub(super) fn exit_to_event_mode(&mut self) -> CallResult {
+        self.enter(State::EventMode);
+        self.earliest = self.now.time;
+        Ok(())
+    }
+
+    fn me_call(&self, function: &str, mask: u8) -> CallResult {
+        self.require_kind(function, Kind::ModelExchange)?;
+        self.require(function, mask)
+    }
+
+    /// Checks an array length against the model's count.
+    fn count(function: &str, what: &str, n: usize, expected: usize) -> CallResult {
+        if n != expected {
+            return Err(error(format!(
+                "{function}: {what} = {n}, but the model has {expected}"
+            )));
+        }
+        Ok(())
+    }
+
+    /// fmi2EnterEventMode.
+    pub fn enter_event_mode(&mut self) -> CallResult {
+        self.me_call("fmi2EnterEventMode", allowed::EVENT_OR_CONTINUOUS)?;
+        self.enter(State::EventMode);
+        Ok(())
+    }
+
+    /// fmi2NewDiscreteStates: the model's event update at the current time.
+    pub fn new_discrete_states(&mut self) -> Result<EventInfo, Failure> {
+        let function = "fmi2NewDiscreteStates";
+        self.me_call(function, allowed::EVENT)?;
+        let u = self
+            .now
+            .model
+            .event_update()
+            .map_err(|e| error(format!("{function}: at t = {}: {e}", Num(self.now.time))))?;
+        self.earliest = self.now.time;
+        Ok(EventInfo {
+            values_changed: u.states_changed,
+            next_event_time: u.next_time,
+            ..EventInfo::default()
+        })
+    }
+
+    /// fmi2EnterContinuousTimeMode.
+    pub fn enter_continuous_time_mode(&mut self) -> CallResult {
+        self.me_call("fmi2EnterContinuousTimeMode", allowed::EVENT)?;
+        self.enter(State::ContinuousTimeMode);
+        Ok(())
+    }
+
+    /// fmi2CompletedIntegratorStep: the model needs no step events; the time reached becomes
+    /// the earliest that fmi2SetTime may set. Returns (enterEventMode, terminateSimulation).
+    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Failure> {
+        self.me_call("fmi2CompletedIntegratorStep", allowed::CONTINUOUS)?;
+        self.earliest = self.now.time;
+        Ok((false, false))
+    }
+
+    /// fmi2SetTime: finite, and not before the last event or completed integrator step.
+    pub fn set_time(&mut self, t: f64) -> CallResult {
+        let function = "fmi2SetTime";
+        self.me_call(function, allowed::EVENT_OR_CONTINUOUS)?;
+        if !t.is_finite() {
+            return Err(error(format!(
+                "{function}: time = {} is not finite",
+                Num(t)
+            )));
+        }
+        if t < self.earliest {
+            return Err(error(format!(
+                "{function}: time = {} goes back before {}, the last event or completed integrator step",
+                Num(t),
+                Num(self.earliest)
+            )));
+        }
+        self.now.time = t;
+        self.now.model.set_time(t);
+        Ok(())
+    }
+
+    /// fmi2SetContinuousStates: every value finite.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> CallResult {
+        let function = "fmi2SetContinuousStates";
+        self.me_call(function, allowed::CONTINUOUS)?;
+        Self::count(function, "nx", x.len(), self.states.len())?;
+        let vars = M::variables();
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(error(format!(
+                "{function}: x[{i}] ('{}') = {} is not finite",
+                vars[self.states[i].0].name,
+                Num(x[i])
+            )));
+        }
+        self.now.model.set_continuous_states(x);
+        Ok(())
+    }
+
+    /// fmi2GetContinuousStates.
+    pub fn get_continuous_states(&mut self, out: &mut [f64]) -> CallResult {
+        let function = "fmi2GetContinuousStates";
+        self.me_call(function, allowed::STATES)?;
+        Self::count(function, "nx", out.len(), self.states.len())?;
+        self.prepare_read(function)?;
+        self.now.model.continuous_states(out);
+        Ok(())
+    }
+
+    /// fmi2GetDerivatives.
+    pub fn get_derivatives(&mut self, out: &mut [f64]) -> CallResult {
+        let function = "fmi2GetDerivatives";
+        self.me_call(function, allowed::DERIVATIVES)?;
+        Self::count(function, "nx", out.len(), self.states.len())?;
+        self.prepare_read(function)?;
+        self.now
+            .model
+            .derivatives(out)
+            .map_err(|e| error(format!("{function}: {e}")))
+    }
+
+    /// fmi2GetEventIndicators.
+    pub fn get_event_indicators(&mut self, out: &mut [f64]) -> CallResult {
+        let function = "fmi2GetEventIndicators";
+        self.me_call(function, allowed::STATES)?;
+        Self::count(function, "ni", out.len(), M::event_indicator_count())?;
+        self.prepare_read(function)?;
+        self.now
+            .model
+            .event_indicators(out)
+            .map_err(|e| error(format!("{function}: {e}")))
+    }
+
+    /// fmi2GetNominalsOfContinuousStates.
+    pub fn get_nominals(&mut self, out: &mut [f64]) -> CallResult {
+        let function = "fmi2GetNominalsOfContinuousStates";
+        self.me_call(function, allowed::NOMINALS)?;
+        Self::count(function, "nx", out.len(), self.states.len())?;
+        self.now.model.nominals(out);
+        Ok(())
+    }
+}

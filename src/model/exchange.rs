@@ -1,0 +1,186 @@
+//! The rover's equations for an importer's own solver (model exchange).
+//!
+//! The continuous state is s = x - B1 u in the contact state m in force: the physical state less
+//! the dampers' response to the ground displacement. Its rate, s' = A x + B0 u + bias with
+//! x = s + B1 u, needs no input rate, so a solver integrates exactly what the exact map of a
+//! co-simulation step integrates without ever being given u', and an ideal input step (s held)
+//! moves the rates by B1 du: the dampers' impulse. The input rates u' (the ground rates) enter
+//! only what is read, not what is integrated: accelerations, forces and the total loads.
+//!
+//! With unilateral contact the six event indicators are the supports' switching functions
+//! (spring load and total load, in newtons); the contact state is frozen between events and
+//! decided afresh at each, where an input step passes the same impulse as at a co-simulation
+//! communication point. With bilateral contact the indicators are constant and never cross.
+
+use super::contact::{self, NS};
+use super::system::{VecU, VecX, NX};
+use super::Rover;
+
+/// The number of event indicators: two switching functions per support, in every variant.
+pub const NZ: usize = 2 * NS;
+
+/// The nominal magnitudes of the continuous states (m, rad, m/s, rad/s, m), for the importer's
+/// error control: the thesis's 0.01 m release and the rates it produces.
+pub const NOMINALS: [f64; NX] = [0.01, 0.01, 0.01, 0.1, 0.1, 0.1, 0.01];
+
+impl Rover {
+    /// Model exchange: the B1 of the contact state in force.
+    fn me_b1(&self) -> &super::system::MatXU {
+        &self.system_now().b1
+    }
+
+    /// Model exchange: the continuous state s = x - B1 u of the contact state in force.
+    pub fn me_state(&self) -> VecX {
+        match &self.contact {
+            // Bilateral: s is the shifted state the rover keeps.
+            None => self.xi,
+            Some(_) => self.state() - self.me_b1() * self.u,
+        }
+    }
+
+    /// Model exchange: sets the continuous state (the contact state stays as it is).
+    pub fn set_me_state(&mut self, s: &VecX) {
+        if self.contact.is_none() {
+            self.xi = *s;
+            self.u_cp = self.u;
+            return;
+        }
+        let x = s + self.me_b1() * self.u;
+        self.set_physical(&x);
+    }
+
+    /// Puts the physical state x with the present inputs (no input step pending).
+    fn set_physical(&mut self, x: &VecX) {
+        self.xi = self.sys.shifted(x, &self.u);
+        self.u_cp = self.u;
+    }
+
+    /// Model exchange: the rate of the continuous state, s' = A x + B0 u + bias of the contact
+    /// state in force.
+    pub fn me_derivatives(&self) -> VecX {
+        match &self.contact {
+            // Bilateral: s' = A s + (A B1 + B0) u, the bare arithmetic.
+            None => self.sys.a * self.xi + self.sys.b * self.u,
+            Some(_) => {
+                let sys = self.system_now();
+                sys.a * self.state() + sys.b0 * self.u + sys.bias
+            }
+        }
+    }
+
+    /// Model exchange: d(s')/d(s) and d(s')/d(u) of the contact state in force (the exact
+    /// Jacobian: A, and A B1 + B0).
+    pub fn me_jacobian(&self) -> (super::system::MatX, super::system::MatXU) {
+        let sys = self.system_now();
+        (sys.a, sys.b)
+    }
+
+    /// Model exchange: the event indicators. Unilateral: [spring load, total load] of the
+    /// rear-left, rear-right and front supports (N), evaluated in the frozen contact state;
+    /// bilateral: constant 1 (no events).
+    pub fn event_indicators(&self) -> [f64; NZ] {
+        let mut z = [1.0; NZ];
+        if let Some(c) = &self.contact {
+            let (g, _) = c.switching(self.contact_mask(), &self.state(), &self.u, &self.ud);
+            for s in 0..NS {
+                z[2 * s] = g[s][0];
+                z[2 * s + 1] = g[s][1];
+            }
+        }
+        z
+    }
+
+    /// Model exchange, continuous-time mode: sets input i as a continuous signal (the state s
+    /// held, the contact state frozen).
+    pub fn me_set_input(&mut self, i: usize, value: f64) {
+        let s = self.me_state();
+        self.u[i] = value;
+        self.u_cp[i] = value;
+        self.set_me_state(&s);
+    }
+
+    /// Model exchange: sets the rate of input i (the ground rates), which only what is read
+    /// depends on; `frozen`: in continuous-time mode (the contact state stays).
+    pub fn me_set_input_rate(&mut self, i: usize, value: f64, frozen: bool) {
+        self.ud[i] = value;
+        self.ramp = super::any_slope(&self.ud);
+        if !frozen {
+            self.mask_end = None;
+        }
+    }
+
+    /// Model exchange, event mode: sets input i; a jump is an ideal step whose impulse is
+    /// passed on at [`Rover::me_event`], as at a communication point.
+    pub fn me_set_input_at_event(&mut self, i: usize, value: f64) {
+        self.u[i] = value;
+        self.mask_end = None;
+    }
+
+    /// Model exchange: freezes the contact state as the present state gives it (at the end of
+    /// initialisation and of every event).
+    pub fn me_freeze(&mut self) {
+        if let Some(c) = self.contact.clone() {
+            let x = self.settled(&c);
+            let mask = self.decide(&c, &x);
+            self.set_physical(&x);
+            self.mask_end = Some(mask);
+        } else {
+            // Bilateral: an input step at an event holds s = xi (the impulse B1 du).
+            self.u_cp = self.u;
+        }
+    }
+
+    /// Model exchange: the event update. Passes on the impulse of any input step since the
+    /// event began, then decides the contact state from the state's switching functions (a
+    /// function within rounding of zero is taken on the side its rate heads to: the importer
+    /// stops at the crossing it located, not past it). Returns whether the continuous state s
+    /// changed (an impulse, or a new contact state, whose s = x - B1 u differs).
+    pub fn me_event(&mut self) -> bool {
+        let before = self.me_state_held();
+        self.me_freeze();
+        before != self.me_state()
+    }
+
+    /// The continuous state as the importer holds it during an event: that of the last frozen
+    /// contact state with the inputs it last integrated.
+    pub fn me_state_held(&self) -> VecX {
+        let x = self.sys.physical(&self.xi, &self.u_cp);
+        let b1 = match (&self.contact, self.mask_end) {
+            (Some(c), Some(m)) => &c.system(m).b1,
+            (Some(c), None) => &c.system(c.mask(&x, &self.u_cp, &self.ud)).b1,
+            (None, _) => &self.sys.b1,
+        };
+        x - b1 * self.u_cp
+    }
+
+    /// The contact state of physical state x, a switching function within rounding of zero
+    /// taken on the side its rate heads to.
+    fn decide(&self, c: &contact::ContactModel, x: &VecX) -> u8 {
+        // The rates under the contact state the crossing happened in.
+        let before = self
+            .mask_end
+            .unwrap_or_else(|| c.mask(x, &self.u, &self.ud));
+        let (g, dg) = c.switching(before, x, &self.u, &self.ud);
+        let scale = self.sys.params().static_loads().iter().sum::<f64>().abs();
+        let tol = 1e-9 * scale.max(1e-300);
+        let mut mask = 0;
+        for (s, bit) in contact::BITS.iter().enumerate() {
+            let on = |f: usize| {
+                if g[s][f].abs() <= tol {
+                    dg[s][f] > 0.0
+                } else {
+                    g[s][f] > 0.0
+                }
+            };
+            if on(0) && on(1) {
+                mask |= bit;
+            }
+        }
+        mask
+    }
+
+    /// The input rates in force (model exchange: the ground rates as set).
+    pub fn me_input_rates(&self) -> &VecU {
+        &self.ud
+    }
+}
