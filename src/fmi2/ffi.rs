@@ -664,6 +664,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         let bytes = unsafe { slice(buf, size, "fmi2DeSerializeFMUstate", "serializedState") }?;
         let snap = Snapshot::<M>::deserialize(bytes)
             .map_err(|e| error(format!("fmi2DeSerializeFMUstate: {e}")))?;
+        h.inst.check_kind("fmi2DeSerializeFMUstate", &snap)?;
         // SAFETY: non-null pointer to the master's variable.
         let current = unsafe { *state };
         if !current.is_null() && h.states.contains(&(current as *mut Snapshot<M>)) {

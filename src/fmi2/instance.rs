@@ -1203,6 +1203,17 @@ impl<M: Model> Instance<M> {
         )))
     }
 
+    /// Refuses a state of the other interface.
+    pub fn check_kind(&self, function: &str, s: &Snapshot<M>) -> CallResult {
+        if s.kind != self.kind {
+            return Err(error(format!(
+                "{function}: the state was saved from a {:?} instance; this one is {:?}",
+                s.kind, self.kind
+            )));
+        }
+        Ok(())
+    }
+
     /// fmi2GetFMUstate: a copy of the instance's state.
     pub fn get_state(&self) -> Result<Snapshot<M>, Failure> {
         self.require("fmi2GetFMUstate", allowed::ANY)?;
@@ -1214,12 +1225,7 @@ impl<M: Model> Instance<M> {
     /// fmi2SetFMUstate: restores a copy (also out of the Error state).
     pub fn set_state(&mut self, s: &Snapshot<M>) -> CallResult {
         self.require("fmi2SetFMUstate", allowed::ANY)?;
-        if s.kind != self.kind {
-            return Err(error(format!(
-                "fmi2SetFMUstate: the state was saved from a {:?} instance; this one is {:?}",
-                s.kind, self.kind
-            )));
-        }
+        self.check_kind("fmi2SetFMUstate", s)?;
         self.now = s.clone();
         self.enter(s.state);
         self.earliest = s.time;
