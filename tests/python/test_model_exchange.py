@@ -1,0 +1,139 @@
+"""MarsRover.fmu as a model-exchange FMU in fmpy (CVode) against reference.py (scipy) and against
+the FMU's own exact co-simulation.
+
+CVode runs at a relative tolerance of 1e-10 with an absolute tolerance below the states' scale;
+the states then agree with the DOP853 reference (rtol 1e-12) to about 1e-8 of their peak, and the
+tests require 1e-6: the error is CVode's, which the tolerance controls (tighter settings approach
+the reference further), not the model's, which is the same linear system in both.
+
+fmpy sets the inputs of a model-exchange FMU at its output points and input events (not inside
+CVode's right-hand side), so inputs here are piecewise constant: held values with steps at given
+times, which fmpy turns into time events and sets in Event Mode (the dampers' impulse).
+"""
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import reference as ref  # noqa: E402
+
+THESIS_IC = {"y_0": 0.041 * 0.3048, "theta_x_0": 0.016, "theta_z_0": 0.0293}
+K_F = 4348.983075287496
+STATES = ["y", "theta_x", "theta_z", "y_dot", "theta_x_dot", "theta_z_dot"]
+FURTHER = ["y_ddot", "theta_z_ddot", "F_fl", "N_rl", "N_fr"]
+ME = dict(fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10)
+TOL = 1e-6
+
+SWITCHES = {"coupling": {"thesis": 1, "full": 2}, "front_mount": {"pinned": 1, "compliant": 2}}
+
+CASES = {
+    "thesis_release": dict(),
+    "full_coupling": dict(coupling="full"),
+    "appendix_b_compliant": dict(front_mount="compliant", k_2=2.0e4, c_2=200.0),
+    "appendix_c_kr_2kf": dict(k_r=2 * K_F),
+}
+
+
+def fmu_start(params: dict, ic: dict) -> dict:
+    out = dict(ic)
+    for k, v in params.items():
+        out[k] = SWITCHES[k][v] if k in SWITCHES else v
+    return out
+
+
+def peak_errors(got: dict, want: dict, names) -> dict:
+    return {n: float(np.max(np.abs(got[n] - want[n])) / max(np.max(np.abs(want[n])), 1e-12))
+            for n in names}
+
+
+def run_me(fmu, start, t_end, dt, output, inputs=None):
+    res = simulate_fmu(fmu, start_values=start, stop_time=t_end, output_interval=dt,
+                       output=output, input=inputs, **ME)
+    # At an event fmpy records the time twice (before and after): keep the rows after it.
+    t = res["time"]
+    keep = np.r_[t[1:] != t[:-1], True]
+    return {n: res[n][keep].astype(float) for n in ["time"] + output}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_cvode_matches_the_scipy_reference(fmu_path, name):
+    params = CASES[name]
+    q0 = (THESIS_IC["y_0"], THESIS_IC["theta_x_0"], THESIS_IC["theta_z_0"])
+    got = run_me(fmu_path, fmu_start(params, THESIS_IC), 2.0, 0.01, STATES + FURTHER)
+    want = ref.simulate(ref.default_params(**params), t_eval=got["time"], q0=q0)
+    errs = peak_errors(got, want, STATES + FURTHER)
+    print(name, {k: f"{v:.1e}" for k, v in errs.items()})
+    assert max(errs.values()) <= TOL, errs
+
+
+def test_an_input_step_is_an_event_with_the_dampers_impulse(fmu_path):
+    """A step under the rear pair at 0.5 s, given as an fmpy input table: fmpy makes it a time
+    event and sets the new value in Event Mode; the FMU passes the dampers' impulse, so the rates
+    jump as in the reference's ideal step."""
+    t0, dz = 0.5, (0.01, 0.008)
+    table = np.array([(0.0, 0.0, 0.0), (t0, 0.0, 0.0), (t0, *dz), (2.0, *dz)],
+                     dtype=[("time", float), ("z_rl", float), ("z_rr", float)])
+    got = run_me(fmu_path, {}, 2.0, 0.01, STATES + FURTHER, inputs=table)
+    before = ref.input_vector()
+    after = ref.input_vector(z_rl=dz[0], z_rr=dz[1])
+    want = ref.simulate(ref.default_params(), t_eval=got["time"],
+                        inputs=ref.step_input(t0, before, after))
+    errs = peak_errors(got, want, STATES + FURTHER)
+    print("rear pair step", {k: f"{v:.1e}" for k, v in errs.items()})
+    assert max(errs.values()) <= TOL, errs
+    # the jump itself: right after the step the pitch rate has moved by the impulse
+    i = int(np.searchsorted(got["time"], t0 + 0.01))
+    assert abs(got["theta_z_dot"][i] - want["theta_z_dot"][i]) <= TOL * np.max(
+        np.abs(want["theta_z_dot"]))
+
+
+def test_model_exchange_agrees_with_co_simulation(fmu_path):
+    """The same run in both interfaces of the archive: the exact co-simulation and CVode."""
+    start = fmu_start({"coupling": "full"}, THESIS_IC)
+    names = STATES + FURTHER
+    me = run_me(fmu_path, start, 2.0, 0.005, names)
+    cs = simulate_fmu(fmu_path, start_values=start, stop_time=2.0, output_interval=0.005,
+                      output=names, fmi_type="CoSimulation")
+    errs = peak_errors(me, {n: cs[n] for n in names}, names)
+    print("ME vs CS", {k: f"{v:.1e}" for k, v in errs.items()})
+    assert max(errs.values()) <= TOL, errs
+
+
+def test_unilateral_contact_events_match_the_reference(fmu_path):
+    """Mars gravity, released from 5 cm up: the supports leave and meet the ground (state
+    events located by CVode on the six switching functions); states, loads and contact flags
+    against reference.py's event-located solution."""
+    g_mars = 3.71
+    q0 = (0.05, 0.0, 0.0)
+    start = {"y_0": q0[0], "contact": 2, "g": g_mars}
+    names = STATES + ["N_rl", "N_fl"]
+    flags = ["contact_rl", "contact_f"]
+    res = simulate_fmu(fmu_path, start_values=start, stop_time=2.0, output_interval=0.001,
+                       output=names + flags, **ME)
+    t = res["time"]
+    keep = np.r_[t[1:] != t[:-1], True]
+    got = {n: res[n][keep].astype(float) for n in ["time"] + names + flags}
+    times = ref.communication_times(2.0, 0.001)
+    run = ref.simulate_contact(ref.default_params(g=g_mars), times, np.zeros((len(times), 7)),
+                               q0=q0)
+    want = run.outputs_at(got["time"])
+    assert len(run.switches) >= 4
+    # The states are continuous; the loads and flags jump at a switch (the damper's force
+    # enters or leaves), so they are compared away from the switch instants.
+    near = np.zeros(len(got["time"]), bool)
+    for ts, _, _ in run.switches:
+        near |= np.abs(got["time"] - ts) < 2e-3
+    away = {n: got[n][~near] for n in names}
+    errs = peak_errors(got, want, STATES)
+    errs.update(peak_errors(away, {n: np.asarray(want[n])[~near] for n in names}, names[6:]))
+    print("unilateral release", {k: f"{v:.1e}" for k, v in errs.items()},
+          "switches", len(run.switches))
+    assert max(errs.values()) <= TOL, errs
+    for f in flags:
+        bad = np.nonzero(~near & (got[f] != np.asarray(want[f], float)))[0]
+        assert bad.size == 0, f"{f} differs at t = {got['time'][bad][:5]}"
