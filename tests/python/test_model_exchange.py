@@ -137,3 +137,45 @@ def test_unilateral_contact_events_match_the_reference(fmu_path):
     for f in flags:
         bad = np.nonzero(~near & (got[f] != np.asarray(want[f], float)))[0]
         assert bad.size == 0, f"{f} differs at t = {got['time'][bad][:5]}"
+
+
+def test_both_interfaces_validate_and_are_declared(fmu_path, terrain_fmu_path):
+    from fmpy import read_model_description
+    from fmpy.validation import validate_fmu
+
+    for path, n_states, n_events in ((fmu_path, 7, 6), (terrain_fmu_path, 0, 0)):
+        assert validate_fmu(path) == [], path
+        md = read_model_description(path)
+        assert md.modelExchange is not None and md.coSimulation is not None
+        assert md.modelExchange.modelIdentifier == md.coSimulation.modelIdentifier
+        assert len(md.derivatives) == n_states
+        assert md.numberOfEventIndicators == n_events
+
+
+def test_the_terrain_in_model_exchange_has_time_events_at_its_step(terrain_fmu_path):
+    """The step reaches the front axle at (feature_start - x_start) / speed and the rear one a
+    wheelbase later: fmpy stops at each (time events), recording the value before and after."""
+    height, start, speed = 0.02, 0.5, 1.0
+    res = simulate_fmu(terrain_fmu_path, fmi_type="ModelExchange", stop_time=3.0,
+                       output_interval=0.1, output=["z_fl", "z_rl", "wheelbase"],
+                       start_values={"profile": 2, "height": height, "feature_start": start,
+                                     "speed": speed})
+    t = res["time"]
+    wheelbase = float(res["wheelbase"][0])
+    for name, t_e in (("z_fl", start / speed), ("z_rl", (start + wheelbase) / speed)):
+        at = np.nonzero(t == t_e)[0]
+        assert len(at) >= 2, f"no event recorded for {name} at {t_e}: {t[:40]}"
+        assert res[name][at[0]] == 0.0 and res[name][at[-1]] == height, res[name][at]
+        assert np.all(res[name][t < t_e] == 0.0) and np.all(res[name][t > t_e] == height)
+
+
+def test_the_terrain_bump_in_model_exchange_follows_its_formula(terrain_fmu_path):
+    height, length, start = 0.02, 0.3, 0.5
+    res = simulate_fmu(terrain_fmu_path, fmi_type="ModelExchange", stop_time=1.5,
+                       output_interval=0.01, output=["z_fl"],
+                       start_values={"profile": 3, "height": height, "length": length,
+                                     "feature_start": start})
+    s = res["time"] - start
+    want = np.where((s >= 0) & (s <= length), height * np.sin(np.pi * np.clip(s, 0, length)
+                                                               / length), 0.0)
+    assert np.max(np.abs(res["z_fl"] - want)) <= 1e-15

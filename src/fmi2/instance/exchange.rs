@@ -44,6 +44,16 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// Before the end of initialisation the model is built on a read; afterwards it exists, and
+    /// the states' calls need none of the outputs a read prepares (a right-hand side costs the
+    /// arithmetic of the derivatives alone).
+    fn built(&mut self, function: &str) -> CallResult {
+        if self.state == State::InitializationMode {
+            self.prepare_read(function)?;
+        }
+        Ok(())
+    }
+
     /// fmi2EnterEventMode.
     pub fn enter_event_mode(&mut self) -> CallResult {
         self.me_call("fmi2EnterEventMode", allowed::EVENT_OR_CONTINUOUS)?;
@@ -127,7 +137,7 @@ impl<M: Model> Instance<M> {
         let function = "fmi2GetContinuousStates";
         self.me_call(function, allowed::STATES)?;
         Self::count(function, "nx", out.len(), self.states.len())?;
-        self.prepare_read(function)?;
+        self.built(function)?;
         self.now.model.continuous_states(out);
         Ok(())
     }
@@ -137,7 +147,6 @@ impl<M: Model> Instance<M> {
         let function = "fmi2GetDerivatives";
         self.me_call(function, allowed::DERIVATIVES)?;
         Self::count(function, "nx", out.len(), self.states.len())?;
-        self.prepare_read(function)?;
         self.now
             .model
             .derivatives(out)
@@ -149,7 +158,7 @@ impl<M: Model> Instance<M> {
         let function = "fmi2GetEventIndicators";
         self.me_call(function, allowed::STATES)?;
         Self::count(function, "ni", out.len(), M::event_indicator_count())?;
-        self.prepare_read(function)?;
+        self.built(function)?;
         self.now
             .model
             .event_indicators(out)
