@@ -179,3 +179,88 @@ def test_the_terrain_bump_in_model_exchange_follows_its_formula(terrain_fmu_path
     want = np.where((s >= 0) & (s <= length), height * np.sin(np.pi * np.clip(s, 0, length)
                                                                / length), 0.0)
     assert np.max(np.abs(res["z_fl"] - want)) <= 1e-15
+
+
+class _NoInput:
+    """CVodeSolver's input hook: the master below sets the inputs itself, in set_time."""
+
+    def apply(self, time, continuous=True, discrete=True, after_event=False):
+        pass
+
+
+def own_cvode_master(fmu_path, start, inputs, u_of_t, t_out, output, rtol=1e-10):
+    """A model-exchange master on fmpy's CVode that sets the continuous inputs inside the
+    right-hand side (at every time CVode evaluates), which fmpy's simulate_fmu does not."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Model
+    from fmpy.sundials import CVodeSolver
+
+    md = read_model_description(fmu_path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(fmu_path),
+                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="own")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    for name, value in start.items():
+        if isinstance(value, int):
+            fmu.setInteger([vr[name]], [value])
+        else:
+            fmu.setReal([vr[name]], [float(value)])
+    in_vrs = [vr[n] for n in inputs]
+    fmu.setReal(in_vrs, list(u_of_t(0.0)))
+    fmu.exitInitializationMode()
+    while fmu.newDiscreteStates()[0]:
+        pass
+    fmu.enterContinuousTimeMode()
+
+    def set_time(t):
+        fmu.setTime(t)
+        fmu.setReal(in_vrs, list(u_of_t(t)))
+
+    nx, nz = len(md.derivatives), md.numberOfEventIndicators
+    solver = CVodeSolver(nx=nx, nz=nz, get_x=fmu.getContinuousStates,
+                         set_x=fmu.setContinuousStates, get_dx=fmu.getDerivatives,
+                         get_z=fmu.getEventIndicators,
+                         get_nominals=fmu.getNominalsOfContinuousStates, set_time=set_time,
+                         input=_NoInput(), startTime=0.0, maxStep=0.01, relativeTolerance=rtol,
+                         maxNumSteps=100000)
+    out = {n: [] for n in output}
+    t = 0.0
+    for t_next in t_out:
+        if t_next > t:
+            event, _, t = solver.step(t, t_next)
+            assert not event, "no events in this run"
+        set_time(t)
+        for n, v in zip(output, fmu.getReal([vr[n] for n in output])):
+            out[n].append(v)
+    fmu.terminate()
+    fmu.freeInstance()
+    return {n: np.asarray(v) for n, v in out.items()}
+
+
+def test_continuous_inputs_inside_the_right_hand_side(fmu_path):
+    """A 3 Hz sine road under the front wheels: with the inputs set inside CVode's right-hand
+    side (own master) the states match the reference to CVode's tolerance. (fmpy's own
+    simulate_fmu, given the sine as an input table, sets the interpolated inputs in its root
+    function and at output points, not in the right-hand side: CVode then integrates an input
+    that changes between its own evaluations and stops with "mxstep steps taken" at 0.7 ms with
+    fmpy 0.3.x. Piecewise-constant inputs with steps work there, see above.)"""
+    amp, f = 0.005, 3.0
+    w = 2 * math.pi * f
+
+    def u_of_t(t):
+        return (amp * math.sin(w * t), amp * math.sin(w * t))
+
+    def u(t):
+        return ref.input_vector(z_fl=amp * math.sin(w * t), z_fr=amp * math.sin(w * t))
+
+    def ud(t):
+        return ref.input_vector(z_fl=amp * w * math.cos(w * t), z_fr=amp * w * math.cos(w * t))
+
+    t_out = np.arange(0.0, 2.0 + 1e-9, 0.001)
+    want = ref.simulate(ref.default_params(), t_eval=t_out, inputs=ref.smooth_input(u, ud))
+    own = own_cvode_master(fmu_path, {}, ["z_fl", "z_fr"], u_of_t, t_out, STATES)
+    own_err = peak_errors(own, want, STATES)
+    print("own master", {k: f"{v:.1e}" for k, v in own_err.items()})
+    assert max(own_err.values()) <= TOL, own_err
