@@ -17,6 +17,8 @@ sampled on a 1 ms grid.
             Rust code) with RK45 and LSODA (and DOP853) at rtol = 1e-9, atol = 1e-12, and at
             rtol = 1e-13, atol = 1e-16 (near the FMU's accuracy), dense_output=True, evaluated
             on the same 1 ms grid (the evaluation is timed too).
+  * fmpy ME: the same archive as a model-exchange FMU, fmpy's CVode (BDF) at rtol 1e-6 and
+            1e-10, the outputs on the same 1 ms grid.
   * exact:  x(t_k) = expm(A t_k) x0 with scipy.linalg.expm on every grid point.
 
 Error: max over the grid and the six states of |x - x_exact| / max_t |x_exact| (per state).
@@ -227,6 +229,20 @@ def main() -> int:
         rows.append(("fmpy, first call (unzip+validate+load)", [t_cold],
                      rel_error(x_cold[:n], exact), ""))
 
+        # The same archive as a model-exchange FMU: fmpy's CVode on the FMU's equations.
+        for rtol in (1e-6, 1e-10):
+            def run_me(rtol=rtol):
+                return simulate_fmu(tmp, model_description=md, validate=False, stop_time=stop,
+                                    output_interval=H, start_values=THESIS_IC, output=STATES,
+                                    fmi_type="ModelExchange", solver="CVode",
+                                    relative_tolerance=rtol)
+
+            res, ts = timed(run_me, runs)
+            keep = np.r_[res["time"][1:] != res["time"][:-1], True]
+            xm = np.column_stack([res[s][keep] for s in STATES])
+            rows.append((f"fmpy model exchange, CVode rtol {rtol:g}", ts,
+                         rel_error(xm[:n], exact), "the importer's solver, outputs every 1 ms"))
+
         # The floor of stepping from Python: fmpy's FMU2Slave, doStep + getReal(6) per step.
         from fmpy.fmi2 import FMU2Slave
 
@@ -322,10 +338,15 @@ def main() -> int:
         print(f"{'':42} {'time, ms: min   median      max':>30}  {'rel. error':>10}  note")
         for name, ts, err, note in rows:
             print(f"{name:42} {spread(ts):>30}  {err:10.2e}  {note}")
-        f_med = statistics.median(rows[0][1])
-        s_med = statistics.median(rows[2][1])
-        c_med = statistics.median(rows[3][1])
-        for name, ts, _, _ in rows[4:10]:
+        def median_of(prefix):
+            return statistics.median(next(r[1] for r in rows if r[0].startswith(prefix)))
+
+        f_med = median_of("fmpy simulate_fmu")
+        s_med = median_of("fmpy FMU2Slave loop")
+        c_med = median_of("same library")
+        for name, ts, _, _ in rows:
+            if not (name.startswith("solve_ivp") or name.startswith("fmpy model exchange")):
+                continue
             r = statistics.median(ts)
             print(f"  {name}: {r / f_med:5.2f}x the time of simulate_fmu, "
                   f"{r / s_med:5.2f}x the FMU2Slave loop, {r / c_med:5.2f}x the direct calls")
