@@ -149,6 +149,11 @@ struct Api {
     serialized_fmu_state_size: unsafe extern "C" fn(C, C, *mut usize) -> c_int,
     serialize_fmu_state: unsafe extern "C" fn(C, C, *mut u8, usize) -> c_int,
     deserialize_fmu_state: unsafe extern "C" fn(C, *const u8, usize, *mut C) -> c_int,
+    new_discrete_states: unsafe extern "C" fn(C, *mut host::EventInfo) -> c_int,
+    enter_continuous_time_mode: unsafe extern "C" fn(C) -> c_int,
+    set_time: unsafe extern "C" fn(C, f64) -> c_int,
+    set_continuous_states: unsafe extern "C" fn(C, *const f64, usize) -> c_int,
+    get_derivatives: unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
 }
 
 impl Api {
@@ -170,6 +175,11 @@ impl Api {
             serialized_fmu_state_size: f.serialized_fmu_state_size,
             serialize_fmu_state: f.serialize_fmu_state,
             deserialize_fmu_state: f.deserialize_fmu_state,
+            new_discrete_states: f.new_discrete_states,
+            enter_continuous_time_mode: f.enter_continuous_time_mode,
+            set_time: f.set_time,
+            set_continuous_states: f.set_continuous_states,
+            get_derivatives: f.get_derivatives,
         }
     }
 }
@@ -217,6 +227,11 @@ mod linked {
         fn fmi2SerializedFMUstateSize(c: C, s: C, size: *mut usize) -> c_int;
         fn fmi2SerializeFMUstate(c: C, s: C, buf: *mut u8, size: usize) -> c_int;
         fn fmi2DeSerializeFMUstate(c: C, buf: *const u8, size: usize, s: *mut C) -> c_int;
+        fn fmi2NewDiscreteStates(c: C, e: *mut host::EventInfo) -> c_int;
+        fn fmi2EnterContinuousTimeMode(c: C) -> c_int;
+        fn fmi2SetTime(c: C, t: f64) -> c_int;
+        fn fmi2SetContinuousStates(c: C, x: *const f64, n: usize) -> c_int;
+        fn fmi2GetDerivatives(c: C, dx: *mut f64, n: usize) -> c_int;
     }
 
     pub fn api() -> Api {
@@ -237,6 +252,11 @@ mod linked {
             serialized_fmu_state_size: fmi2SerializedFMUstateSize,
             serialize_fmu_state: fmi2SerializeFMUstate,
             deserialize_fmu_state: fmi2DeSerializeFMUstate,
+            new_discrete_states: fmi2NewDiscreteStates,
+            enter_continuous_time_mode: fmi2EnterContinuousTimeMode,
+            set_time: fmi2SetTime,
+            set_continuous_states: fmi2SetContinuousStates,
+            get_derivatives: fmi2GetDerivatives,
         }
     }
 }
@@ -357,10 +377,31 @@ impl Target {
     }
 
     fn instantiate(&self) -> C {
+        self.instantiate_as(1)
+    }
+
+    /// A model-exchange instance in Continuous-Time Mode at t = 0, thesis initial conditions.
+    fn ready_me(&self) -> C {
+        let c = self.instantiate_as(0);
+        let a = &self.api;
+        let ic = THESIS_IC.map(|(_, v)| v);
+        let mut e = host::EventInfo::default();
+        unsafe {
+            ok((a.set_real)(c, self.vr_ic.as_ptr(), 3, ic.as_ptr()), "ic");
+            ok((a.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0), "setup");
+            ok((a.enter_initialization_mode)(c), "enter");
+            ok((a.exit_initialization_mode)(c), "exit");
+            ok((a.new_discrete_states)(c, &mut e), "event update");
+            ok((a.enter_continuous_time_mode)(c), "continuous");
+        }
+        c
+    }
+
+    fn instantiate_as(&self, fmu_type: c_int) -> C {
         let c = unsafe {
             (self.api.instantiate)(
                 self.name.as_ptr(),
-                1,
+                fmu_type,
                 self.guid.as_ptr(),
                 self.res.as_ptr(),
                 &*self.cb,
@@ -1334,7 +1375,7 @@ fn switches_per_step(k: usize) -> f64 {
     r.switches() as f64 / k as f64
 }
 
-const SCENARIOS: [(&str, &str); 16] = [
+const SCENARIOS: [(&str, &str); 18] = [
     ("bare_held", "bare update, held inputs (the held limit)"),
     ("bare", "bare update, ramp inputs (the ramp limit)"),
     ("rover", "Rover::step, fixed h (model, no FMI layer)"),
@@ -1350,6 +1391,14 @@ const SCENARIOS: [(&str, &str); 16] = [
         "fmi2DoStep, unilateral, Mars, wheel in and out of a hole",
     ),
     ("cycle", "SetReal(4) + DoStep + GetReal(18)"),
+    (
+        "bare_rhs",
+        "bare right-hand side A x + B u, x += dt x' (the ME limit)",
+    ),
+    (
+        "me_rhs",
+        "model exchange: SetTime + SetContinuousStates + GetDerivatives, x += dt x'",
+    ),
     ("lifecycle", "instantiate+setup+init+free"),
     ("getset", "GetFMUstate (into a state) + SetFMUstate"),
     ("serialize", "SerializedFMUstateSize + Serialize"),
@@ -1410,6 +1459,64 @@ fn one(t: &Target, name: &str, k: usize) {
                 }
                 i.step(H);
             }
+        }
+        "bare_rhs" => {
+            // The same arithmetic as the FMU's bilateral right-hand side, s' = A s + B u with
+            // B = B0 + A B1, over plain column arrays; the sum x += dt x' keeps it on a chain.
+            let sys = System::new(&Params::default());
+            let (mut a_t, mut b_t) = ([[0.0; NX]; NX], [[0.0; NX]; NU]);
+            for i in 0..NX {
+                for j in 0..NX {
+                    a_t[j][i] = sys.a[(i, j)];
+                }
+                for j in 0..NU {
+                    b_t[j][i] = sys.b[(i, j)];
+                }
+            }
+            let (a_t, b_t) = black_box((a_t, b_t));
+            let mut u = [0.0; NU];
+            u[..4].copy_from_slice(&WHEELS);
+            let u = black_box(u);
+            let mut x = [0.0; NX];
+            x[..3].copy_from_slice(&THESIS_IC.map(|(_, v)| v));
+            for _ in 0..k {
+                let mut dx = [0.0; NX];
+                for j in 0..NX {
+                    for i in 0..NX {
+                        dx[i] += a_t[j][i] * x[j];
+                    }
+                }
+                for j in 0..NU {
+                    for i in 0..NX {
+                        dx[i] += b_t[j][i] * u[j];
+                    }
+                }
+                for i in 0..NX {
+                    x[i] += 1e-4 * dx[i];
+                }
+            }
+            black_box(x);
+        }
+        "me_rhs" => {
+            let c = t.ready_me();
+            let mut x = [0.0; NX];
+            let mut dx = [0.0; NX];
+            x[..3].copy_from_slice(&THESIS_IC.map(|(_, v)| v));
+            let mut time = 0.0;
+            for _ in 0..k {
+                unsafe {
+                    let s1 = (a.set_time)(c, time);
+                    let s2 = (a.set_continuous_states)(c, x.as_ptr(), NX);
+                    let s3 = (a.get_derivatives)(c, dx.as_mut_ptr(), NX);
+                    black_box((s1, s2, s3));
+                }
+                for i in 0..NX {
+                    x[i] += 1e-4 * dx[i];
+                }
+                time += 1e-4;
+            }
+            black_box(x);
+            unsafe { (a.free_instance)(c) };
         }
         "cycle" => {
             let wheels = wheel_table();

@@ -824,16 +824,23 @@ impl Model for RoverFmu {
         }
     }
 
+    #[inline]
     fn set_continuous_states(&mut self, x: &[f64]) {
         if let Some(r) = self.rover.as_mut() {
-            r.set_me_state(&VecX::from_column_slice(x));
+            r.set_me_state_from(x);
             self.out_valid = false;
         }
     }
 
+    #[inline]
     fn derivatives(&mut self, out: &mut [f64]) -> Result<(), String> {
-        out.copy_from_slice(self.rover()?.me_derivatives().as_slice());
-        Ok(())
+        match &self.rover {
+            Some(r) => {
+                r.me_derivatives_into(out);
+                Ok(())
+            }
+            None => Err(refused("the model is not initialised")),
+        }
     }
 
     fn event_indicators(&mut self, out: &mut [f64]) -> Result<(), String> {

@@ -95,6 +95,17 @@ unsafe fn c_str<'a>(p: fmi2String) -> Option<Result<&'a str, std::str::Utf8Error
     }
 }
 
+/// The refusal of an array argument (out of line: the usual call carries none of it).
+#[cold]
+#[inline(never)]
+fn bad_array(function: &str, what: &str, n: usize, null: bool) -> Failure {
+    if null {
+        error(format!("{function}: {what} is NULL with n = {n}"))
+    } else {
+        error(format!("{function}: n = {n} is not a valid array length"))
+    }
+}
+
 /// A checked input array: NULL is fine only when n = 0.
 unsafe fn slice<'a, T>(
     p: *const T,
@@ -105,13 +116,8 @@ unsafe fn slice<'a, T>(
     if n == 0 {
         return Ok(&[]);
     }
-    if p.is_null() {
-        return Err(error(format!("{function}: {what} is NULL with n = {n}")));
-    }
-    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(error(format!(
-            "{function}: n = {n} is not a valid array length"
-        )));
+    if p.is_null() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(bad_array(function, what, n, p.is_null()));
     }
     // SAFETY: non-null, length checked; the FMI contract gives n readable elements.
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
@@ -127,13 +133,8 @@ unsafe fn slice_mut<'a, T>(
     if n == 0 {
         return Ok(&mut []);
     }
-    if p.is_null() {
-        return Err(error(format!("{function}: {what} is NULL with n = {n}")));
-    }
-    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(error(format!(
-            "{function}: n = {n} is not a valid array length"
-        )));
+    if p.is_null() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(bad_array(function, what, n, p.is_null()));
     }
     // SAFETY: non-null, length checked; the FMI contract gives n writable elements.
     Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })

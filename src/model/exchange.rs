@@ -40,12 +40,18 @@ impl Rover {
 
     /// Model exchange: sets the continuous state (the contact state stays as it is).
     pub fn set_me_state(&mut self, s: &VecX) {
+        self.set_me_state_from(s.as_slice());
+    }
+
+    /// [`Rover::set_me_state`] from a slice of 7.
+    #[inline]
+    pub fn set_me_state_from(&mut self, s: &[f64]) {
         if self.contact.is_none() {
-            self.xi = *s;
+            self.xi.as_mut_slice().copy_from_slice(s);
             self.u_cp = self.u;
             return;
         }
-        let x = s + self.me_b1() * self.u;
+        let x = VecX::from_column_slice(s) + self.me_b1() * self.u;
         self.set_physical(&x);
     }
 
@@ -58,12 +64,21 @@ impl Rover {
     /// Model exchange: the rate of the continuous state, s' = A x + B0 u + bias of the contact
     /// state in force.
     pub fn me_derivatives(&self) -> VecX {
+        let mut out = VecX::zeros();
+        self.me_derivatives_into(out.as_mut_slice());
+        out
+    }
+
+    /// [`Rover::me_derivatives`] into a slice of 7.
+    #[inline]
+    pub fn me_derivatives_into(&self, out: &mut [f64]) {
         match &self.contact {
-            // Bilateral: s' = A s + (A B1 + B0) u, the bare arithmetic.
-            None => self.sys.a * self.xi + self.sys.b * self.u,
+            // Bilateral: s' = A s + (A B1 + B0) u, one column product.
+            None => self.sys.shifted_rate(&self.xi, &self.u, out),
             Some(_) => {
                 let sys = self.system_now();
-                sys.a * self.state() + sys.b0 * self.u + sys.bias
+                let s = self.me_state();
+                sys.shifted_rate(&s, &self.u, out)
             }
         }
     }

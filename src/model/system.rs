@@ -170,6 +170,9 @@ pub struct System {
     // The output-by-input map of the shifted state, cx B1 + du (y = cx xi + fu u + dd u' +
     // y0, as x = xi + B1 u), by columns.
     fu: [[f64; NY]; NU],
+    // The shifted state's rate s' = A s + B u + bias by columns [A | B]: model exchange's
+    // right-hand side.
+    rhs: [[f64; NX]; NX + NU],
     /// How the physical initial state moves with the inputs set before it (the compliant
     /// pin's static balance).
     pub x0u: MatXU,
@@ -344,6 +347,13 @@ impl System {
             }
         }
         let f = out.cx * b1 + out.du;
+        let mut rhs = [[0.0; NX]; NX + NU];
+        for j in 0..NX {
+            rhs[j][..NX].copy_from_slice(a.column(j).as_slice());
+        }
+        for j in 0..NU {
+            rhs[NX + j][..NX].copy_from_slice(b.column(j).as_slice());
+        }
         System {
             a,
             b0,
@@ -354,6 +364,7 @@ impl System {
             input_bias,
             state_offset,
             fu: f.data.0,
+            rhs,
             out,
             x0u,
             p: p.clone(),
@@ -518,6 +529,26 @@ impl System {
             axpy(&mut y, &m.dd.data.0, &ud.data.0[0]);
         }
         Outputs::from_vector(&VecY::from_column_slice(&y))
+    }
+
+    /// The rate of the shifted state, s' = A s + (B0 + A B1) u + bias, into `out` (7 values):
+    /// one column product over [A | B].
+    #[inline]
+    #[allow(clippy::needless_range_loop)]
+    pub fn shifted_rate(&self, xi: &VecX, u: &VecU, out: &mut [f64]) {
+        let (x, u) = (&xi.data.0[0], &u.data.0[0]);
+        let mut acc = self.bias.data.0[0];
+        for j in 0..NX {
+            for i in 0..NX {
+                acc[i] += self.rhs[j][i] * x[j];
+            }
+        }
+        for j in 0..NU {
+            for i in 0..NX {
+                acc[i] += self.rhs[NX + j][i] * u[j];
+            }
+        }
+        out[..NX].copy_from_slice(&acc);
     }
 
     /// All outputs from the physical state x, the inputs u and their slopes ud.

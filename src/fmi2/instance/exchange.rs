@@ -35,13 +35,21 @@ impl<M: Model> Instance<M> {
     }
 
     /// Checks an array length against the model's count.
+    #[inline(always)]
     fn count(function: &str, what: &str, n: usize, expected: usize) -> CallResult {
         if n != expected {
-            return Err(error(format!(
-                "{function}: {what} = {n}, but the model has {expected}"
-            )));
+            return Err(Self::miscount(function, what, n, expected));
         }
         Ok(())
+    }
+
+    // Out of line: the usual call carries none of the message.
+    #[cold]
+    #[inline(never)]
+    fn miscount(function: &str, what: &str, n: usize, expected: usize) -> Failure {
+        error(format!(
+            "{function}: {what} = {n}, but the model has {expected}"
+        ))
     }
 
     /// Before the end of initialisation the model is built on a read; afterwards it exists, and
@@ -120,16 +128,30 @@ impl<M: Model> Instance<M> {
         let function = "fmi2SetContinuousStates";
         self.me_call(function, allowed::CONTINUOUS)?;
         Self::count(function, "nx", x.len(), self.states.len())?;
-        let vars = M::variables();
-        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-            return Err(error(format!(
-                "{function}: x[{i}] ('{}') = {} is not finite",
-                vars[self.states[i].0].name,
-                Num(x[i])
-            )));
+        // One test for all: a sum is finite only if every term is (finite states near 1e308,
+        // whose sum overflows, are refused too).
+        if !x.iter().sum::<f64>().is_finite() {
+            return Err(self.not_finite(function, x));
         }
         self.now.model.set_continuous_states(x);
         Ok(())
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn not_finite(&self, function: &str, x: &[f64]) -> Failure {
+        let vars = M::variables();
+        let i = x.iter().position(|v| !v.is_finite()).unwrap_or(0);
+        error(format!(
+            "{function}: x[{i}] ('{}') = {} is not finite{}",
+            vars[self.states[i].0].name,
+            Num(x[i]),
+            if x[i].is_finite() {
+                " (the states' sum overflows)"
+            } else {
+                ""
+            }
+        ))
     }
 
     /// fmi2GetContinuousStates.
