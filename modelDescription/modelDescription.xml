@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{51299e3c-396f-92ca-594a-c9559896a1eb}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{066322a2-0dbd-8676-97fa-2e5d590b426f}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MarsRover" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -260,61 +260,73 @@
     <ScalarVariable name="contact_f" valueReference="60" description="True while the front pair is on the ground (always true when bilateral)" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
+    <ScalarVariable name="zdot_rl" valueReference="61" description="Ground rate under the rear-left wheel: the slope of z_rl over the coming step (as fmi2SetRealInputDerivatives of z_rl); it acts on the accelerations, wheel forces and contact switching, never on the motion's states" causality="input" variability="continuous">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="zdot_rr" valueReference="62" description="Ground rate under the rear-right wheel: the slope of z_rr over the coming step (as fmi2SetRealInputDerivatives of z_rr); it acts on the accelerations, wheel forces and contact switching, never on the motion's states" causality="input" variability="continuous">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="zdot_fl" valueReference="63" description="Ground rate under the front-left wheel: the slope of z_fl over the coming step (as fmi2SetRealInputDerivatives of z_fl); it acts on the accelerations, wheel forces and contact switching, never on the motion's states" causality="input" variability="continuous">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="zdot_fr" valueReference="64" description="Ground rate under the front-right wheel: the slope of z_fr over the coming step (as fmi2SetRealInputDerivatives of z_fr); it acts on the accelerations, wheel forces and contact switching, never on the motion's states" causality="input" variability="continuous">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="33" dependencies="" dependenciesKind=""/>
       <Unknown index="34" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="35" dependencies="26 27 28 29 30" dependenciesKind="tunable tunable tunable tunable fixed"/>
+      <Unknown index="35" dependencies="26 27 28 29 30 62 63 64 65" dependenciesKind="tunable tunable tunable tunable fixed tunable tunable tunable tunable"/>
       <Unknown index="36" dependencies="" dependenciesKind=""/>
       <Unknown index="37" dependencies="26 27" dependenciesKind="tunable tunable"/>
-      <Unknown index="38" dependencies="26 27 28 29 31" dependenciesKind="tunable tunable tunable tunable fixed"/>
+      <Unknown index="38" dependencies="26 27 28 29 31 62 63" dependenciesKind="tunable tunable tunable tunable fixed tunable tunable"/>
       <Unknown index="39" dependencies="" dependenciesKind=""/>
       <Unknown index="40" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="41" dependencies="26 27 28 29 32" dependenciesKind="tunable tunable tunable tunable fixed"/>
+      <Unknown index="41" dependencies="26 27 28 29 32 62 63 64 65" dependenciesKind="tunable tunable tunable tunable fixed tunable tunable tunable tunable"/>
       <Unknown index="42" dependencies="28 29" dependenciesKind="tunable tunable"/>
-      <Unknown index="43" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="44" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="45" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="46" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="47" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="48" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="49" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="50" dependencies="26 27 28 29" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="51" dependencies="26 27 28 29" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="59" dependencies="26 27 28 29" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="60" dependencies="26 27 28 29" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="61" dependencies="26 27 28 29" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="43" dependencies="26 27 28 29 62" dependenciesKind="tunable tunable tunable tunable tunable"/>
+      <Unknown index="44" dependencies="26 27 28 29 63" dependenciesKind="tunable tunable tunable tunable tunable"/>
+      <Unknown index="45" dependencies="26 27 28 29 64 65" dependenciesKind="tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="46" dependencies="26 27 28 29 64 65" dependenciesKind="tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="47" dependencies="26 27 28 29 62" dependenciesKind="tunable tunable tunable tunable tunable"/>
+      <Unknown index="48" dependencies="26 27 28 29 63" dependenciesKind="tunable tunable tunable tunable tunable"/>
+      <Unknown index="49" dependencies="26 27 28 29 64 65" dependenciesKind="tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="50" dependencies="26 27 28 29 64 65" dependenciesKind="tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="51" dependencies="26 27 28 29 62 63 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="59" dependencies="26 27 28 29 62" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="60" dependencies="26 27 28 29 63" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="61" dependencies="26 27 28 29 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="33" dependencies="20" dependenciesKind="constant"/>
       <Unknown index="34" dependencies="23" dependenciesKind="constant"/>
-      <Unknown index="35" dependencies="1 4 5 6 7 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="35" dependencies="1 4 5 6 7 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30 62 63 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="36" dependencies="21" dependenciesKind="constant"/>
       <Unknown index="37" dependencies="24" dependenciesKind="constant"/>
-      <Unknown index="38" dependencies="1 2 4 6 7 8 9 10 12 17 20 21 22 23 24 25 26 27 31" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="38" dependencies="1 2 4 6 7 8 9 10 12 17 20 21 22 23 24 25 26 27 31 62 63" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="39" dependencies="22" dependenciesKind="constant"/>
       <Unknown index="40" dependencies="25" dependenciesKind="constant"/>
-      <Unknown index="41" dependencies="1 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 20 21 22 23 24 25 26 27 28 29 32" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="41" dependencies="1 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 20 21 22 23 24 25 26 27 28 29 32 62 63 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="42" dependencies="5 11 14 16 20 22 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="43" dependencies="4 7 10 12 20 21 22 23 24 25 26" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="44" dependencies="4 6 10 12 20 21 22 23 24 25 27" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="45" dependencies="5 11 13 14 15 16 20 22 23 25 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="46" dependencies="5 11 13 14 15 16 20 22 23 25 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="47" dependencies="1 4 5 6 7 9 10 12 20 21 22 23 24 25 26" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="48" dependencies="1 4 5 6 7 9 10 12 20 21 22 23 24 25 27" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="49" dependencies="1 4 5 9 11 13 14 15 16 20 22 23 25 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="50" dependencies="1 4 5 9 11 13 14 15 16 20 22 23 25 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="51" dependencies="1 4 5 6 7 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="43" dependencies="4 7 10 12 20 21 22 23 24 25 26 62" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="44" dependencies="4 6 10 12 20 21 22 23 24 25 27 63" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="45" dependencies="5 11 13 14 15 16 20 22 23 25 28 29 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="46" dependencies="5 11 13 14 15 16 20 22 23 25 28 29 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="47" dependencies="1 4 5 6 7 9 10 12 20 21 22 23 24 25 26 62" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="48" dependencies="1 4 5 6 7 9 10 12 20 21 22 23 24 25 27 63" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="49" dependencies="1 4 5 9 11 13 14 15 16 20 22 23 25 28 29 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="50" dependencies="1 4 5 9 11 13 14 15 16 20 22 23 25 28 29 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="51" dependencies="1 4 5 6 7 9 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 62 63 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="52" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="53" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="54" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="55" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="56" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="57" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="59" dependencies="1 4 5 6 7 9 10 12 20 21 22 23 24 25 26" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="60" dependencies="1 4 5 6 7 9 10 12 20 21 22 23 24 25 27" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="61" dependencies="1 4 5 9 11 13 14 15 16 20 22 23 25 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="59" dependencies="1 4 5 6 7 9 10 12 20 21 22 23 24 25 26 62" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="60" dependencies="1 4 5 6 7 9 10 12 20 21 22 23 24 25 27 63" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="61" dependencies="1 4 5 9 11 13 14 15 16 20 22 23 25 28 29 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -91,6 +91,29 @@ impl RoverFmu {
         }
     }
 
+    /// The slope of input i in force: what the next step uses (before initialisation, the
+    /// slope staged for the first step).
+    fn slope(&self, i: usize) -> f64 {
+        match (&self.rover, self.initialized) {
+            (Some(r), true) => r.input_slopes()[i],
+            _ => self.staged_ud[i],
+        }
+    }
+
+    /// Sets the slope of input i over the coming step: fmi2SetRealInputDerivatives and the
+    /// ground rates zdot_* both come here, so whichever was given last holds.
+    fn set_slope(&mut self, i: usize, v: f64) {
+        if self.initialized {
+            if let Some(r) = self.rover.as_mut() {
+                r.set_input_slope(i, v);
+            }
+            self.out_valid = false;
+        } else {
+            self.staged_ud[i] = v;
+            self.stale = true;
+        }
+    }
+
     fn set_input(&mut self, i: usize, v: f64) {
         if self.initialized {
             if let Some(r) = self.rover.as_mut() {
@@ -384,6 +407,23 @@ macro_rules! input {
     };
 }
 
+macro_rules! ground_rate {
+    ($vr:expr, $name:literal, $i:expr, $desc:literal) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            causality: Input,
+            variability: Continuous,
+            initial: Exact,
+            unit: Some("m/s"),
+            display_unit: None,
+            description: $desc,
+            access: Access::Real(|m| m.slope($i), Some(|m, v| m.set_slope($i, v))),
+            depends_like: &[],
+        }
+    };
+}
+
 macro_rules! output {
     ($vr:expr, $name:literal, $unit:literal, |$o:ident| $e:expr, $desc:literal) => {
         Variable {
@@ -446,7 +486,12 @@ macro_rules! contact {
 /// [`Outputs::to_vector`] order).
 const IN0: usize = 25;
 const OUT0: usize = IN0 + NU;
-const N_VARS: usize = OUT0 + 19 + 6 + 4;
+/// Table index of the first ground rate, zdot_rl (the rates follow the order of z_rl..z_fr):
+/// after the outputs, the modes, the contact switch and flags, so the earlier references stay.
+const ZD0: usize = OUT0 + 19 + 6 + 4;
+/// The ground rates: one per wheel input.
+const N_ZD: usize = 4;
+const N_VARS: usize = ZD0 + N_ZD;
 
 static VARS: [Variable<RoverFmu>; N_VARS] = [
     param!(0, "m_r", Fixed, "kg", Some("slug"), m_r, "Sprung (rolling) mass"),
@@ -521,7 +566,16 @@ static VARS: [Variable<RoverFmu>; N_VARS] = [
     contact!(58, "contact_rl", 0, &["N_rl"], "True while the rear-left wheel is on the ground (always true when bilateral)"),
     contact!(59, "contact_rr", 1, &["N_rr"], "True while the rear-right wheel is on the ground (always true when bilateral)"),
     contact!(60, "contact_f", 2, &["N_fl", "N_fr"], "True while the front pair is on the ground (always true when bilateral)"),
+    ground_rate!(61, "zdot_rl", 0, "Ground rate under the rear-left wheel: the slope of z_rl over the coming step (as fmi2SetRealInputDerivatives of z_rl); it acts on the accelerations, wheel forces and contact switching, never on the motion's states"),
+    ground_rate!(62, "zdot_rr", 1, "Ground rate under the rear-right wheel: the slope of z_rr over the coming step (as fmi2SetRealInputDerivatives of z_rr); it acts on the accelerations, wheel forces and contact switching, never on the motion's states"),
+    ground_rate!(63, "zdot_fl", 2, "Ground rate under the front-left wheel: the slope of z_fl over the coming step (as fmi2SetRealInputDerivatives of z_fl); it acts on the accelerations, wheel forces and contact switching, never on the motion's states"),
+    ground_rate!(64, "zdot_fr", 3, "Ground rate under the front-right wheel: the slope of z_fr over the coming step (as fmi2SetRealInputDerivatives of z_fr); it acts on the accelerations, wheel forces and contact switching, never on the motion's states"),
 ];
+
+/// The wheel input whose slope the ground rate at table index `var` is, if it is one.
+fn ground_rate_of(var: usize) -> Option<usize> {
+    var.checked_sub(ZD0).filter(|&i| i < N_ZD)
+}
 
 /// The row of a Real output in [`Outputs::to_vector`].
 fn output_row(var: usize) -> Result<usize, String> {
@@ -656,21 +710,27 @@ impl Model for RoverFmu {
         self.warning.take()
     }
 
-    fn set_input_derivative(&mut self, var: usize, value: f64) -> Result<(), String> {
-        let i = var
-            .checked_sub(IN0)
-            .filter(|&i| i < NU)
-            .ok_or("not an input")?;
-        if self.initialized {
-            self.rover
-                .as_mut()
-                .ok_or("the model is not initialised")?
-                .set_input_slope(i, value);
-            self.out_valid = false;
-        } else {
-            self.staged_ud[i] = value;
-            self.stale = true;
+    fn input_derivative_exists(&self, var: usize) -> Result<(), String> {
+        if let Some(i) = ground_rate_of(var) {
+            let z = VARS[IN0 + i].name;
+            return Err(format!(
+                "'{}' is itself the slope of {z} (set it with fmi2SetReal, or give the slope of \
+                 {z} here): the model uses no second derivative of the ground",
+                VARS[var].name
+            ));
         }
+        var.checked_sub(IN0)
+            .filter(|&i| i < NU)
+            .map(|_| ())
+            .ok_or_else(|| format!("'{}' is not an input", VARS[var].name))
+    }
+
+    fn set_input_derivative(&mut self, var: usize, value: f64) -> Result<(), String> {
+        self.input_derivative_exists(var)?;
+        if self.initialized && self.rover.is_none() {
+            return Err("the model is not initialised".into());
+        }
+        self.set_slope(var - IN0, value);
         Ok(())
     }
 
@@ -684,9 +744,10 @@ impl Model for RoverFmu {
     }
 
     fn partial_derivative(&mut self, unknown: usize, known: usize) -> Result<f64, String> {
-        let col = known
-            .checked_sub(IN0)
-            .filter(|&i| i < NU)
+        // A ground rate is the slope of its wheel input: its column is that of u'.
+        let rate = ground_rate_of(known);
+        let col = rate
+            .or_else(|| known.checked_sub(IN0).filter(|&i| i < NU))
             .ok_or("known is not an input")?;
         if VARS[unknown].causality == CalculatedParameter {
             return Ok(0.0); // the modes do not depend on the inputs
@@ -696,6 +757,10 @@ impl Model for RoverFmu {
             .filter(|&r| r < crate::model::system::NY);
         let row = row.ok_or_else(|| format!("'{}' is not a Real output", VARS[unknown].name))?;
         let sys = self.rover()?.system_now();
+        if rate.is_some() {
+            // The outputs take u' through dd alone, in initialisation and after it.
+            return Ok(sys.out.dd[(row, col)]);
+        }
         let d = if self.initialized {
             sys.feedthrough()
         } else {
@@ -798,6 +863,14 @@ mod tests {
         assert_eq!(VARS[OUT0].name, "y");
         assert_eq!(VARS[OUT0 + 9].name, "y_a");
         assert_eq!(VARS[OUT0 + 17].name, "N_fr");
+        for i in 0..N_ZD {
+            // zdot_rl..zdot_fr beside z_rl..z_fr, same unit over time.
+            assert_eq!(
+                VARS[ZD0 + i].name,
+                format!("zdot_{}", &VARS[IN0 + i].name[2..])
+            );
+            assert_eq!(VARS[ZD0 + i].unit, Some("m/s"));
+        }
         for (i, v) in VARS.iter().enumerate() {
             assert_eq!(v.vr as usize, i, "{}", v.name);
         }
@@ -805,6 +878,141 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), VARS.len());
+    }
+
+    /// Sets a Real through its table row, as fmi2SetReal does.
+    fn set(m: &mut RoverFmu, name: &str, v: f64) {
+        let var = VARS.iter().find(|v| v.name == name).unwrap();
+        (var.access.real().unwrap().1.unwrap())(m, v);
+    }
+
+    fn get(m: &mut RoverFmu, name: &str) -> f64 {
+        m.update().unwrap();
+        let var = VARS.iter().find(|v| v.name == name).unwrap();
+        (var.access.real().unwrap().0)(m)
+    }
+
+    fn slope_call(m: &mut RoverFmu, wheel: usize, v: f64) {
+        m.set_input_derivative(IN0 + wheel, v).unwrap();
+    }
+
+    /// Every Real output after a step of h from a rover set up by `calls`, and z_fl at the end
+    /// (the input extrapolated by the slope the step used).
+    fn after_step(calls: impl Fn(&mut RoverFmu)) -> (Vec<f64>, f64) {
+        let mut m = RoverFmu::new();
+        m.exit_initialization(0.0).unwrap();
+        m.do_step(0.0, 0.01).unwrap();
+        calls(&mut m);
+        m.do_step(0.01, 0.01).unwrap();
+        m.update().unwrap();
+        let z = get(&mut m, "z_fl");
+        (m.out.to_vector().iter().copied().collect(), z)
+    }
+
+    #[test]
+    fn a_ground_rate_is_the_slope_whichever_was_given_last_in_any_order_with_the_value() {
+        let (v, s, h) = (0.01, 0.3, 0.01);
+        // The slope given as fmi2SetRealInputDerivatives after the value: the reference.
+        let (want, z) = after_step(|m| {
+            set(m, "z_fl", v);
+            slope_call(m, 2, s);
+        });
+        assert_eq!(z, v + s * h);
+        let same = |calls: &dyn Fn(&mut RoverFmu), what: &str| {
+            let (got, z_end) = after_step(calls);
+            assert_eq!(got, want, "{what}");
+            assert_eq!(z_end, v + s * h, "{what}");
+        };
+        same(
+            &|m| {
+                set(m, "z_fl", v);
+                set(m, "zdot_fl", s);
+            },
+            "value, then zdot",
+        );
+        same(
+            &|m| {
+                set(m, "zdot_fl", s);
+                set(m, "z_fl", v);
+            },
+            "zdot, then value",
+        );
+        same(
+            &|m| {
+                slope_call(m, 2, s);
+                set(m, "z_fl", v);
+            },
+            "input derivative, then value",
+        );
+        same(
+            &|m| {
+                set(m, "zdot_fl", -5.0);
+                slope_call(m, 2, s);
+                set(m, "z_fl", v);
+            },
+            "zdot, then the input derivative: the latter holds",
+        );
+        same(
+            &|m| {
+                slope_call(m, 2, -5.0);
+                set(m, "z_fl", v);
+                set(m, "zdot_fl", s);
+            },
+            "the input derivative, then zdot: the latter holds",
+        );
+        // No slope given: held; reading zdot shows the slope in force.
+        let (held, z_end) = after_step(|m| set(m, "z_fl", v));
+        assert_eq!(z_end, v);
+        assert_ne!(held, want);
+        let mut m = RoverFmu::new();
+        m.exit_initialization(0.0).unwrap();
+        set(&mut m, "zdot_fl", s);
+        set(&mut m, "z_fl", v);
+        assert_eq!(get(&mut m, "zdot_fl"), s);
+        m.do_step(0.0, h).unwrap();
+        // Nothing set after the step: the ramp goes on, and zdot reads it.
+        assert_eq!(get(&mut m, "zdot_fl"), s);
+        assert_eq!(get(&mut m, "z_fl"), v + s * h);
+        // A value alone in the next interval: held again.
+        set(&mut m, "z_fl", v);
+        assert_eq!(get(&mut m, "zdot_fl"), 0.0);
+        m.do_step(h, h).unwrap();
+        assert_eq!(get(&mut m, "z_fl"), v);
+    }
+
+    #[test]
+    fn ground_rates_set_before_initialisation_act_on_the_first_step() {
+        let run = |by_rate: bool| {
+            let mut m = RoverFmu::new();
+            set(&mut m, "z_rr", 0.004);
+            if by_rate {
+                set(&mut m, "zdot_rr", -0.2);
+            } else {
+                slope_call(&mut m, 1, -0.2);
+            }
+            let before = get(&mut m, "y_ddot");
+            assert_eq!(get(&mut m, "zdot_rr"), -0.2);
+            m.exit_initialization(0.0).unwrap();
+            m.do_step(0.0, 0.02).unwrap();
+            m.update().unwrap();
+            (before, m.out.to_vector())
+        };
+        assert_eq!(run(true), run(false));
+    }
+
+    #[test]
+    fn an_input_derivative_of_a_ground_rate_is_refused_and_changes_nothing() {
+        let mut m = RoverFmu::new();
+        m.exit_initialization(0.0).unwrap();
+        set(&mut m, "zdot_fr", 0.1);
+        let e = m.input_derivative_exists(ZD0 + 3).unwrap_err();
+        assert!(
+            e.contains("zdot_fr") && e.contains("second derivative"),
+            "{e}"
+        );
+        assert!(m.set_input_derivative(ZD0 + 3, 7.0).is_err());
+        assert_eq!(get(&mut m, "zdot_fr"), 0.1);
+        assert!(m.input_derivative_exists(IN0 + 3).is_ok());
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! The terrain: the ground displacement under each of the rover's four wheels for a vehicle
 //! moving at a constant speed, with the rear wheels seeing the profile one wheelbase later.
 //! A second model behind the same FMI layer (Terrain.fmu); its outputs feed MarsRover's
-//! inputs, and their first derivatives the rover's input derivatives.
+//! inputs: the displacements z_* its z_*, the exact ground rates zdot_* its zdot_* (or, as
+//! output derivatives of z_*, the rover's input derivatives).
 
 use crate::fmi2::serial::{Reader, Writer};
 use crate::fmi2::Model;
@@ -125,28 +126,34 @@ impl RandomRoad {
         RandomRoad { waves }
     }
 
-    fn at(&self, x: f64) -> (f64, f64) {
-        let (mut z, mut dz) = (0.0, 0.0);
+    /// The road at x and its first and second derivatives along x.
+    fn at(&self, x: f64) -> [f64; 3] {
+        let (mut z, mut dz, mut d2z) = (0.0, 0.0, 0.0);
         for &(k, a, p) in &self.waves {
             let (s, c) = (k * x + p).sin_cos();
             z += a * c;
             dz -= a * k * s;
+            d2z -= a * k * k * c;
         }
-        (z, dz)
+        [z, dz, d2z]
     }
 }
 
-/// The fade-in window at distance s after the start over length l and its slope: 0 before,
-/// the smoothstep 3u^2 - 2u^3 (u = s/l) through the fade, 1 after. C1, so the road starts
-/// level and its slope stays continuous; l = 0 is no fade.
-fn fade_in(s: f64, l: f64) -> (f64, f64) {
+/// The fade-in window at distance s after the start over length l, its slope and its
+/// curvature: 0 before, the smoothstep 3u^2 - 2u^3 (u = s/l) through the fade, 1 after. C1, so
+/// the road starts level and its slope stays continuous; l = 0 is no fade.
+fn fade_in(s: f64, l: f64) -> [f64; 3] {
     if l <= 0.0 || s >= l {
-        (1.0, 0.0)
+        [1.0, 0.0, 0.0]
     } else if s <= 0.0 {
-        (0.0, 0.0)
+        [0.0; 3]
     } else {
         let u = s / l;
-        (u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u) / l)
+        [
+            u * u * (3.0 - 2.0 * u),
+            6.0 * u * (1.0 - u) / l,
+            6.0 * (1.0 - 2.0 * u) / (l * l),
+        ]
     }
 }
 
@@ -187,7 +194,9 @@ impl TerrainFmu {
         Ok(())
     }
 
-    fn profile(&self, track: usize, x: f64) -> (f64, f64) {
+    /// The profile of a track at x: height and its first and second derivatives along x
+    /// (at a kink or a step itself, the value of one side).
+    fn profile(&self, track: usize, x: f64) -> [f64; 3] {
         let p = &self.p;
         let carries = match p.tracks {
             Tracks::Both | Tracks::Independent => true,
@@ -195,26 +204,28 @@ impl TerrainFmu {
             Tracks::Right => track == 1,
         };
         if !carries {
-            return (0.0, 0.0);
+            return [0.0; 3];
         }
         let s = x - p.feature_start;
+        let sine = |k: f64| {
+            let (sn, cs) = (k * s).sin_cos();
+            [p.height * sn, p.height * k * cs, -p.height * k * k * sn]
+        };
         match p.profile {
-            Profile::Flat => (0.0, 0.0),
-            Profile::Step => (if s >= 0.0 { p.height } else { 0.0 }, 0.0),
+            Profile::Flat => [0.0; 3],
+            Profile::Step => [if s >= 0.0 { p.height } else { 0.0 }, 0.0, 0.0],
             Profile::Bump => {
                 if (0.0..=p.length).contains(&s) {
-                    let k = PI / p.length;
-                    (p.height * (k * s).sin(), p.height * k * (k * s).cos())
+                    sine(PI / p.length)
                 } else {
-                    (0.0, 0.0)
+                    [0.0; 3]
                 }
             }
             Profile::Washboard => {
                 if s >= 0.0 {
-                    let k = 2.0 * PI / p.length;
-                    (p.height * (k * s).sin(), p.height * k * (k * s).cos())
+                    sine(2.0 * PI / p.length)
                 } else {
-                    (0.0, 0.0)
+                    [0.0; 3]
                 }
             }
             Profile::Random => match &self.roads {
@@ -224,30 +235,45 @@ impl TerrainFmu {
                     } else {
                         0
                     };
-                    // The road times the fade-in window, and the product's slope.
-                    let (z, dz) = r[i].at(x);
-                    let (w, dw) = fade_in(x - p.x_start, p.fade_in_length);
-                    (w * z, dw * z + w * dz)
+                    // The road times the fade-in window, and the product's derivatives.
+                    let [z, dz, d2z] = r[i].at(x);
+                    let [w, dw, d2w] = fade_in(x - p.x_start, p.fade_in_length);
+                    [w * z, dw * z + w * dz, d2w * z + 2.0 * dw * dz + w * d2z]
                 }
-                None => (0.0, 0.0),
+                None => [0.0; 3],
             },
         }
     }
 
-    /// Ground displacement and its time rate under [rl, rr, fl, fr] at time t.
-    fn wheels(&self, t: f64) -> [(f64, f64); 4] {
+    /// Ground displacement, its time rate and its second time derivative under wheel i (rl,
+    /// rr, fl, fr) at time t (the vehicle at constant speed: d/dt = speed d/dx).
+    fn wheel(&self, i: usize, t: f64) -> [f64; 3] {
         let p = &self.p;
         let x_front = p.x_start + p.speed * (t - self.start_time);
-        let x_rear = x_front - p.wheelbase;
-        let w = |track, x| {
-            let (z, dzdx) = self.profile(track, x);
-            (z, dzdx * p.speed)
+        let x = if i < 2 {
+            x_front - p.wheelbase
+        } else {
+            x_front
         };
-        [w(0, x_rear), w(1, x_rear), w(0, x_front), w(1, x_front)]
+        let [z, dz, d2z] = self.profile(i % 2, x);
+        [z, dz * p.speed, d2z * p.speed * p.speed]
+    }
+
+    /// Ground displacement and its time rate under [rl, rr, fl, fr] at time t.
+    #[cfg(test)]
+    fn wheels(&self, t: f64) -> [(f64, f64); 4] {
+        std::array::from_fn(|i| {
+            let [z, zdot, _] = self.wheel(i, t);
+            (z, zdot)
+        })
     }
 
     fn z(&self, i: usize) -> f64 {
-        self.wheels(self.time)[i].0
+        self.wheel(i, self.time)[0]
+    }
+
+    fn zdot(&self, i: usize) -> f64 {
+        self.wheel(i, self.time)[1]
     }
 
     fn prepare(&mut self) {
@@ -445,10 +471,29 @@ macro_rules! wheel {
     };
 }
 
-/// Table index of the first wheel output.
-const OUT0: usize = 10;
+macro_rules! rate {
+    ($vr:expr, $name:literal, $i:expr, $desc:literal) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            causality: Output,
+            variability: Continuous,
+            initial: Calculated,
+            unit: Some("m/s"),
+            display_unit: None,
+            description: $desc,
+            access: Access::Real(|m| m.zdot($i), None),
+            depends_like: &[],
+        }
+    };
+}
 
-static VARS: [Variable<TerrainFmu>; 16] = [
+/// Table index of the first wheel output (z_rl..z_fr, then x).
+const OUT0: usize = 10;
+/// Table index of the first ground rate (zdot_rl..zdot_fr, after fade_in_length).
+const RATE0: usize = 16;
+
+static VARS: [Variable<TerrainFmu>; 20] = [
     real!(0, "speed", "m/s", speed, "Vehicle speed"),
     real!(
         1,
@@ -604,6 +649,30 @@ static VARS: [Variable<TerrainFmu>; 16] = [
         fade_in_length,
         "Random road: the length after x_start over which the road fades in from zero (a smoothstep window, so the road and its slope are zero under all four wheels at the start); 0: no fade. The other profiles are zero before feature_start"
     ),
+    rate!(
+        16,
+        "zdot_rl",
+        0,
+        "Ground rate under the rear-left wheel: the exact time derivative of z_rl (for the rover's zdot_rl)"
+    ),
+    rate!(
+        17,
+        "zdot_rr",
+        1,
+        "Ground rate under the rear-right wheel: the exact time derivative of z_rr (for the rover's zdot_rr)"
+    ),
+    rate!(
+        18,
+        "zdot_fl",
+        2,
+        "Ground rate under the front-left wheel: the exact time derivative of z_fl (for the rover's zdot_fl)"
+    ),
+    rate!(
+        19,
+        "zdot_fr",
+        3,
+        "Ground rate under the front-right wheel: the exact time derivative of z_fr (for the rover's zdot_fr)"
+    ),
 ];
 
 impl Model for TerrainFmu {
@@ -680,12 +749,16 @@ impl Model for TerrainFmu {
         Ok(())
     }
 
+    fn input_derivative_exists(&self, _var: usize) -> Result<(), String> {
+        Err("the terrain has no inputs".into())
+    }
+
     fn set_input_derivative(&mut self, _var: usize, _value: f64) -> Result<(), String> {
         Err("the terrain has no inputs".into())
     }
 
     fn output_derivative_exists(&self, var: usize) -> Result<(), String> {
-        if (OUT0..OUT0 + 5).contains(&var) {
+        if (OUT0..OUT0 + 5).contains(&var) || (RATE0..RATE0 + 4).contains(&var) {
             Ok(())
         } else {
             Err(format!("'{}' has no derivative", VARS[var].name))
@@ -693,9 +766,12 @@ impl Model for TerrainFmu {
     }
 
     fn output_derivative(&mut self, var: usize) -> Result<f64, String> {
-        match var.checked_sub(OUT0) {
-            Some(i @ 0..=3) => Ok(self.wheels(self.time)[i].1),
-            Some(4) => Ok(self.p.speed),
+        match (var.checked_sub(OUT0), var.checked_sub(RATE0)) {
+            (Some(i @ 0..=3), _) => Ok(self.zdot(i)),
+            (Some(4), _) => Ok(self.p.speed),
+            // The rates' derivatives: the ground's second derivative, exact (one-sided at a
+            // kink or step of the profile).
+            (_, Some(i @ 0..=3)) => Ok(self.wheel(i, self.time)[2]),
             _ => Err(format!("'{}' has no derivative", VARS[var].name)),
         }
     }
@@ -819,6 +895,40 @@ mod tests {
         }
     }
 
+    #[test]
+    fn second_derivatives_are_the_time_rates_of_the_ground_rates() {
+        // Through the random road's fade (x_start 0, fade 3 m: the front wheels in it until
+        // t = 3 s) and on every smooth profile, off the kinks of the bump.
+        for profile in [Profile::Bump, Profile::Washboard, Profile::Random] {
+            let mut t = TerrainFmu::new();
+            t.p.profile = profile;
+            t.p.tracks = Tracks::Independent;
+            t.p.road_class = 6;
+            t.exit_initialization(0.0).unwrap();
+            let mut checked = 0;
+            for k in 0..300 {
+                let time = 0.0131 + 0.0113 * k as f64;
+                let d = 1e-5;
+                for i in 0..4 {
+                    let (a, b) = (t.wheel(i, time - d), t.wheel(i, time + d));
+                    let w = t.wheel(i, time);
+                    let fd = (b[1] - a[1]) / (2.0 * d);
+                    // Off the bump's ends, where the one-sided second derivative jumps.
+                    if (a[2] == 0.0) != (b[2] == 0.0) {
+                        continue;
+                    }
+                    assert!(
+                        (fd - w[2]).abs() < 1e-5 * (1.0 + w[2].abs()),
+                        "profile {profile:?} wheel {i} t {time}: {fd} vs {}",
+                        w[2]
+                    );
+                    checked += (w[2] != 0.0) as usize;
+                }
+            }
+            assert!(checked > 100, "{profile:?}: {checked}");
+        }
+    }
+
     /// A random-road terrain of the given class and seed, initialised at start time t0.
     fn random(class: i32, seed: i32, fade: f64, x_start: f64, t0: f64) -> TerrainFmu {
         let mut t = TerrainFmu::new();
@@ -903,7 +1013,7 @@ mod tests {
         let n = 100_000;
         let (mut s1, mut s2) = (0.0, 0.0);
         for k in 0..n {
-            let z = faded.profile(0, 5.0 + 0.2 * k as f64).0;
+            let z = faded.profile(0, 5.0 + 0.2 * k as f64)[0];
             s1 += z;
             s2 += z * z;
         }

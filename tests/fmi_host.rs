@@ -1427,9 +1427,18 @@ fn damaged_states_and_foreign_pointers_are_refused() {
 /// The perturbation of each input for finite differences (m for the ground, N and N.m).
 const DELTA: [f64; 7] = [1e-3, 1e-3, 1e-3, 1e-3, 10.0, 1.0, 1.0];
 
+/// The ground rates (inputs, the slopes of z_rl..z_fr) and their perturbations, m/s.
+const RATES: [&str; 4] = ["zdot_rl", "zdot_rr", "zdot_fl", "zdot_fr"];
+const RATE_DELTA: [f64; 4] = [0.01; 4];
+
 /// d(outputs)/d(input j), columns by input, from fmi2GetDirectionalDerivative with unit seeds.
 fn jacobian(inst: &Instance) -> Vec<Vec<f64>> {
-    INPUTS
+    jacobian_of(inst, &INPUTS)
+}
+
+/// d(outputs)/d(known), columns by known, from fmi2GetDirectionalDerivative with unit seeds.
+fn jacobian_of(inst: &Instance, knowns: &[&str]) -> Vec<Vec<f64>> {
+    knowns
         .iter()
         .map(|k| {
             let (s, col) = inst.directional(&OUTPUTS, &[k], &[1.0]);
@@ -1446,14 +1455,24 @@ fn jacobian(inst: &Instance) -> Vec<Vec<f64>> {
 /// Finite differences: set input + delta, read the outputs, undo by `undo` (restore a state or
 /// set the input back).
 fn fd_jacobian(inst: &Instance, undo_by_state: bool) -> Vec<Vec<f64>> {
+    fd_columns(inst, &INPUTS, &DELTA, undo_by_state)
+}
+
+/// Finite differences through fmi2SetReal of each known (+ its delta), undone as above.
+fn fd_columns(
+    inst: &Instance,
+    knowns: &[&str],
+    deltas: &[f64],
+    undo_by_state: bool,
+) -> Vec<Vec<f64>> {
     let base = inst.reals(&OUTPUTS);
-    let u = inst.reals(&INPUTS);
-    (0..INPUTS.len())
+    let u = inst.reals(knowns);
+    (0..knowns.len())
         .map(|j| {
             let st = undo_by_state.then(|| save(inst));
             ok(
                 inst,
-                inst.set_real(&[INPUTS[j]], &[u[j] + DELTA[j]]),
+                inst.set_real(&[knowns[j]], &[u[j] + deltas[j]]),
                 "perturb",
             );
             let out = inst.reals(&OUTPUTS);
@@ -1462,17 +1481,17 @@ fn fd_jacobian(inst: &Instance, undo_by_state: bool) -> Vec<Vec<f64>> {
                     restore(inst, st);
                     ok(inst, inst.free_state(st), "fmi2FreeFMUstate");
                 }
-                None => ok(inst, inst.set_real(&[INPUTS[j]], &[u[j]]), "unperturb"),
+                None => ok(inst, inst.set_real(&[knowns[j]], &[u[j]]), "unperturb"),
             }
             assert_eq!(
                 inst.reals(&OUTPUTS),
                 base,
                 "undoing the perturbation of {}",
-                INPUTS[j]
+                knowns[j]
             );
             out.iter()
                 .zip(&base)
-                .map(|(o, b)| (o - b) / DELTA[j])
+                .map(|(o, b)| (o - b) / deltas[j])
                 .collect()
         })
         .collect()
@@ -1560,6 +1579,117 @@ fn directional_derivatives_match_finite_differences() {
         );
         ok(&init, init.exit_init(), "exit init");
     }
+}
+
+/// The ground rates zdot_* as knowns: fmi2GetDirectionalDerivative agrees with finite
+/// differences through fmi2SetReal of zdot_* (to 1e-6 relative) mid-run and in Initialization
+/// Mode for both front mounts, and under unilateral contact with a wheel in the air (whose rate
+/// then reaches nothing); the positions and velocities do not depend on them, the accelerations
+/// and loads do, by the dampers: d N_fl / d zdot_fl = d N_fr / d zdot_fl = c_f / 2 (pinned: the
+/// front pair shares its force on the pin).
+#[test]
+fn ground_rates_as_knowns_give_the_exact_feedthrough_of_the_slopes() {
+    let fmu = load();
+    for mount in [1, 2] {
+        let mut start = busy_start();
+        start.extend([("z_fl", 0.002), ("zdot_rr", 0.05)]);
+        let inst = started(
+            &fmu,
+            "rates",
+            0.0,
+            Some(2.0),
+            &start,
+            &[("front_mount", mount)],
+        );
+        step_to(&inst, 0.37, 0.01);
+        set_reals(&inst, &[("z_rl", 0.001), ("zdot_fl", -0.1)]);
+        let dd = jacobian_of(&inst, &RATES);
+        let fd = fd_columns(&inst, &RATES, &RATE_DELTA, true);
+        assert_jacobians_agree(&format!("mount {mount}, mid-run"), &RATES, &dd, &fd);
+        let at = |name: &str| OUTPUTS.iter().position(|&o| o == name).unwrap();
+        for (j, col) in dd.iter().enumerate() {
+            for (i, o) in OUTPUTS.iter().enumerate() {
+                if STATE.contains(o) || *o == "y_a" {
+                    assert_eq!(col[i], 0.0, "d{o}/d{}", RATES[j]);
+                }
+            }
+            // Each wheel's own damper: its force, and the vertical acceleration.
+            let wheel = &RATES[j][5..];
+            assert!(col[at(&format!("F_{wheel}"))] > 0.0, "{}", RATES[j]);
+            assert!(col[at("y_ddot")] > 0.0, "{}", RATES[j]);
+        }
+        if mount == 1 {
+            // The pinned front axle pivots on its pin: each front wheel carries half the pair's
+            // force, so half of each front damper's.
+            let c_f = inst.reals(&["c_f"])[0];
+            for wheel in ["N_fl", "N_fr"] {
+                let d = dd[2][at(wheel)];
+                assert!((d - c_f / 2.0).abs() <= 1e-12 * c_f, "{wheel}: {d}");
+            }
+        }
+
+        let init = instance(&fmu, "rates init");
+        set_reals(&init, &start);
+        ok(
+            &init,
+            init.set_integer(&["front_mount"], &[mount]),
+            "front_mount",
+        );
+        ok(&init, init.setup(0.0, Some(2.0)), "setup + enter init");
+        let dd = jacobian_of(&init, &RATES);
+        let fd = fd_columns(&init, &RATES, &RATE_DELTA, false);
+        assert_jacobians_agree(
+            &format!("mount {mount}, initialization mode"),
+            &RATES,
+            &dd,
+            &fd,
+        );
+        ok(&init, init.exit_init(), "exit init");
+    }
+
+    let c = started(&fmu, "rates unilateral", 0.0, None, &[], &[("contact", 2)]);
+    ok(&c, c.set_real(&["z_rl"], &[-0.05]), "a hole");
+    step_to(&c, 0.05, 0.01);
+    let (_, f) = c.get_boolean(&["contact_rl", "contact_rr", "contact_f"]);
+    assert_eq!(f, [false, true, true]);
+    let dd = jacobian_of(&c, &RATES);
+    let fd = fd_columns(&c, &RATES, &RATE_DELTA, true);
+    assert_jacobians_agree("unilateral, rear-left off", &RATES, &dd, &fd);
+    assert!(dd[0].iter().all(|&d| d == 0.0), "d/dzdot_rl {:?}", dd[0]);
+    assert!(dd[1].iter().any(|&d| d != 0.0));
+}
+
+/// fmi2SetRealInputDerivatives on a ground rate is refused with fmi2Error naming it (the model
+/// uses no second derivative of the ground), and changes nothing, not even the slope of a z_*
+/// given before it in the same call; the slope set through zdot_* stays in force.
+#[test]
+fn input_derivatives_of_ground_rates_are_refused_and_change_nothing() {
+    let fmu = load();
+    let inst = started(&fmu, "no second derivative", 0.0, None, &[], &[]);
+    step_to(&inst, 0.1, 0.01);
+    set_reals(&inst, &[("z_fl", 0.003), ("zdot_fl", 0.2), ("z_rr", 0.001)]);
+    let names = ["zdot_fl", "zdot_rr", "y_ddot", "N_rr", "N_fl"];
+    let before = inst.reals(&names);
+    let st = save(&inst);
+    for call in [&["zdot_fl"][..], &["z_rr", "zdot_fr"][..]] {
+        let bad = *call.last().unwrap();
+        let msg = refused(
+            &inst,
+            &format!("{call:?}"),
+            &[bad, "second derivative"],
+            || inst.set_input_derivatives(call, &vec![1.5; call.len()]),
+        );
+        assert!(msg.starts_with("fmi2SetRealInputDerivatives"), "{msg}");
+        // Reads are allowed in the Error state: nothing moved.
+        assert_eq!(inst.reals(&names), before, "{call:?}");
+        restore(&inst, st);
+    }
+    ok(&inst, inst.free_state(st), "fmi2FreeFMUstate");
+    // The slope set through zdot_fl is the one the step takes.
+    let t = time(&inst);
+    ok(&inst, inst.do_step(t, 0.01), "step");
+    let z = inst.reals(&["z_fl"])[0];
+    assert!((z - (0.003 + 0.2 * 0.01)).abs() < 1e-15, "{z}");
 }
 
 /// In Initialization Mode the knowns of the InitialUnknowns are the variables their

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Terrain" guid="{6fa059ee-ea30-c4ba-de3d-69f7f0de0ffb}" description="Ground displacement under the four wheels of a vehicle moving at constant speed (step, bump, washboard, ISO 8608 random road)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="Terrain fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Terrain" guid="{231f2eeb-3012-563a-c052-d2a2af284c7b}" description="Ground displacement under the four wheels of a vehicle moving at constant speed (step, bump, washboard, ISO 8608 random road)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="Terrain fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Terrain" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -70,6 +70,18 @@
     <ScalarVariable name="fade_in_length" valueReference="15" description="Random road: the length after x_start over which the road fades in from zero (a smoothstep window, so the road and its slope are zero under all four wheels at the start); 0: no fade. The other profiles are zero before feature_start" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="3"/>
     </ScalarVariable>
+    <ScalarVariable name="zdot_rl" valueReference="16" description="Ground rate under the rear-left wheel: the exact time derivative of z_rl (for the rover's zdot_rl)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="zdot_rr" valueReference="17" description="Ground rate under the rear-right wheel: the exact time derivative of z_rr (for the rover's zdot_rr)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="zdot_fl" valueReference="18" description="Ground rate under the front-left wheel: the exact time derivative of z_fl (for the rover's zdot_fl)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="zdot_fr" valueReference="19" description="Ground rate under the front-right wheel: the exact time derivative of z_fr (for the rover's zdot_fr)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -78,6 +90,10 @@
       <Unknown index="13" dependencies="" dependenciesKind=""/>
       <Unknown index="14" dependencies="" dependenciesKind=""/>
       <Unknown index="15" dependencies="" dependenciesKind=""/>
+      <Unknown index="17" dependencies="" dependenciesKind=""/>
+      <Unknown index="18" dependencies="" dependenciesKind=""/>
+      <Unknown index="19" dependencies="" dependenciesKind=""/>
+      <Unknown index="20" dependencies="" dependenciesKind=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="11" dependencies="2 3 4 5 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
@@ -85,6 +101,10 @@
       <Unknown index="13" dependencies="3 4 5 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="14" dependencies="3 4 5 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="15" dependencies="3" dependenciesKind="constant"/>
+      <Unknown index="17" dependencies="1 2 3 4 5 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="18" dependencies="1 2 3 4 5 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="19" dependencies="1 3 4 5 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="20" dependencies="1 3 4 5 6 7 10" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

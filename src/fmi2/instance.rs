@@ -734,6 +734,10 @@ impl<M: Model> Instance<M> {
                     vars[i].name
                 )));
             }
+            self.now
+                .model
+                .input_derivative_exists(i)
+                .map_err(|e| error(format!("{function}: {e}")))?;
             if !x.is_finite() {
                 return Err(error(format!(
                     "{function}: derivative of {} = {} is not finite",

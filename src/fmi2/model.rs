@@ -32,6 +32,9 @@ pub trait Model: Clone + Send + Sized + 'static {
     fn take_warning(&mut self) -> Option<String> {
         None
     }
+    /// Whether the input at table index `var` takes a first derivative (checked for every
+    /// argument before any is set, so that a refused call changes nothing).
+    fn input_derivative_exists(&self, var: usize) -> Result<(), String>;
     /// Sets the first derivative of the input at table index `var` (checked to be an input).
     fn set_input_derivative(&mut self, var: usize, value: f64) -> Result<(), String>;
     /// Whether the Real output at table index `var` has a first derivative (checked before any
