@@ -3,8 +3,9 @@
 The examples drive the built FMUs, MarsRover.fmu and Terrain.fmu, through fmpy's low-level FMI 2.0
 co-simulation API (fmpy.fmi2.FMU2Slave): a direct master loop that, at every communication point t,
 reads the terrain's ground displacements z_rl..z_fr at t (and, with first-order hold, their time
-derivatives from fmi2GetRealOutputDerivatives), sets them as the rover's inputs (and
-fmi2SetRealInputDerivatives), and steps both FMUs from t to t + h.
+derivatives from fmi2GetRealOutputDerivatives, or the terrain's ground rates zdot_*), sets them as
+the rover's inputs (and fmi2SetRealInputDerivatives, or the rover's zdot_*), and steps both FMUs
+from t to t + h.
 
 FMU locations: $MARS_ROVER_FMU and $MARS_ROVER_TERRAIN_FMU, else target/fmu/MarsRover.fmu and
 target/fmu/Terrain.fmu in the repository (built by `cargo run --release -p fmu_build`).
@@ -24,6 +25,8 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 WHEELS = ("z_rl", "z_rr", "z_fl", "z_fr")
+# the ground rates under the wheels: outputs of the terrain, inputs of the rover
+RATES = ("zdot_rl", "zdot_rr", "zdot_fl", "zdot_fr")
 FT = 0.3048
 IN = 0.0254
 G_EARTH = 9.80665
@@ -212,7 +215,10 @@ def run_pair(rover_fmu, terrain_fmu, rover=None, terrain=None, t_end=2.0, h=0.00
     derivatives      False: the terrain's z at t_k is set and held over [t_k, t_k + h] (an ideal
                      step at every communication point, which the rover integrates exactly);
                      True: the terrain's output derivatives at t_k are also set as the rover's input
-                     derivatives (the input is linear over the step).
+                     derivatives (the input is linear over the step);
+                     'zdot': the terrain's ground rates zdot_* at t_k are set as the rover's zdot_*
+                     with fmi2SetReal, as a connection in a system structure does (the same
+                     first-order hold).
     outputs          rover Real outputs recorded at every t_k (k = 0..n)
     booleans         rover Boolean outputs recorded likewise
     read             'after': outputs read after the inputs of t_k are set (the state of the system
@@ -241,6 +247,11 @@ def run_pair(rover_fmu, terrain_fmu, rover=None, terrain=None, t_end=2.0, h=0.00
         tc, rcomp = tf.component, rf.component
         t_vr = (fmi2ValueReference * 4)(*T.vr(WHEELS))
         r_vr = (fmi2ValueReference * 4)(*R.vr(WHEELS))
+        if derivatives not in (False, True, "zdot"):
+            raise ValueError(f"derivatives must be False, True or 'zdot', not {derivatives!r}")
+        by_rates = derivatives == "zdot"
+        t_rate_vr = (fmi2ValueReference * 4)(*T.vr(RATES)) if by_rates else None
+        r_rate_vr = (fmi2ValueReference * 4)(*R.vr(RATES)) if by_rates else None
         order = (fmi2Integer * 4)(1, 1, 1, 1)
         zbuf = (fmi2Real * 4)()
         dbuf = (fmi2Real * 4)()
@@ -265,10 +276,16 @@ def run_pair(rover_fmu, terrain_fmu, rover=None, terrain=None, t_end=2.0, h=0.00
                 rf.fmi2GetBoolean(rcomp, b_vr, nb, bbuf)
                 brec[k] = bv != 0
 
+        def slopes():
+            if by_rates:
+                tf.fmi2GetReal(tc, t_rate_vr, 4, dbuf)
+                rf.fmi2SetReal(rcomp, r_rate_vr, 4, dbuf)
+            elif derivatives:
+                tf.fmi2GetRealOutputDerivatives(tc, t_vr, 4, order, dbuf)
+                rf.fmi2SetRealInputDerivatives(rcomp, r_vr, 4, order, dbuf)
+
         tf.fmi2GetReal(tc, t_vr, 4, zbuf)
-        if derivatives:
-            tf.fmi2GetRealOutputDerivatives(tc, t_vr, 4, order, dbuf)
-            rf.fmi2SetRealInputDerivatives(rcomp, r_vr, 4, order, dbuf)
+        slopes()
         zrec[0] = zv
         sample(0)
         times = np.empty(n + 1)
@@ -287,9 +304,7 @@ def run_pair(rover_fmu, terrain_fmu, rover=None, terrain=None, t_end=2.0, h=0.00
                 sample(k)
             tf.fmi2GetReal(tc, t_vr, 4, zbuf)
             rf.fmi2SetReal(rcomp, r_vr, 4, zbuf)
-            if derivatives:
-                tf.fmi2GetRealOutputDerivatives(tc, t_vr, 4, order, dbuf)
-                rf.fmi2SetRealInputDerivatives(rcomp, r_vr, 4, order, dbuf)
+            slopes()
             zrec[k] = zv
             if read == "after":
                 sample(k)

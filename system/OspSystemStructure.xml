@@ -2,8 +2,10 @@
 <!-- The rover on the terrain, for libcosim (OSP system structure; `cosim run` or libcosimpy's
      CosimExecution.from_osp_config_file).  The sources are relative to this file: the FMUs where
      the project's build (fmu_build) writes them.  The terrain's ground displacements under the
-     four wheels drive the rover's inputs; a 2 cm half-sine bump at 1.2 m/s under Mars gravity
-     (the wheels' loads drop below zero: lift_off). -->
+     four wheels drive the rover's inputs, and its exact ground rates zdot_* the rover's zdot_*
+     (the slope of the ground over each step: a first-order hold, which libcosim gets no other
+     way); a 2 cm half-sine bump at 1.2 m/s under Mars gravity (the wheels' loads drop below
+     zero: lift_off). -->
 <OspSystemStructure xmlns="http://opensimulationplatform.com/MSMI/OSPSystemStructure" version="0.1">
     <StartTime>0.0</StartTime>
     <BaseStepSize>0.001</BaseStepSize>
@@ -43,6 +45,22 @@
         <VariableConnection>
             <Variable simulator="terrain" name="z_fr"/>
             <Variable simulator="rover" name="z_fr"/>
+        </VariableConnection>
+        <VariableConnection>
+            <Variable simulator="terrain" name="zdot_rl"/>
+            <Variable simulator="rover" name="zdot_rl"/>
+        </VariableConnection>
+        <VariableConnection>
+            <Variable simulator="terrain" name="zdot_rr"/>
+            <Variable simulator="rover" name="zdot_rr"/>
+        </VariableConnection>
+        <VariableConnection>
+            <Variable simulator="terrain" name="zdot_fl"/>
+            <Variable simulator="rover" name="zdot_fl"/>
+        </VariableConnection>
+        <VariableConnection>
+            <Variable simulator="terrain" name="zdot_fr"/>
+            <Variable simulator="rover" name="zdot_fr"/>
         </VariableConnection>
     </Connections>
 </OspSystemStructure>

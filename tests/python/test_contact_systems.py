@@ -93,9 +93,10 @@ def test_mars_bump_under_both_laws_in_libcosim(osp_dir, fmu_path, terrain_fmu_pa
     execution = CosimExecution.from_osp_config_file(str(path))
     got = run_libcosim(execution, names=REALS, n=N)
     del execution
-    # libcosim holds the terrain's outputs over each step (no input derivatives) and samples
-    # before the new inputs are set: the direct loop that does the same.
-    want = run(fmu_path, terrain_fmu_path, contact, derivatives=False, read="before")
+    # libcosim sets the terrain's z_* and, through the connected zdot_*, their slopes over each
+    # step (it never calls fmi2SetRealInputDerivatives), and samples before the new inputs are
+    # set: the direct loop that does the same.
+    want = run(fmu_path, terrain_fmu_path, contact, derivatives="zdot", read="before")
     want = {k: v[1:] for k, v in want.items()}
     assert_agree(got, want, REALS + ["z_fl", "z_rl"], 1e-12, f"libcosim, contact = {contact}")
     loads = min(got[n].min() for n in ["N_rl", "N_rr", "N_fl", "N_fr"])

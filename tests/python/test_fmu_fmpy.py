@@ -307,6 +307,24 @@ def feedthrough_reference(params) -> np.ndarray:
     return D
 
 
+GROUND_RATES = ["zdot_rl", "zdot_rr", "zdot_fl", "zdot_fr"]
+
+
+def rate_feedthrough_reference(params) -> np.ndarray:
+    """d outputs / d zdot_* (the slopes u' of z_rl..z_fr) at a communication point from
+    reference.py: the slopes enter the outputs directly, the state not at all."""
+    p = ref.default_params(**params)
+    zero_x, zero_u = np.zeros(ref.n_states(p)), np.zeros(7)
+    base = ref.outputs_from_state(p, [zero_x], [zero_u], [zero_u])
+    D = np.zeros((len(REAL_OUTPUTS), 4))
+    for j in range(4):
+        e = np.zeros(7)
+        e[j] = 1.0
+        out = ref.outputs_from_state(p, [zero_x], [zero_u], [e])
+        D[:, j] = [out[o][0] - base[o][0] for o in REAL_OUTPUTS]
+    return D
+
+
 # ----------------------------------------------------------------------------------------------
 # 1. validation, model description, capabilities
 # ----------------------------------------------------------------------------------------------
@@ -445,24 +463,31 @@ def test_unit_definitions(md):
 def test_model_structure_dependencies_are_exact(md):
     """ModelStructure/Outputs lists every output with its input dependencies, exactly: the
     union over the configurations (pinned/compliant, thesis/full) of the inputs that reach it
-    at a communication point (reference.py's jump and feedthrough)."""
+    at a communication point (reference.py's jump and feedthrough), the ground rates zdot_*
+    where the outputs take the ground's slope (accelerations, forces, loads: not the
+    positions and velocities)."""
     outputs = [v.name for v in md.modelVariables if v.causality == "output"]
     listed = [u.variable.name for u in md.outputs]
     assert sorted(listed) == sorted(outputs), "ModelStructure/Outputs must list all outputs"
     configs = [{}, {"coupling": "full"}, dict(COMPLIANT), dict(COMPLIANT, coupling="full"),
                {"k_r": 2 * K_DEFAULT, "c_f": 1.5 * C_DEFAULT}]
-    nz = np.zeros((len(REAL_OUTPUTS), 7), bool)
+    knowns = INPUTS + GROUND_RATES
+    nz = np.zeros((len(REAL_OUTPUTS), len(knowns)), bool)
     for params in configs:
-        D = feedthrough_reference(params)
+        D = np.hstack([feedthrough_reference(params), rate_feedthrough_reference(params)])
         scale = np.max(np.abs(D), axis=0)
         nz |= np.abs(D) > 1e-12 * np.where(scale > 0, scale, 1.0)
-    expected = {o: {INPUTS[j] for j in range(7) if nz[i, j]} for i, o in enumerate(REAL_OUTPUTS)}
+    expected = {o: {knowns[j] for j in range(len(knowns)) if nz[i, j]}
+                for i, o in enumerate(REAL_OUTPUTS)}
     expected["lift_off"] = set().union(*(expected[n] for n in ("N_rl", "N_rr", "N_fl", "N_fr")))
     # each support's contact flag follows its own load
     expected["contact_rl"], expected["contact_rr"] = expected["N_rl"], expected["N_rr"]
     expected["contact_f"] = expected["N_fl"] | expected["N_fr"]
     assert expected["y"] == expected["theta_x"] == expected["theta_z"] == set()
     assert expected["y_a"] == {"z_fl", "z_fr"}
+    for o in ("y_dot", "theta_x_dot", "theta_z_dot"):
+        assert not expected[o] & set(GROUND_RATES), o
+    assert set(GROUND_RATES) <= expected["y_ddot"] and "zdot_fl" in expected["N_fl"]
     problems = []
     for u in md.outputs:
         name = u.variable.name

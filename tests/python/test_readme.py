@@ -142,8 +142,9 @@ def test_the_documented_fmpy_caveat_holds(tmp_path, fmu_path):
 
 
 def test_the_documented_input_derivative_caveat_holds(fmu_path):
-    """fmpy 0.3.32's simulate_fmu(set_input_derivatives=True) fails on MarsRover.fmu's seven Real
-    inputs with the error the README quotes (when fmpy fixes it, the README must change)."""
+    """fmpy 0.3.32's simulate_fmu(set_input_derivatives=True) fails on an input signal of fewer
+    than nine of MarsRover.fmu's continuous Real inputs with the error the README quotes (when
+    fmpy fixes it, the README must change)."""
     from fmpy import simulate_fmu
 
     signal = np.array([(0.0, 0.0), (1.0, 0.01)], dtype=[("time", float), ("z_fl", float)])

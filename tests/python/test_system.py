@@ -1,7 +1,9 @@
 """The two FMUs in real systems: Terrain.fmu driving MarsRover.fmu in libcosim (OSP system
 structure and SSP), in fmpy's SSP master, and as one container FMU (fmu-manipulation-toolbox),
 each against the direct master loop of examples/rover_cosim.py (fmpy's FMU2Slave for both FMUs,
-the terrain's outputs at t set as the rover's inputs at t, both stepped from t to t + h).
+the terrain's outputs at t set as the rover's inputs at t, both stepped from t to t + h).  The
+systems connect the terrain's ground rates zdot_* to the rover's zdot_* besides z_*, so the loop
+they equal sets the rates too (run_pair(derivatives="zdot")): the ground is linear over each step.
 
 Tool notes, found here and relied on by the comparisons:
 - libcosim (fixed-step algorithm) transfers the terrain's outputs after each step and before the
@@ -104,10 +106,12 @@ def scenario():
 
 @pytest.fixture(scope="module")
 def direct(fmu_path, terrain_fmu_path, scenario):
-    """The direct loop of the OSP scenario: {read: run}."""
+    """The direct loop of the OSP scenario, the ground rates connected as in the systems:
+    {read: run}."""
     rover, terrain = scenario
     return {read: rc.run_pair(fmu_path, terrain_fmu_path, rover=rover, terrain=terrain,
-                              t_end=N_STEPS * H, h=H, outputs=OBSERVED, read=read)
+                              t_end=N_STEPS * H, h=H, outputs=OBSERVED, read=read,
+                              derivatives="zdot")
             for read in ("before", "after")}
 
 
@@ -220,7 +224,7 @@ def test_switches_set_in_the_osp_file_take_effect_in_libcosim(osp_dir, fmu_path,
     rover, terrain = scenario
     switched = rc.run_pair(fmu_path, terrain_fmu_path, rover={**rover, **SWITCHED_ROVER},
                            terrain={**terrain, **SWITCHED_TERRAIN}, t_end=N_STEPS * H, h=H,
-                           outputs=OBSERVED, read="before")
+                           outputs=OBSERVED, read="before", derivatives="zdot")
     want = {k: v[1:] for k, v in switched.items()}
     assert_agree(got, want, OBSERVED + ["z_fl", "z_rl"], 1e-12,
                  "libcosim (OSP with switches) vs direct with the same start values")
@@ -231,7 +235,7 @@ def test_switches_set_in_the_osp_file_take_effect_in_libcosim(osp_dir, fmu_path,
     assert switched["z_fl"][0] == 0.0 and np.max(np.abs(got["z_fl"])) > 0.005
     exact = rc.run_pair(fmu_path, terrain_fmu_path, rover=rover,
                         terrain={**terrain, **SWITCHED_TERRAIN}, t_end=N_STEPS * H, h=H,
-                        outputs=OBSERVED, read="before")
+                        outputs=OBSERVED, read="before", derivatives="zdot")
     euler_vs_exact = rel_err(got["y"], exact["y"][1:])
     print(f"OSP switches: libcosim = direct within 1e-12; z_fl peak {np.max(np.abs(got['z_fl'])):.4f} m;"
           f" euler vs exact solver: max|dy|/peak = {euler_vs_exact:.3e}")
@@ -261,7 +265,7 @@ def test_ssp_archive_layout(ssp_file):
     assert comps == {"terrain": "resources/Terrain.fmu", "rover": "resources/MarsRover.fmu"}
     conns = sorted((c.startElement, c.startConnector, c.endElement, c.endConnector)
                    for c in ssd.system.connections)
-    assert conns == sorted(("terrain", w, "rover", w) for w in rc.WHEELS)
+    assert conns == sorted(("terrain", w, "rover", w) for w in rc.WHEELS + rc.RATES)
     # the same archive twice: byte-identical
     again = make_ssp.make_ssp(ssp_file.with_name("again.ssp"))
     assert again.read_bytes() == make_ssp.make_ssp(ssp_file.with_name("again2.ssp")).read_bytes()
@@ -279,7 +283,7 @@ def test_ssp_in_fmpy_equals_the_direct_loop(ssp_file, fmu_path, terrain_fmu_path
     n = len(res)
     assert n == N_STEPS + 1  # t += h reaches 2.5 only after 2501 steps
     run = rc.run_pair(fmu_path, terrain_fmu_path, rover=rover, terrain=terrain, t_end=n * H, h=H,
-                      outputs=OBSERVED, read="before", clock="accumulate")
+                      outputs=OBSERVED, read="before", clock="accumulate", derivatives="zdot")
     # row k is labelled with the step's start time and holds the values at its end
     np.testing.assert_array_equal(res["time"] + H, run["t"][1:])
     got = {nm: res[f"rover.{nm}"] for nm in OBSERVED}
@@ -292,7 +296,8 @@ def test_ssp_in_fmpy_equals_the_direct_loop(ssp_file, fmu_path, terrain_fmu_path
     assert res["rover.lift_off"].any()
     # and against the direct loop's own clock (k h), as for libcosim
     plain = rc.run_pair(fmu_path, terrain_fmu_path, rover=rover, terrain=terrain,
-                        t_end=N_STEPS * H, h=H, outputs=OBSERVED, read="before")
+                        t_end=N_STEPS * H, h=H, outputs=OBSERVED, read="before",
+                        derivatives="zdot")
     assert_agree({k: v[:N_STEPS] for k, v in got.items()},
                  {k: v[1:] for k, v in plain.items()}, ["y", "theta_z"], 1e-11,
                  "fmpy SSP vs direct with t_k = k h")
@@ -367,7 +372,7 @@ def test_each_parameter_set_shows_its_gravity_in_fmpy_and_libcosim(
     assert sum(fmpy_run[w][0] for w in ("N_rl", "N_rr", "N_fl", "N_fr")) == pytest.approx(
         weight, rel=1e-12)
     direct = rc.run_pair(fmu_path, terrain_fmu_path, rover={"g": g}, terrain=terrain,
-                         t_end=n * H, h=H, outputs=OBSERVED, read="before")
+                         t_end=n * H, h=H, outputs=OBSERVED, read="before", derivatives="zdot")
     want = {k: v[1:] for k, v in direct.items()}
     assert_agree(cosim_run, want, OBSERVED, 1e-12, f"libcosim ({world}.ssd) vs direct")
     assert_agree(fmpy_run, want, OBSERVED, 1e-11, f"fmpy ({world} set) vs direct")
@@ -395,7 +400,7 @@ def test_container_fmu_in_fmpy_equals_the_direct_loop(tmp_path, fmu_path, terrai
                         auto_output=False)
     node.add_fmu("Terrain.fmu")
     node.add_fmu("MarsRover.fmu")
-    for w in rc.WHEELS:
+    for w in rc.WHEELS + rc.RATES:
         node.add_link("Terrain.fmu", w, "MarsRover.fmu", w)
     for nm in OBSERVED + ["lift_off"]:
         node.add_output("MarsRover.fmu", nm, nm)
@@ -485,3 +490,80 @@ def test_terrain_output_derivatives_are_the_bump_rates(terrain_fmu_path, scenari
         s.free()
     assert math.isclose(rc.TERRAIN_DEFAULTS["wheelbase"], ref.default_params()["a"]
                         + ref.default_params()["b"], rel_tol=1e-15)
+
+
+# ---------------------------------------------------------------------------------------------
+# The ground rates zdot_*: a first-order hold for libcosim, which never calls
+# fmi2SetRealInputDerivatives
+# ---------------------------------------------------------------------------------------------
+def osp_without_rates(path):
+    """The OSP file at path with the zdot_* connections removed: the held-input system."""
+    ns = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
+    ET.register_namespace("", ns)
+    tree = ET.parse(path)
+    conns = tree.getroot().find(f"{{{ns}}}Connections")
+    rates = [c for c in conns if c[0].get("name") in rc.RATES]
+    assert len(rates) == 4
+    for c in rates:
+        conns.remove(c)
+    tree.write(path, xml_declaration=True, encoding="utf-8")
+
+
+GAIN_NAMES = ["y", "theta_z", "y_ddot", "theta_z_ddot", "N_fl"]
+
+
+def test_connected_ground_rates_give_libcosim_the_first_order_hold(osp_dir, scenario, fmu_path,
+                                                                    terrain_fmu_path):
+    """The OSP bump in libcosim with the terrain's zdot_* connected to the rover's, and without
+    (the rover then holds each z_* over the step), both against the rover driven by the smooth
+    bump itself (scipy, reference.py).  Found (1 ms steps, max|error|/peak, held -> connected):
+    y 8.5e-3 -> 1.2e-4, theta_z 7.7e-3 -> 1.1e-4 (71x); off the samples just after the bump's
+    kinks, y_ddot 1.0e-1 -> 1.1e-3, theta_z_ddot 2.2e-1 -> 2.5e-3, N_fl 1.8e-1 -> 2.1e-3 (89x).
+    In fmpy, zdot_* set with fmi2SetReal and the same slopes given by
+    fmi2SetRealInputDerivatives give the same run bit for bit."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    rover, terrain = scenario
+    osp = osp_dir / "system" / OSP.name
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_osp_config_file(str(osp))
+    connected = run_libcosim(execution, names=GAIN_NAMES)
+    del execution
+    osp_without_rates(osp)
+    execution = CosimExecution.from_osp_config_file(str(osp))
+    held = run_libcosim(execution, names=GAIN_NAMES)
+    del execution
+    t = H * np.arange(1, N_STEPS + 1)
+    exact = smooth_bump_reference(rover, terrain, t)
+    # An acceleration jumps where a wheel pair enters or leaves the bump (the ground's rate
+    # does): a sample within a step after such a kink still has the slope of the step before,
+    # with any hold, so the accelerations and loads are compared off those samples.
+    off = np.all([np.abs(t - tk) > 2 * H for tk in rc.bump_times(terrain)], axis=0)
+
+    def err(run, nm):
+        keep = off if nm not in ("y", "theta_z") else np.ones_like(off)
+        return float(np.max(np.abs(run[nm] - exact[nm])[keep]) / np.max(np.abs(exact[nm])))
+
+    errs = {nm: (err(held, nm), err(connected, nm)) for nm in GAIN_NAMES}
+    print("libcosim, OSP bump, 1 ms, max|error|/peak against the smooth bump (held -> zdot_* "
+          "connected): " + ", ".join(f"{nm} {a:.2e} -> {b:.2e} ({a / b:.0f}x)"
+                                     for nm, (a, b) in errs.items()))
+    # the states: first order in h held, second order with the slopes
+    for nm in ("y", "theta_z"):
+        e_held, e_conn = errs[nm]
+        assert e_conn * 50 < e_held, (nm, errs[nm])
+        assert e_held < 12.0 * H and e_conn < 0.3 * H, (nm, errs[nm])
+    # the accelerations and loads, which read the ground's rate: the held run reads them as if
+    # the ground were momentarily still
+    for nm in ("y_ddot", "theta_z_ddot", "N_fl"):
+        e_held, e_conn = errs[nm]
+        assert e_conn * 50 < e_held, (nm, errs[nm])
+    # the rates set as zdot_* are fmi2SetRealInputDerivatives, bit for bit, in the same loop
+    names = GAIN_NAMES + ["y_dot", "N_rl", "N_rr", "N_fr", "F_fl", "theta_x_ddot"]
+    by_call = rc.run_pair(fmu_path, terrain_fmu_path, rover=rover, terrain=terrain,
+                          t_end=N_STEPS * H, h=H, outputs=names, derivatives=True)
+    by_rates = rc.run_pair(fmu_path, terrain_fmu_path, rover=rover, terrain=terrain,
+                           t_end=N_STEPS * H, h=H, outputs=names, derivatives="zdot")
+    for nm in names:
+        np.testing.assert_array_equal(by_rates[nm], by_call[nm], err_msg=nm)
