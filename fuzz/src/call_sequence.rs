@@ -321,7 +321,7 @@ impl<M: Fmu> Live<M> {
                 );
             }
             1 => {
-                let (vrs, valid) = self.vrs(r, |v| v.causality == "input", 0);
+                let (vrs, valid) = self.vrs(r, |v| v.takes_input_derivative(), 0);
                 let order: Vec<i32> = vrs.iter().map(|_| 1 + (r.below(8) == 0) as i32).collect();
                 let v: Vec<f64> = vrs.iter().map(|_| real(r, None).0).collect();
                 let valid =

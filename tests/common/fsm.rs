@@ -119,6 +119,13 @@ impl Var {
                 _ => false,
             }
     }
+
+    /// Whether fmi2SetRealInputDerivatives takes this variable: a Real input, except the ground
+    /// rates zdot_* of the interface, which are themselves the slopes of z_* and take no
+    /// derivative (the model uses no second derivative of the ground).
+    pub fn takes_input_derivative(&self) -> bool {
+        self.causality == "input" && self.ty == Ty::Real && !self.name.starts_with("zdot_")
+    }
 }
 
 fn attr(tag: &str, name: &str) -> Option<String> {
