@@ -116,3 +116,15 @@ def test_a_sliding_contact_is_held_off_and_the_run_completes(fmu_path, terrain_f
     assert min(run[n].min() for n in ["N_rl", "N_rr", "N_fl", "N_fr"]) >= 0.0
     assert not run["contact_rl"].all()
     assert all(np.isfinite(run[n]).all() for n in REALS)
+
+
+def test_ground_rates_are_the_switching_slopes_under_unilateral_contact(fmu_path,
+                                                                        terrain_fmu_path, laws):
+    """Under the unilateral law the slopes enter the switching functions (a support's total
+    load k p + c p'): the terrain's zdot_* set as the rover's zdot_* give the run of
+    fmi2SetRealInputDerivatives bit for bit, switches, flags and loads included."""
+    by_rates = run(fmu_path, terrain_fmu_path, 2, derivatives="zdot")
+    by_call = laws[2]
+    assert (~by_call["lift_off"]).sum() < len(by_call["lift_off"]) - 20  # wheels left the ground
+    for n in REALS + FLAGS + list(rc.WHEELS):
+        np.testing.assert_array_equal(by_rates[n], by_call[n], err_msg=n)
