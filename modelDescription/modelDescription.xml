@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{066322a2-0dbd-8676-97fa-2e5d590b426f}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{fa04b6a7-58e6-b04e-bcb2-cb5c0ffdc937}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MarsRover" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg">
@@ -260,16 +260,16 @@
     <ScalarVariable name="contact_f" valueReference="60" description="True while the front pair is on the ground (always true when bilateral)" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <ScalarVariable name="zdot_rl" valueReference="61" description="Ground rate under the rear-left wheel: the slope of z_rl over the coming step (as fmi2SetRealInputDerivatives of z_rl); it acts on the accelerations, wheel forces and contact switching, never on the motion's states" causality="input" variability="continuous">
+    <ScalarVariable name="zdot_rl" valueReference="61" description="Ground rate under the rear-left wheel: the slope of z_rl over the coming step (as fmi2SetRealInputDerivatives of z_rl), so the ground is linear over the step instead of held; at an instant it enters the accelerations, wheel forces and contact switching, not the positions and velocities" causality="input" variability="continuous">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="zdot_rr" valueReference="62" description="Ground rate under the rear-right wheel: the slope of z_rr over the coming step (as fmi2SetRealInputDerivatives of z_rr); it acts on the accelerations, wheel forces and contact switching, never on the motion's states" causality="input" variability="continuous">
+    <ScalarVariable name="zdot_rr" valueReference="62" description="Ground rate under the rear-right wheel: the slope of z_rr over the coming step (as fmi2SetRealInputDerivatives of z_rr), so the ground is linear over the step instead of held; at an instant it enters the accelerations, wheel forces and contact switching, not the positions and velocities" causality="input" variability="continuous">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="zdot_fl" valueReference="63" description="Ground rate under the front-left wheel: the slope of z_fl over the coming step (as fmi2SetRealInputDerivatives of z_fl); it acts on the accelerations, wheel forces and contact switching, never on the motion's states" causality="input" variability="continuous">
+    <ScalarVariable name="zdot_fl" valueReference="63" description="Ground rate under the front-left wheel: the slope of z_fl over the coming step (as fmi2SetRealInputDerivatives of z_fl), so the ground is linear over the step instead of held; at an instant it enters the accelerations, wheel forces and contact switching, not the positions and velocities" causality="input" variability="continuous">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="zdot_fr" valueReference="64" description="Ground rate under the front-right wheel: the slope of z_fr over the coming step (as fmi2SetRealInputDerivatives of z_fr); it acts on the accelerations, wheel forces and contact switching, never on the motion's states" causality="input" variability="continuous">
+    <ScalarVariable name="zdot_fr" valueReference="64" description="Ground rate under the front-right wheel: the slope of z_fr over the coming step (as fmi2SetRealInputDerivatives of z_fr), so the ground is linear over the step instead of held; at an instant it enters the accelerations, wheel forces and contact switching, not the positions and velocities" causality="input" variability="continuous">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
   </ModelVariables>

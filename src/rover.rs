@@ -566,10 +566,10 @@ static VARS: [Variable<RoverFmu>; N_VARS] = [
     contact!(58, "contact_rl", 0, &["N_rl"], "True while the rear-left wheel is on the ground (always true when bilateral)"),
     contact!(59, "contact_rr", 1, &["N_rr"], "True while the rear-right wheel is on the ground (always true when bilateral)"),
     contact!(60, "contact_f", 2, &["N_fl", "N_fr"], "True while the front pair is on the ground (always true when bilateral)"),
-    ground_rate!(61, "zdot_rl", 0, "Ground rate under the rear-left wheel: the slope of z_rl over the coming step (as fmi2SetRealInputDerivatives of z_rl); it acts on the accelerations, wheel forces and contact switching, never on the motion's states"),
-    ground_rate!(62, "zdot_rr", 1, "Ground rate under the rear-right wheel: the slope of z_rr over the coming step (as fmi2SetRealInputDerivatives of z_rr); it acts on the accelerations, wheel forces and contact switching, never on the motion's states"),
-    ground_rate!(63, "zdot_fl", 2, "Ground rate under the front-left wheel: the slope of z_fl over the coming step (as fmi2SetRealInputDerivatives of z_fl); it acts on the accelerations, wheel forces and contact switching, never on the motion's states"),
-    ground_rate!(64, "zdot_fr", 3, "Ground rate under the front-right wheel: the slope of z_fr over the coming step (as fmi2SetRealInputDerivatives of z_fr); it acts on the accelerations, wheel forces and contact switching, never on the motion's states"),
+    ground_rate!(61, "zdot_rl", 0, "Ground rate under the rear-left wheel: the slope of z_rl over the coming step (as fmi2SetRealInputDerivatives of z_rl), so the ground is linear over the step instead of held; at an instant it enters the accelerations, wheel forces and contact switching, not the positions and velocities"),
+    ground_rate!(62, "zdot_rr", 1, "Ground rate under the rear-right wheel: the slope of z_rr over the coming step (as fmi2SetRealInputDerivatives of z_rr), so the ground is linear over the step instead of held; at an instant it enters the accelerations, wheel forces and contact switching, not the positions and velocities"),
+    ground_rate!(63, "zdot_fl", 2, "Ground rate under the front-left wheel: the slope of z_fl over the coming step (as fmi2SetRealInputDerivatives of z_fl), so the ground is linear over the step instead of held; at an instant it enters the accelerations, wheel forces and contact switching, not the positions and velocities"),
+    ground_rate!(64, "zdot_fr", 3, "Ground rate under the front-right wheel: the slope of z_fr over the coming step (as fmi2SetRealInputDerivatives of z_fr), so the ground is linear over the step instead of held; at an instant it enters the accelerations, wheel forces and contact switching, not the positions and velocities"),
 ];
 
 /// The wheel input whose slope the ground rate at table index `var` is, if it is one.

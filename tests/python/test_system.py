@@ -549,7 +549,7 @@ def test_connected_ground_rates_give_libcosim_the_first_order_hold(osp_dir, scen
     print("libcosim, OSP bump, 1 ms, max|error|/peak against the smooth bump (held -> zdot_* "
           "connected): " + ", ".join(f"{nm} {a:.2e} -> {b:.2e} ({a / b:.0f}x)"
                                      for nm, (a, b) in errs.items()))
-    # the states: first order in h held, second order with the slopes
+    # the states: the held error is first order in h (about 8.5 h), the slopes far smaller
     for nm in ("y", "theta_z"):
         e_held, e_conn = errs[nm]
         assert e_conn * 50 < e_held, (nm, errs[nm])
