@@ -1659,6 +1659,82 @@ fn ground_rates_as_knowns_give_the_exact_feedthrough_of_the_slopes() {
     assert!(dd[1].iter().any(|&d| d != 0.0));
 }
 
+/// One interval's calls through the C interface: a value, a ground rate, an input derivative.
+#[derive(Clone, Copy)]
+enum Give {
+    Value(f64),
+    Rate(f64),
+    Derivative(f64),
+}
+
+/// A rover stepped once, then given `calls` for z_fl and stepped again (h = 0.01,
+/// under `contact`): every Real output, zdot_fl and z_fl after that step.
+fn after_interval(fmu: &Fmu, contact: i32, calls: &[Give]) -> Vec<f64> {
+    let inst = started(
+        fmu,
+        "orderings",
+        0.0,
+        None,
+        &[("y_0", 0.004)],
+        &[("contact", contact)],
+    );
+    step(&inst, 0.01);
+    for &c in calls {
+        let s = match c {
+            Give::Value(v) => inst.set_real(&["z_fl"], &[v]),
+            Give::Rate(v) => inst.set_real(&["zdot_fl"], &[v]),
+            Give::Derivative(v) => inst.set_input_derivatives(&["z_fl"], &[v]),
+        };
+        ok(&inst, s, "a call of the interval");
+    }
+    step(&inst, 0.01);
+    let mut out = inst.reals(&OUTPUTS);
+    out.extend(inst.reals(&["zdot_fl", "z_fl"]));
+    out
+}
+
+/// Through the C interface, for both contact laws: zdot_fl and fmi2SetRealInputDerivatives of
+/// z_fl are the same slope, whichever was given last in the interval holds, in any order
+/// relative to the value (bit for bit the same step); a value with no slope in its interval is
+/// held, also after an interval that had one.
+#[test]
+fn ground_rate_and_input_derivative_whichever_was_given_last_holds() {
+    use Give::*;
+    let fmu = load();
+    let (v, s) = (0.003, 0.25);
+    for contact in [1, 2] {
+        let want = after_interval(&fmu, contact, &[Value(v), Derivative(s)]);
+        let n = want.len();
+        assert_eq!(want[n - 2..], [s, v + s * 0.01], "contact {contact}");
+        for calls in [
+            &[Value(v), Rate(s)][..],
+            &[Rate(s), Value(v)],
+            &[Derivative(s), Value(v)],
+            &[Rate(-4.0), Derivative(s), Value(v)],
+            &[Derivative(-4.0), Value(v), Rate(s)],
+            &[Rate(-4.0), Value(v), Rate(s)],
+        ] {
+            assert!(
+                after_interval(&fmu, contact, calls) == want,
+                "contact {contact}: the slope given last must hold"
+            );
+        }
+        // No slope in the interval: held.
+        let held = after_interval(&fmu, contact, &[Value(v)]);
+        assert_eq!(held[n - 2..], [0.0, v], "contact {contact}");
+        assert!(held != want);
+    }
+    // A slope in one interval, only a value in the next: held again.
+    let inst = started(&fmu, "held again", 0.0, None, &[], &[]);
+    set_reals(&inst, &[("z_fl", v), ("zdot_fl", s)]);
+    step(&inst, 0.01);
+    assert_eq!(inst.reals(&["z_fl", "zdot_fl"]), [v + s * 0.01, s]);
+    set_reals(&inst, &[("z_fl", v)]);
+    assert_eq!(inst.reals(&["zdot_fl"]), [0.0]);
+    step(&inst, 0.01);
+    assert_eq!(inst.reals(&["z_fl", "zdot_fl"]), [v, 0.0]);
+}
+
 /// fmi2SetRealInputDerivatives on a ground rate is refused with fmi2Error naming it (the model
 /// uses no second derivative of the ground), and changes nothing, not even the slope of a z_*
 /// given before it in the same call; the slope set through zdot_* stays in force.
