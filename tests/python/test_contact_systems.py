@@ -93,9 +93,10 @@ def test_mars_bump_under_both_laws_in_libcosim(osp_dir, fmu_path, terrain_fmu_pa
     execution = CosimExecution.from_osp_config_file(str(path))
     got = run_libcosim(execution, names=REALS, n=N)
     del execution
-    # libcosim holds the terrain's outputs over each step (no input derivatives) and samples
-    # before the new inputs are set: the direct loop that does the same.
-    want = run(fmu_path, terrain_fmu_path, contact, derivatives=False, read="before")
+    # libcosim sets the terrain's z_* and, through the connected zdot_*, their slopes over each
+    # step (it never calls fmi2SetRealInputDerivatives), and samples before the new inputs are
+    # set: the direct loop that does the same.
+    want = run(fmu_path, terrain_fmu_path, contact, derivatives="zdot", read="before")
     want = {k: v[1:] for k, v in want.items()}
     assert_agree(got, want, REALS + ["z_fl", "z_rl"], 1e-12, f"libcosim, contact = {contact}")
     loads = min(got[n].min() for n in ["N_rl", "N_rr", "N_fl", "N_fr"])
@@ -115,3 +116,15 @@ def test_a_sliding_contact_is_held_off_and_the_run_completes(fmu_path, terrain_f
     assert min(run[n].min() for n in ["N_rl", "N_rr", "N_fl", "N_fr"]) >= 0.0
     assert not run["contact_rl"].all()
     assert all(np.isfinite(run[n]).all() for n in REALS)
+
+
+def test_ground_rates_are_the_switching_slopes_under_unilateral_contact(fmu_path,
+                                                                        terrain_fmu_path, laws):
+    """Under the unilateral law the slopes enter the switching functions (a support's total
+    load k p + c p'): the terrain's zdot_* set as the rover's zdot_* give the run of
+    fmi2SetRealInputDerivatives bit for bit, switches, flags and loads included."""
+    by_rates = run(fmu_path, terrain_fmu_path, 2, derivatives="zdot")
+    by_call = laws[2]
+    assert (~by_call["lift_off"]).sum() < len(by_call["lift_off"]) - 20  # wheels left the ground
+    for n in REALS + FLAGS + list(rc.WHEELS):
+        np.testing.assert_array_equal(by_rates[n], by_call[n], err_msg=n)
