@@ -197,6 +197,7 @@ def own_cvode_master(fmu_path, start, inputs, u_of_t, t_out, output, rtol=1e-10)
 
     md = read_model_description(fmu_path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
+    types = {v.name: v.type for v in md.modelVariables}
     fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(fmu_path),
                     modelIdentifier=md.modelExchange.modelIdentifier, instanceName="own")
     fmu.instantiate()
@@ -226,17 +227,31 @@ def own_cvode_master(fmu_path, start, inputs, u_of_t, t_out, output, rtol=1e-10)
                          input=_NoInput(), startTime=0.0, maxStep=0.01, relativeTolerance=rtol,
                          maxNumSteps=100000)
     out = {n: [] for n in output}
+    out["events"] = 0
     t = 0.0
     for t_next in t_out:
-        if t_next > t:
+        while t_next > t:
             event, _, t = solver.step(t, t_next)
-            assert not event, "no events in this run"
+            if event:
+                # A state event: the contact law switches in Event Mode; the states may change.
+                set_time(t)
+                fmu.enterEventMode()
+                changed = False
+                while True:
+                    needed, _, _, values_changed, _, _ = fmu.newDiscreteStates()
+                    changed |= bool(values_changed)
+                    if not needed:
+                        break
+                fmu.enterContinuousTimeMode()
+                solver.reset(t)
+                out["events"] += 1
         set_time(t)
-        for n, v in zip(output, fmu.getReal([vr[n] for n in output])):
-            out[n].append(v)
+        for n in output:
+            get = fmu.getBoolean if types[n] == "Boolean" else fmu.getReal
+            out[n].append(float(get([vr[n]])[0]))
     fmu.terminate()
     fmu.freeInstance()
-    return {n: np.asarray(v) for n, v in out.items()}
+    return {n: (np.asarray(v) if n != "events" else v) for n, v in out.items()}
 
 
 def test_continuous_inputs_inside_the_right_hand_side(fmu_path):
@@ -250,7 +265,8 @@ def test_continuous_inputs_inside_the_right_hand_side(fmu_path):
     w = 2 * math.pi * f
 
     def u_of_t(t):
-        return (amp * math.sin(w * t), amp * math.sin(w * t))
+        z, zd = amp * math.sin(w * t), amp * w * math.cos(w * t)
+        return (z, z, zd, zd)
 
     def u(t):
         return ref.input_vector(z_fl=amp * math.sin(w * t), z_fr=amp * math.sin(w * t))
@@ -260,7 +276,62 @@ def test_continuous_inputs_inside_the_right_hand_side(fmu_path):
 
     t_out = np.arange(0.0, 2.0 + 1e-9, 0.001)
     want = ref.simulate(ref.default_params(), t_eval=t_out, inputs=ref.smooth_input(u, ud))
-    own = own_cvode_master(fmu_path, {}, ["z_fl", "z_fr"], u_of_t, t_out, STATES)
-    own_err = peak_errors(own, want, STATES)
+    own = own_cvode_master(fmu_path, {}, ["z_fl", "z_fr", "zdot_fl", "zdot_fr"], u_of_t, t_out,
+                           STATES + FURTHER)
+    # With the ground rates handed over, the accelerations, forces and loads match too.
+    own_err = peak_errors(own, want, STATES + FURTHER)
     print("own master", {k: f"{v:.1e}" for k, v in own_err.items()})
     assert max(own_err.values()) <= TOL, own_err
+
+
+def test_the_mars_bump_with_unilateral_contact_in_model_exchange(fmu_path):
+    """The Mars bump (2 cm, 0.3 m, at 1 m/s; the rear wheels a wheelbase later) under unilateral
+    contact, fed as the co-simulation reference's first-order hold of the samples every 5 ms
+    (values and their slopes as zdot_*) inside the right-hand side of an own CVode master: the
+    supports leave and meet the ground as state events; states, loads and flags against
+    reference.py's event-located solution of the same input."""
+    g_mars, h = 3.71, 0.005
+    wheelbase = (22.25 + 34.75) * 0.0254
+    t_end = (0.5 + 0.3 + wheelbase) + 0.75
+    times = ref.communication_times(t_end, h)
+
+    def bump(x):
+        s = x - 0.5
+        if 0.0 <= s <= 0.3:
+            return 0.02 * math.sin(math.pi * s / 0.3)
+        return 0.0
+
+    values = np.zeros((len(times), 7))
+    for k, tk in enumerate(times):
+        values[k, 2] = values[k, 3] = bump(tk)
+        values[k, 0] = values[k, 1] = bump(tk - wheelbase)
+    slopes = np.zeros_like(values)
+    slopes[:-1] = np.diff(values, axis=0) / np.diff(times)[:, None]
+
+    def u_of_t(t):
+        # At a sample time the piece that ends there (as the reference's outputs read it).
+        k = min(max(int(np.searchsorted(times, t, side="left")) - 1, 0), len(times) - 2)
+        u = values[k] + slopes[k] * (t - times[k])
+        return (*u[:4], *slopes[k][:4])
+
+    names = STATES + ["N_rl", "N_fl"]
+    inputs = ["z_rl", "z_rr", "z_fl", "z_fr", "zdot_rl", "zdot_rr", "zdot_fl", "zdot_fr"]
+    got = own_cvode_master(fmu_path, {"contact": 2, "g": g_mars}, inputs, u_of_t, times,
+                           names + ["contact_rl", "contact_f"])
+    run = ref.simulate_contact(ref.default_params(g=g_mars), times, values, slopes)
+    want = run.outputs_at(times)
+    assert len(run.switches) >= 2 and got["events"] >= len(run.switches) // 2
+    near = np.zeros(len(times), bool)
+    for ts, _, _ in run.switches:
+        near |= np.abs(times - ts) < 2 * h
+    errs = peak_errors(got, want, STATES)
+    errs.update(peak_errors({n: got[n][~near] for n in names[6:]},
+                            {n: np.asarray(want[n])[~near] for n in names[6:]}, names[6:]))
+    print("Mars bump, model exchange", {k: f"{v:.1e}" for k, v in errs.items()},
+          "reference switches", len(run.switches), "events", got["events"])
+    assert max(errs.values()) <= TOL, errs
+    # Events where an indicator crosses without changing a support (the spring load of a wheel
+    # already off, say) are allowed; the contact state itself is the reference's.
+    for f in ("contact_rl", "contact_f"):
+        bad = np.nonzero(~near & (got[f] != np.asarray(want[f], float)))[0]
+        assert bad.size == 0, f"{f} differs at t = {times[bad][:5]}"
