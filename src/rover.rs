@@ -505,8 +505,10 @@ macro_rules! contact {
     };
 }
 
-macro_rules! state {
-    ($vr:expr, $name:literal, $unit:literal, $i:expr, $desc:literal) => {
+/// A model-exchange variable (causality local): continuous state i (`me_state`) or its
+/// derivative (`me_derivative`).
+macro_rules! local {
+    ($vr:expr, $name:literal, $unit:literal, $get:ident, $i:expr, $desc:literal) => {
         Variable {
             name: $name,
             vr: $vr,
@@ -516,24 +518,7 @@ macro_rules! state {
             unit: Some($unit),
             display_unit: None,
             description: $desc,
-            access: Access::Real(|m| m.me_state($i), None),
-            depends_like: &[],
-        }
-    };
-}
-
-macro_rules! derivative {
-    ($vr:expr, $name:literal, $unit:literal, $i:expr, $desc:literal) => {
-        Variable {
-            name: $name,
-            vr: $vr,
-            causality: Local,
-            variability: Continuous,
-            initial: Calculated,
-            unit: Some($unit),
-            display_unit: None,
-            description: $desc,
-            access: Access::Real(|m| m.me_derivative($i), None),
+            access: Access::Real(|m| m.$get($i), None),
             depends_like: &[],
         }
     };
@@ -640,17 +625,17 @@ static VARS: [Variable<RoverFmu>; N_VARS] = [
     ground_rate!(62, "zdot_rr", 1, "Ground rate under the rear-right wheel: the slope of z_rr over the coming step (as fmi2SetRealInputDerivatives of z_rr), so the ground is linear over the step instead of held; at an instant it enters the accelerations, wheel forces and contact switching, not the positions and velocities"),
     ground_rate!(63, "zdot_fl", 2, "Ground rate under the front-left wheel: the slope of z_fl over the coming step (as fmi2SetRealInputDerivatives of z_fl), so the ground is linear over the step instead of held; at an instant it enters the accelerations, wheel forces and contact switching, not the positions and velocities"),
     ground_rate!(64, "zdot_fr", 3, "Ground rate under the front-right wheel: the slope of z_fr over the coming step (as fmi2SetRealInputDerivatives of z_fr), so the ground is linear over the step instead of held; at an instant it enters the accelerations, wheel forces and contact switching, not the positions and velocities"),
-    state!(65, "s_y_dot", "m/s", 3, "Model-exchange state: y_dot less the dampers' response to the ground displacement (M^-1 C_w u of the supports on the ground); an ideal ground step leaves it unchanged, so the dampers' impulse appears in y_dot"),
-    state!(66, "s_theta_x_dot", "rad/s", 4, "Model-exchange state: theta_x_dot less the dampers' response to the ground displacement"),
-    state!(67, "s_theta_z_dot", "rad/s", 5, "Model-exchange state: theta_z_dot less the dampers' response to the ground displacement"),
-    state!(68, "s_y_a", "m", 6, "Model-exchange state: the compliant mount's axle pin y_a less its damper's response to the front ground displacement (inert, zero, when pinned)"),
-    derivative!(69, "der(y)", "m/s", 0, "Rate of the state y (equals y_dot)"),
-    derivative!(70, "der(theta_x)", "rad/s", 1, "Rate of the state theta_x (equals theta_x_dot)"),
-    derivative!(71, "der(theta_z)", "rad/s", 2, "Rate of the state theta_z (equals theta_z_dot)"),
-    derivative!(72, "der(s_y_dot)", "m/s2", 3, "Rate of the state s_y_dot"),
-    derivative!(73, "der(s_theta_x_dot)", "rad/s2", 4, "Rate of the state s_theta_x_dot"),
-    derivative!(74, "der(s_theta_z_dot)", "rad/s2", 5, "Rate of the state s_theta_z_dot"),
-    derivative!(75, "der(s_y_a)", "m/s", 6, "Rate of the state s_y_a"),
+    local!(65, "s_y_dot", "m/s", me_state, 3, "Model-exchange state: y_dot less the dampers' response to the ground displacement (M^-1 C_w u of the supports on the ground); an ideal ground step leaves it unchanged, so the dampers' impulse appears in y_dot"),
+    local!(66, "s_theta_x_dot", "rad/s", me_state, 4, "Model-exchange state: theta_x_dot less the dampers' response to the ground displacement"),
+    local!(67, "s_theta_z_dot", "rad/s", me_state, 5, "Model-exchange state: theta_z_dot less the dampers' response to the ground displacement"),
+    local!(68, "s_y_a", "m", me_state, 6, "Model-exchange state: the compliant mount's axle pin y_a less its damper's response to the front ground displacement (inert, zero, when pinned)"),
+    local!(69, "der(y)", "m/s", me_derivative, 0, "Rate of the state y (equals y_dot)"),
+    local!(70, "der(theta_x)", "rad/s", me_derivative, 1, "Rate of the state theta_x (equals theta_x_dot)"),
+    local!(71, "der(theta_z)", "rad/s", me_derivative, 2, "Rate of the state theta_z (equals theta_z_dot)"),
+    local!(72, "der(s_y_dot)", "m/s2", me_derivative, 3, "Rate of the state s_y_dot"),
+    local!(73, "der(s_theta_x_dot)", "rad/s2", me_derivative, 4, "Rate of the state s_theta_x_dot"),
+    local!(74, "der(s_theta_z_dot)", "rad/s2", me_derivative, 5, "Rate of the state s_theta_z_dot"),
+    local!(75, "der(s_y_a)", "m/s", me_derivative, 6, "Rate of the state s_y_a"),
 ];
 
 /// The wheel input whose slope the ground rate at table index `var` is, if it is one.

@@ -47,8 +47,8 @@ impl Rover {
     #[inline]
     pub fn set_me_state_from(&mut self, s: &[f64]) {
         if self.contact.is_none() {
+            // Bilateral: s is the shifted state itself (no input step is ever pending).
             self.xi.as_mut_slice().copy_from_slice(s);
-            self.u_cp = self.u;
             return;
         }
         let x = VecX::from_column_slice(s) + self.me_b1() * self.u;
