@@ -215,14 +215,18 @@ fn write(path: &Path, data: &[u8]) -> Result<(), String> {
     std::fs::write(path, data).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// A deterministic zip: fixed order, fixed timestamps and permissions, deflate, forward slashes.
+/// Zopfli's iterations per deflate block: the zip crate's levels above 9 are 9 + iterations.
+const ZOPFLI_ITERATIONS: i64 = 15;
+
+/// A deterministic zip: fixed order, fixed timestamps and permissions, forward slashes; deflate
+/// by zopfli (its output is a function of the input and the iteration count alone).
 fn zip_files(files: &[(&str, &[u8])]) -> Result<Vec<u8>, String> {
     use zip::write::SimpleFileOptions;
     let mut buf = std::io::Cursor::new(Vec::new());
     let mut z = zip::ZipWriter::new(&mut buf);
     let opts = SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
-        .compression_level(Some(9))
+        .compression_level(Some(9 + ZOPFLI_ITERATIONS))
         .last_modified_time(zip::DateTime::default())
         .unix_permissions(0o644);
     for (name, data) in files {
