@@ -19,8 +19,7 @@ impl Modal {
     /// mass of 1e-300 kg) it may not converge, and then no mode is reported rather than the
     /// call never returning.
     pub fn new(sys: &System) -> Self {
-        let eig = nalgebra::linalg::Schur::try_new(sys.a, f64::EPSILON, 10_000)
-            .map(|s| s.complex_eigenvalues());
+        let eig = mars_rover_linalg::eigenvalues7(&sys.a, f64::EPSILON, 10_000);
         let mut modes: Vec<(f64, f64)> = eig
             .iter()
             .flat_map(|e| e.iter())
@@ -30,7 +29,15 @@ impl Modal {
                 (mag / (2.0 * std::f64::consts::PI), -l.re / mag)
             })
             .collect();
-        modes.sort_by(|x, y| x.0.total_cmp(&y.0));
+        // Ascending in frequency: an insertion sort, stable as sort_by is, for the three modes
+        // at most (a general sort would add 7 KB of code to the library).
+        for i in 1..modes.len() {
+            let mut j = i;
+            while j > 0 && modes[j - 1].0.total_cmp(&modes[j].0).is_gt() {
+                modes.swap(j - 1, j);
+                j -= 1;
+            }
+        }
         let mut m = Modal {
             f: [0.0; 3],
             zeta: [1.0; 3],

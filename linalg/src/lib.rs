@@ -1,0 +1,21 @@
+//! The rover model's cold linear algebra, compiled for size: the workspace profile builds this
+//! crate at `opt-level = "s"` while the model stays at 3. The level reaches the library through
+//! fat LTO as the functions' `optsize` attribute, so code placed here stays compact in the FMU.
+//!
+//! Only code that runs once per parameter set belongs here. The matrix exponential does not:
+//! the unilateral contact law computes new ones when a wheel lands or lifts off, and built for
+//! size it costs 2.7 times the instructions.
+
+use nalgebra::{Complex, SMatrix, SVector};
+
+/// The eigenvalues of a 7 x 7 matrix from its real Schur form (nalgebra's `Schur`, tolerance
+/// `eps`); None if the iteration has not converged after `max_iter` sweeps.
+// Out of line: the Schur iteration is to be compiled here, for size, not inlined into the model.
+#[inline(never)]
+pub fn eigenvalues7(
+    a: &SMatrix<f64, 7, 7>,
+    eps: f64,
+    max_iter: usize,
+) -> Option<SVector<Complex<f64>, 7>> {
+    nalgebra::linalg::Schur::try_new(*a, eps, max_iter).map(|s| s.complex_eigenvalues())
+}
