@@ -63,12 +63,11 @@ fi
 step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries only)"
 shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so)
 bash tests/portability/audit_libs.sh "${shipped[@]}"
-# The size budget: 300 KB was the goal, kept up to the contact law (289 KB); its event location
-# brought the archive to 316 KB. The check keeps it from growing further unnoticed.
-fmu_kb=$(( $(stat -c %s "$fmu") / 1000 ))
-echo "$fmu: $fmu_kb KB"
-if [ "$fmu_kb" -ge 320 ]; then
-  echo "$fmu is $fmu_kb KB: over the 320 KB budget" >&2
+# The size budget: under 300 KB (300,000 bytes) zipped.
+fmu_bytes=$(stat -c %s "$fmu")
+echo "$fmu: $fmu_bytes bytes"
+if [ "$fmu_bytes" -ge 300000 ]; then
+  echo "$fmu is $fmu_bytes bytes: over the 300 KB (300,000 bytes) budget" >&2
   exit 1
 fi
 
