@@ -11,7 +11,8 @@
 pub mod description;
 pub mod fmi2;
 pub mod model;
-pub mod num;
+// Compiled in the crate built for size (cold/), re-exported here.
+pub use mars_rover_cold::num;
 pub mod rover;
 pub mod terrain;
 pub mod variables;

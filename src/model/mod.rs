@@ -15,8 +15,8 @@ mod columns;
 pub mod contact;
 pub mod discrete;
 pub mod modal;
-pub mod params;
-pub mod system;
+// Compiled in the crate built for size (cold/), re-exported here.
+pub use mars_rover_cold::{params, system};
 
 pub use contact::ContactModel;
 pub use discrete::{Cache, Discretisation};

@@ -19,7 +19,7 @@ impl Modal {
     /// mass of 1e-300 kg) it may not converge, and then no mode is reported rather than the
     /// call never returning.
     pub fn new(sys: &System) -> Self {
-        let eig = mars_rover_linalg::eigenvalues7(&sys.a, f64::EPSILON, 10_000);
+        let eig = mars_rover_cold::eigenvalues7(&sys.a, f64::EPSILON, 10_000);
         let mut modes: Vec<(f64, f64)> = eig
             .iter()
             .flat_map(|e| e.iter())

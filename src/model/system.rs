@@ -6,6 +6,9 @@
 //! not used (the pin then follows y + b theta_z).
 //! Input u = [z_rl, z_rr, z_fl, z_fr, F_y, M_x, M_z].
 
+// This file is compiled in the crate built for size (cold/): what a step runs is #[inline], so
+// that it is compiled into the step's code, at opt-level 3.
+
 // Matrix assembly reads best with explicit indices, as the equations are written.
 #![allow(clippy::needless_range_loop)]
 
@@ -94,6 +97,7 @@ pub struct Outputs {
 impl Outputs {
     /// The Real outputs in the order y, y', y'', theta_x, theta_x', theta_x'', theta_z,
     /// theta_z', theta_z'', y_a, F_rl, F_rr, F_fl, F_fr, N_rl, N_rr, N_fl, N_fr.
+    #[inline]
     pub fn to_vector(&self) -> VecY {
         let mut v = VecY::zeros();
         for i in 0..3 {
@@ -110,6 +114,7 @@ impl Outputs {
     }
 
     /// The outputs from a vector in [`Outputs::to_vector`] order.
+    #[inline]
     pub fn from_vector(v: &VecY) -> Self {
         let mut o = Outputs::default();
         for i in 0..3 {
@@ -472,22 +477,26 @@ impl System {
     }
 
     /// The parameters this system was assembled from.
+    #[inline]
     pub fn params(&self) -> &Params {
         &self.p
     }
 
     /// The physical state x = xi + B1 u of a shifted state xi.
+    #[inline]
     pub fn physical(&self, xi: &VecX, u: &VecU) -> VecX {
         xi + self.b1 * u
     }
 
     /// The shifted state xi = x - B1 u of a physical state x.
+    #[inline]
     pub fn shifted(&self, x: &VecX, u: &VecU) -> VecX {
         x - self.b1 * u
     }
 
     /// The physical initial state: displacements and rates from the parameters; the compliant
     /// mount's pin at its static force balance with the current inputs.
+    #[inline]
     pub fn initial_state(&self, u: &VecU) -> VecX {
         let p = &self.p;
         let mut x = VecX::zeros();
@@ -509,6 +518,7 @@ impl System {
     /// slope is nonzero; without one the slope term is skipped). The same values as
     /// [`System::outputs`] of the physical state, without forming it: column by column over
     /// the 18 rows (whole SSE2 pairs).
+    #[inline]
     pub fn outputs_shifted(&self, xi: &VecX, u: &VecU, ud: &VecU, ramp: bool) -> Outputs {
         let m = &self.out;
         let mut y = m.y0.data.0[0];
@@ -521,12 +531,14 @@ impl System {
     }
 
     /// All outputs from the physical state x, the inputs u and their slopes ud.
+    #[inline]
     pub fn outputs(&self, x: &VecX, u: &VecU, ud: &VecU) -> Outputs {
         let m = &self.out;
         Outputs::from_vector(&(m.cx * x + m.du * u + m.dd * ud + m.y0))
     }
 
     /// The time derivatives of the Real outputs (inputs linear, so u'' = 0).
+    #[inline]
     pub fn output_rates(&self, x: &VecX, u: &VecU, ud: &VecU) -> VecY {
         let xd = self.a * x + self.b0 * u + self.b1 * ud;
         self.out.cx * xd + self.out.du * ud
@@ -534,12 +546,14 @@ impl System {
 
     /// d(outputs)/d(inputs) when the inputs change at a communication point (the state xi
     /// held, so the physical state moves by B1 du): cx B1 + du.
+    #[inline]
     pub fn feedthrough(&self) -> MatYU {
         self.out.cx * self.b1 + self.out.du
     }
 
     /// d(outputs)/d(inputs) at initialisation: the initial rates are fixed, only the compliant
     /// pin's static balance follows the inputs.
+    #[inline]
     pub fn initial_feedthrough(&self) -> MatYU {
         self.out.cx * self.x0u + self.out.du
     }
