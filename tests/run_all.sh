@@ -63,12 +63,12 @@ fi
 step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries only)"
 shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so)
 bash tests/portability/audit_libs.sh "${shipped[@]}"
-# The size budget: 300 KB was the goal, kept up to the contact law (289 KB); its event location
-# brought the archive to 316 KB. The check keeps it from growing further unnoticed.
-fmu_kb=$(( $(stat -c %s "$fmu") / 1000 ))
-echo "$fmu: $fmu_kb KB"
-if [ "$fmu_kb" -ge 320 ]; then
-  echo "$fmu is $fmu_kb KB: over the 320 KB budget" >&2
+# The size guard, zipped: 320,000 bytes. The goal is 300,000; with model exchange and the ground
+# rates the FMU is 312,568 bytes (BENCHMARKS.md, "FMU size"), so this guard catches growth.
+fmu_bytes=$(stat -c %s "$fmu")
+echo "$fmu: $fmu_bytes bytes (goal: under 300,000)"
+if [ "$fmu_bytes" -ge 320000 ]; then
+  echo "$fmu is $fmu_bytes bytes: over the 320,000-byte guard" >&2
   exit 1
 fi
 
