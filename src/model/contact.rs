@@ -12,6 +12,7 @@
 //! body's rate against the ground's; for the compliant mount's massless axle the in-contact and
 //! in-the-air loads have the same sign), so it is decided afresh wherever it is needed.
 
+use super::columns::axpy;
 use super::discrete::{Cache, Discretisation};
 use super::params::{FrontMount, Params, Solver};
 use super::system::{input, support, System, VecU, VecX, NU, NX, YA};
@@ -55,12 +56,13 @@ pub type Switching = [[f64; 2]; NS];
 pub struct ContactModel {
     systems: Vec<System>,
     supports: [Support; NS],
+    quiet: Quiet,
 }
 
 impl ContactModel {
     /// The eight systems of a parameter set (assumed validated), by contact mask.
     pub fn new(p: &Params) -> Self {
-        let systems = (0..8u8).map(|m| System::with_contact(p, m)).collect();
+        let systems: Vec<System> = (0..8u8).map(|m| System::with_contact(p, m)).collect();
         let stat = p.static_loads();
         let mut rl = Support {
             row: [0.0; NX],
@@ -92,9 +94,37 @@ impl ContactModel {
         }
         f.sel[input::Z_FL] = 0.5;
         f.sel[input::Z_FR] = 0.5;
+        let supports = [rl, rr, f];
+        let quiet = Quiet::new(&systems[support::ALL as usize], &supports);
         ContactModel {
             systems,
-            supports: [rl, rr, f],
+            supports,
+            quiet,
+        }
+    }
+
+    /// A step of length h on the ground from the shifted state xi (of the system with every
+    /// support on the ground) with inputs u + ud t (`ramp`: ud is not zero), when a bound
+    /// proves that no switching function can reach zero within it: then it is the bilateral
+    /// system's exact step, without pieces or switching functions. Returns false, xi as it
+    /// was, when the bound does not prove it (or the new state would not be finite); the step
+    /// is then made by [`ContactModel::advance`].
+    #[inline]
+    pub fn advance_quiet(
+        &self,
+        cache: &mut Cache,
+        xi: &mut VecX,
+        (u, ud, ramp): (&VecU, &VecU, bool),
+        h: f64,
+    ) -> bool {
+        if !self.quiet.holds(xi, u, ud, ramp, h) {
+            return false;
+        }
+        let d = cache.get(self.system(support::ALL), h);
+        if ramp {
+            d.advance(xi, u, ud)
+        } else {
+            d.advance_held(xi, u)
         }
     }
 
@@ -383,6 +413,207 @@ impl ContactModel {
     }
 }
 
+/// A proof that no support leaves the ground within a step, from the state at its start: the
+/// six switching functions of every support on the ground are g = s . z + w with
+/// z = [xi, u, u'] (xi the shifted state of that system), and z' = M z with
+/// M = [[A, B, 0], [0, 0, I], [0, 0, 0]] (xi' = A xi + B u, inputs linear in time). In the
+/// norm |z| = max_j |z_j| / D_j (D > 0 any scaling), with mu >= 0 at least the logarithmic
+/// norm of M in it (so |e^{M r}| <= e^{mu r} for r >= 0) and the dual norm |v|* = sum_j |v_j| D_j:
+///   |g(t) - g(0)| = |int_0^t (s M) e^{M r} z(0) dr| <= |s M|* |z(0)| (e^{mu t} - 1) / mu.
+/// For t <= h that is at most (e^{mu h} - 1) / mu, and with mu h <= 1 at most
+/// h (1 + (e - 2) mu h) ((e^x - 1) / x is convex, 1 at 0 and e - 1 at 1; at mu = 0 it is h). So g stays above zero through the whole
+/// step if g(0) exceeds that bound: nothing can switch, exactly, whatever the cubic would say.
+#[derive(Clone, Debug, PartialEq)]
+struct Quiet {
+    // The six switching functions [spring, total] per support, by columns of xi, u, u'.
+    sx: [[f64; 2 * NS]; NX],
+    su: [[f64; 2 * NS]; NU],
+    sd: [[f64; 2 * NS]; NU],
+    w: [f64; 2 * NS],
+    // 1 / D of xi, u and u'.
+    inv_x: [f64; NX],
+    inv_u: [f64; NU],
+    inv_d: [f64; NU],
+    // mu, and |s M|* and |s|* (the latter for the rounding of g(0)) of each function.
+    mu: f64,
+    rate: [f64; 2 * NS],
+    size: [f64; 2 * NS],
+}
+
+// The assembly reads best with explicit indices, as the bound is written.
+#[allow(clippy::needless_range_loop)]
+impl Quiet {
+    fn new(sys: &System, supports: &[Support; NS]) -> Self {
+        // The functions, from x = xi + B1 u and x' = A xi + B u + B1 u' (every support on the
+        // ground: no constant forcing).
+        let mut s = [[0.0; NX + 2 * NU]; 2 * NS];
+        let mut w = [0.0; 2 * NS];
+        for (k, sp) in supports.iter().enumerate() {
+            let row = VecX::from_column_slice(&sp.row);
+            // d = row . xi + (row B1 - sel) u.
+            let du = row.transpose() * sys.b1;
+            // d' = row A xi + row B u + (row B1 - sel) u'.
+            let ra = row.transpose() * sys.a;
+            let rb = row.transpose() * sys.b;
+            let (mut d, mut d1) = ([0.0; NX + 2 * NU], [0.0; NX + 2 * NU]);
+            for j in 0..NX {
+                d[j] = sp.row[j];
+                d1[j] = ra[j];
+            }
+            for j in 0..NU {
+                d[NX + j] = du[j] - sp.sel[j];
+                d1[NX + j] = rb[j];
+                d1[NX + NU + j] = du[j] - sp.sel[j];
+            }
+            for j in 0..NX + 2 * NU {
+                s[2 * k][j] = -sp.k * d[j];
+                s[2 * k + 1][j] = -sp.k * d[j] - sp.c * d1[j];
+            }
+            w[2 * k] = sp.w;
+            w[2 * k + 1] = sp.w;
+        }
+        // M, over z = [xi, u, u'].
+        const NZ: usize = NX + 2 * NU;
+        let mut m = [[0.0; NZ]; NZ];
+        for i in 0..NX {
+            for j in 0..NX {
+                m[i][j] = sys.a[(i, j)];
+            }
+            for j in 0..NU {
+                m[i][NX + j] = sys.b[(i, j)];
+            }
+        }
+        for j in 0..NU {
+            m[NX + j][NX + NU + j] = 1.0;
+        }
+        // The scaling: positions 1, rates omega; an input as the position that moves the rates
+        // as much as a ground height of 1 does (a force: the force of a unit deflection), its
+        // slope omega times that. Any scaling gives a valid bound; the omega kept is the one of
+        // the tightest bound at a 2 ms step for a state of every component at its scale.
+        let col = |j: usize| (3..6).map(|i| sys.b0[(i, j)].abs()).fold(0.0, f64::max);
+        let ground = (0..4).map(col).fold(0.0, f64::max);
+        let scaling = |omega: f64| -> [f64; NZ] {
+            let mut dz = [1.0; NZ];
+            for d in &mut dz[3..6] {
+                *d = omega;
+            }
+            for j in 0..NU {
+                let du = if col(j) > 0.0 && ground > 0.0 {
+                    ground / col(j)
+                } else {
+                    1.0
+                };
+                dz[NX + j] = du;
+                dz[NX + NU + j] = omega * du;
+            }
+            dz
+        };
+        // The logarithmic norm of M in that norm (|e^{M r}| <= e^{mu r}, Lozinskii), not
+        // below 0: mu = max_i (M_ii + sum_{j != i} |M_ij| D_j / D_i).
+        let log_norm = |dz: &[f64; NZ]| -> f64 {
+            (0..NZ)
+                .map(|i| {
+                    m[i][i]
+                        + (0..NZ)
+                            .filter(|&j| j != i)
+                            .map(|j| m[i][j].abs() * dz[j])
+                            .sum::<f64>()
+                            / dz[i]
+                })
+                .fold(0.0, f64::max)
+        };
+        let rates = |dz: &[f64; NZ]| -> [f64; 2 * NS] {
+            std::array::from_fn(|f| {
+                (0..NZ)
+                    .map(|j| (0..NZ).map(|i| s[f][i] * m[i][j]).sum::<f64>().abs() * dz[j])
+                    .sum()
+            })
+        };
+        let (mut tightest, mut best, mut dz) = (f64::INFINITY, f64::INFINITY, [1.0; NZ]);
+        for e in -40..=80 {
+            let d = scaling(2f64.powf(e as f64 / 4.0));
+            let mu = log_norm(&d);
+            let r = rates(&d);
+            let h = 2e-3;
+            let bound = (0..2 * NS)
+                .map(|f| r[f] * h * (1.0 + 0.72 * mu * h) / w[f])
+                .fold(0.0, f64::max);
+            if bound < tightest {
+                (tightest, best, dz) = (bound, mu, d);
+            }
+        }
+        let rate = rates(&dz);
+        let size: [f64; 2 * NS] =
+            std::array::from_fn(|f| (0..NZ).map(|j| s[f][j].abs() * dz[j]).sum());
+        let cols = |off: usize| -> [[f64; 2 * NS]; NU] {
+            std::array::from_fn(|j| std::array::from_fn(|f| s[f][off + j]))
+        };
+        // The proof assumes no constant forcing (true with every support on the ground).
+        if sys
+            .bias
+            .iter()
+            .chain(&sys.state_offset)
+            .chain(&sys.input_bias)
+            .any(|&v| v != 0.0)
+        {
+            best = f64::INFINITY;
+        }
+        Quiet {
+            sx: std::array::from_fn(|j| std::array::from_fn(|f| s[f][j])),
+            su: cols(NX),
+            sd: cols(NX + NU),
+            w,
+            inv_x: std::array::from_fn(|j| 1.0 / dz[j]),
+            inv_u: std::array::from_fn(|j| 1.0 / dz[NX + j]),
+            inv_d: std::array::from_fn(|j| 1.0 / dz[NX + NU + j]),
+            mu: best,
+            rate,
+            size,
+        }
+    }
+
+    /// Whether the bound proves every switching function positive throughout [0, h].
+    #[inline]
+    fn holds(&self, xi: &VecX, u: &VecU, ud: &VecU, ramp: bool, h: f64) -> bool {
+        let mh = self.mu * h;
+        // (e^{mu h} - 1) / mu, up to a factor 1 + 1e-6 (far above the rounding of it).
+        let t = if mh <= 1.0 {
+            h * (1.0 + 0.718_281_828_46 * mh) * (1.0 + 1e-6)
+        } else if mh <= 700.0 {
+            mh.exp_m1() / self.mu * (1.0 + 1e-6)
+        } else {
+            // Also a NaN.
+            return false;
+        };
+        let (x, u, ud) = (&xi.data.0[0], &u.data.0[0], &ud.data.0[0]);
+        let mut g = self.w;
+        axpy(&mut g, &self.sx, x);
+        axpy(&mut g, &self.su, u);
+        let mut z = 0.0f64;
+        for j in 0..NX {
+            z = z.max(x[j].abs() * self.inv_x[j]);
+        }
+        for j in 0..NU {
+            z = z.max(u[j].abs() * self.inv_u[j]);
+        }
+        if ramp {
+            axpy(&mut g, &self.sd, ud);
+            for j in 0..NU {
+                z = z.max(ud[j].abs() * self.inv_d[j]);
+            }
+        }
+        // Nothing not finite passes: a NaN in z makes every g NaN (max drops it, the sums do
+        // not), an infinity makes z infinite and the bound infinite or NaN.
+        // With a margin for the rounding of g(0) (1e-12 of its terms' size, far above 16 ulps).
+        let mut ok = true;
+        for f in 0..2 * NS {
+            let bound = (self.rate[f] * t + 1e-12 * self.size[f]) * z + 1e-12 * self.w[f].abs();
+            ok &= g[f] > bound;
+        }
+        ok
+    }
+}
+
 /// Whether each switching function is positive.
 fn signs_of(g: &Switching) -> [[bool; 2]; NS] {
     g.map(|s| s.map(|v| v > 0.0))
@@ -497,5 +728,124 @@ impl Hermite {
             .filter(|&s| s > s0 && s < 1.0)
             .fold(1.0f64, f64::min)
             * self.len
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::Coupling;
+
+    /// A deterministic sequence in [-1, 1).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    fn models() -> Vec<ContactModel> {
+        let mut v = Vec::new();
+        for front_mount in [FrontMount::Pinned, FrontMount::Compliant] {
+            for coupling in [Coupling::Thesis, Coupling::Full] {
+                for g in [9.80665, 3.711] {
+                    let p = Params {
+                        front_mount,
+                        coupling,
+                        g,
+                        ..Params::default()
+                    };
+                    v.push(ContactModel::new(&p));
+                }
+            }
+        }
+        v
+    }
+
+    // Wherever the bound says no switching function reaches zero within the step, the exact
+    // solution sampled densely over the step keeps all six positive; and the bound is not
+    // vacuous: it passes for states whose loads come within a fraction of zero in the step.
+    #[test]
+    fn the_quiet_bound_holds_on_the_exact_solution() {
+        let mut r = Lcg(11);
+        let (mut passed, mut close) = (0, 0);
+        for c in models() {
+            let sys = c.system(support::ALL);
+            let w: Vec<f64> = c.supports.iter().map(|s| s.w).collect();
+            for case in 0..240 {
+                // Amplitudes from far inside the bound to far outside it.
+                let a = 10f64.powf(-4.0 + 3.0 * (case % 40) as f64 / 40.0);
+                let x0 = VecX::from_fn(|i, _| a * r.next() * if i >= 3 { 30.0 } else { 1.0 });
+                let u = VecU::from_fn(|i, _| if i < 4 { a * r.next() } else { 0.0 });
+                let ramp = case % 2 == 1;
+                let ud = if ramp {
+                    VecU::from_fn(|i, _| if i < 4 { 30.0 * a * r.next() } else { 0.0 })
+                } else {
+                    VecU::zeros()
+                };
+                let h = [1e-3, 2e-3, 5e-3, 1e-2][case % 4];
+                let xi = sys.shifted(&x0, &u);
+                if !c.quiet.holds(&xi, &u, &ud, ramp, h) {
+                    continue;
+                }
+                passed += 1;
+                let mut least = f64::INFINITY;
+                for k in 0..=100 {
+                    let tau = h * k as f64 / 100.0;
+                    let xt = propagate(sys, &x0, &u, &ud, tau);
+                    let (g, _) = c.switching(support::ALL, &xt, &(u + ud * tau), &ud);
+                    for (s, pair) in g.iter().enumerate() {
+                        for (f, &v) in pair.iter().enumerate() {
+                            assert!(v > 0.0, "case {case}: g[{s}][{f}] = {v}");
+                            least = least.min(v / w[s]);
+                        }
+                    }
+                }
+                if least < 0.8 {
+                    close += 1;
+                }
+            }
+        }
+        assert!(passed > 300, "{passed} states passed the bound");
+        assert!(
+            close > 10,
+            "{close} passed within 80% of a static load of zero"
+        );
+    }
+
+    // The quiet step is the piecewise exact step (no switch in either), to rounding: at 1 ms
+    // on every model, and at 2.5 ms (two pieces) where the bound proves it (the pinned axle).
+    #[test]
+    fn the_quiet_step_is_the_piecewise_step() {
+        let mut long = 0;
+        for c in models() {
+            let sys = c.system(support::ALL);
+            let u = VecU::from_column_slice(&[0.01, 0.012, 0.008, 0.011, 0.0, 0.0, 0.0]);
+            let ud = VecU::from_column_slice(&[0.02, -0.01, 0.0, 0.03, 0.0, 0.0, 0.0]);
+            let mut x = sys.initial_state(&u);
+            x[3] = 0.01;
+            for h in [1e-3, 2.5e-3] {
+                let mut xi = sys.shifted(&x, &u);
+                let mut cache = Cache::default();
+                if !c.advance_quiet(&mut cache, &mut xi, (&u, &ud, true), h) {
+                    assert!(h > 1e-3, "not quiet at h = {h}");
+                    continue;
+                }
+                long += usize::from(h > 1e-3);
+                let quiet = sys.physical(&xi, &(u + ud * h));
+                let mut y = x;
+                let (n, mask) = c
+                    .advance(&mut Cache::default(), &mut y, (&u, &ud), h)
+                    .unwrap();
+                assert_eq!((n, mask), (0, support::ALL));
+                let err = (quiet - y).amax() / y.amax();
+                assert!(err < 1e-12, "h {h}: relative difference {err}");
+            }
+        }
+        assert!(long >= 4, "{long} quiet steps of 2.5 ms");
     }
 }

@@ -353,6 +353,23 @@ impl Rover {
             return Err(StepError::NonFinite);
         }
         let c = self.contact.as_deref().expect("unilateral");
+        // The usual step: on the ground, no input step to pass on, and no support can leave
+        // the ground within it (proven from the start state): the bilateral exact step.
+        if self.sys.params().solver == Solver::Exact
+            && self.u == self.u_cp
+            && c.advance_quiet(
+                &mut self.cache,
+                &mut self.xi,
+                (&self.u, &self.ud, self.ramp),
+                h,
+            )
+        {
+            self.mask_end = Some(support::ALL);
+            self.u = u_end;
+            self.u_cp = u_end;
+            self.ud_given = [false; NU];
+            return Ok(());
+        }
         let mut x = self.settled(c);
         let (switches, mask) = c.advance(&mut self.cache, &mut x, (&self.u, &self.ud), h)?;
         self.switches += switches as u64;
