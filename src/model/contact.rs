@@ -103,29 +103,14 @@ impl ContactModel {
         }
     }
 
-    /// A step of length h on the ground from the shifted state xi (of the system with every
-    /// support on the ground) with inputs u + ud t (`ramp`: ud is not zero), when a bound
-    /// proves that no switching function can reach zero within it: then it is the bilateral
-    /// system's exact step, without pieces or switching functions. Returns false, xi as it
-    /// was, when the bound does not prove it (or the new state would not be finite); the step
-    /// is then made by [`ContactModel::advance`].
+    /// How long from now, at least, no support can leave the ground: from the shifted state
+    /// xi (of the system with every support on the ground) with inputs u + ud t (`ramp`: ud
+    /// is not zero), the time over which a bound proves every switching function positive
+    /// (0 if it proves nothing). Over that time the motion is the bilateral system's, and a
+    /// step within it is that system's exact step, without pieces or switching functions.
     #[inline]
-    pub fn advance_quiet(
-        &self,
-        cache: &mut Cache,
-        xi: &mut VecX,
-        (u, ud, ramp): (&VecU, &VecU, bool),
-        h: f64,
-    ) -> bool {
-        if !self.quiet.holds(xi, u, ud, ramp, h) {
-            return false;
-        }
-        let d = cache.get(self.system(support::ALL), h);
-        if ramp {
-            d.advance(xi, u, ud)
-        } else {
-            d.advance_held(xi, u)
-        }
+    pub fn quiet_for(&self, xi: &VecX, u: &VecU, ud: &VecU, ramp: bool) -> f64 {
+        self.quiet.horizon(xi, u, ud, ramp)
     }
 
     /// The system of a contact mask.
@@ -413,16 +398,15 @@ impl ContactModel {
     }
 }
 
-/// A proof that no support leaves the ground within a step, from the state at its start: the
+/// A proof that no support leaves the ground for a time, from the state at its start: the
 /// six switching functions of every support on the ground are g = s . z + w with
 /// z = [xi, u, u'] (xi the shifted state of that system), and z' = M z with
 /// M = [[A, B, 0], [0, 0, I], [0, 0, 0]] (xi' = A xi + B u, inputs linear in time). In the
 /// norm |z| = max_j |z_j| / D_j (D > 0 any scaling), with mu >= 0 at least the logarithmic
 /// norm of M in it (so |e^{M r}| <= e^{mu r} for r >= 0) and the dual norm |v|* = sum_j |v_j| D_j:
 ///   |g(t) - g(0)| = |int_0^t (s M) e^{M r} z(0) dr| <= |s M|* |z(0)| (e^{mu t} - 1) / mu.
-/// For t <= h that is at most (e^{mu h} - 1) / mu, and with mu h <= 1 at most
-/// h (1 + (e - 2) mu h) ((e^x - 1) / x is convex, 1 at 0 and e - 1 at 1; at mu = 0 it is h). So g stays above zero through the whole
-/// step if g(0) exceeds that bound: nothing can switch, exactly, whatever the cubic would say.
+/// For t <= T that is at most (e^{mu T} - 1) / mu (T at mu = 0), so g stays above zero
+/// through the whole time T if g(0) exceeds that bound: nothing can switch, exactly, whatever the cubic would say.
 #[derive(Clone, Debug, PartialEq)]
 struct Quiet {
     // The six switching functions [spring, total] per support, by columns of xi, u, u'.
@@ -572,19 +556,10 @@ impl Quiet {
         }
     }
 
-    /// Whether the bound proves every switching function positive throughout [0, h].
+    /// The longest time T (at most [`QUIET_MAX`]) for which the bound proves every switching
+    /// function positive throughout [0, T], or 0.
     #[inline]
-    fn holds(&self, xi: &VecX, u: &VecU, ud: &VecU, ramp: bool, h: f64) -> bool {
-        let mh = self.mu * h;
-        // (e^{mu h} - 1) / mu, up to a factor 1 + 1e-6 (far above the rounding of it).
-        let t = if mh <= 1.0 {
-            h * (1.0 + 0.718_281_828_46 * mh) * (1.0 + 1e-6)
-        } else if mh <= 700.0 {
-            mh.exp_m1() / self.mu * (1.0 + 1e-6)
-        } else {
-            // Also a NaN.
-            return false;
-        };
+    fn horizon(&self, xi: &VecX, u: &VecU, ud: &VecU, ramp: bool) -> f64 {
         let (x, u, ud) = (&xi.data.0[0], &u.data.0[0], &ud.data.0[0]);
         let mut g = self.w;
         axpy(&mut g, &self.sx, x);
@@ -602,17 +577,36 @@ impl Quiet {
                 z = z.max(ud[j].abs() * self.inv_d[j]);
             }
         }
-        // Nothing not finite passes: a NaN in z makes every g NaN (max drops it, the sums do
-        // not), an infinity makes z infinite and the bound infinite or NaN.
-        // With a margin for the rounding of g(0) (1e-12 of its terms' size, far above 16 ulps).
-        let mut ok = true;
+        // The largest phi = (e^{mu T} - 1) / mu with g > (rate phi + 1e-12 size) z +
+        // 1e-12 |w| for every function (the margins: the rounding of g, 1e-12 of its terms'
+        // size, far above 16 ulps). Nothing not finite passes: a NaN in z makes every g NaN
+        // (max drops it, the sums do not), an infinity makes z and the products infinite.
+        let mut phi = f64::INFINITY;
         for f in 0..2 * NS {
-            let bound = (self.rate[f] * t + 1e-12 * self.size[f]) * z + 1e-12 * self.w[f].abs();
-            ok &= g[f] > bound;
+            let room = g[f] - 1e-12 * (self.size[f] * z + self.w[f].abs());
+            let rate = self.rate[f] * z;
+            // Also false for a NaN.
+            if !(room > 0.0 && rate < f64::INFINITY) {
+                return 0.0;
+            }
+            if room < phi * rate {
+                phi = room / rate;
+            }
         }
-        ok
+        // T from phi, with a margin of 1e-6 for the rounding of both.
+        let phi = phi * (1.0 - 1e-6);
+        let t = if self.mu > 0.0 {
+            (self.mu * phi).ln_1p() / self.mu
+        } else {
+            phi
+        };
+        t.min(QUIET_MAX)
     }
 }
+
+/// The longest time proven quiet at once, in seconds, so that the rounding of the steps taken
+/// within it (against the exact solution the proof is about) stays far below its margins.
+const QUIET_MAX: f64 = 1.0;
 
 /// Whether each switching function is positive.
 fn signs_of(g: &Switching) -> [[bool; 2]; NS] {
@@ -766,9 +760,9 @@ mod tests {
         v
     }
 
-    // Wherever the bound says no switching function reaches zero within the step, the exact
-    // solution sampled densely over the step keeps all six positive; and the bound is not
-    // vacuous: it passes for states whose loads come within a fraction of zero in the step.
+    // Over the whole time the bound proves quiet, the exact solution sampled densely keeps all
+    // six switching functions positive; and the bound is not vacuous: it proves stretches of
+    // milliseconds over which the loads come within a fraction of zero.
     #[test]
     fn the_quiet_bound_holds_on_the_exact_solution() {
         let mut r = Lcg(11);
@@ -787,20 +781,20 @@ mod tests {
                 } else {
                     VecU::zeros()
                 };
-                let h = [1e-3, 2e-3, 5e-3, 1e-2][case % 4];
                 let xi = sys.shifted(&x0, &u);
-                if !c.quiet.holds(&xi, &u, &ud, ramp, h) {
+                let t = c.quiet_for(&xi, &u, &ud, ramp);
+                if t < 1e-3 {
                     continue;
                 }
                 passed += 1;
                 let mut least = f64::INFINITY;
                 for k in 0..=100 {
-                    let tau = h * k as f64 / 100.0;
+                    let tau = t * k as f64 / 100.0;
                     let xt = propagate(sys, &x0, &u, &ud, tau);
                     let (g, _) = c.switching(support::ALL, &xt, &(u + ud * tau), &ud);
                     for (s, pair) in g.iter().enumerate() {
                         for (f, &v) in pair.iter().enumerate() {
-                            assert!(v > 0.0, "case {case}: g[{s}][{f}] = {v}");
+                            assert!(v > 0.0, "case {case}: g[{s}][{f}] = {v} at {tau} of {t}");
                             least = least.min(v / w[s]);
                         }
                     }
@@ -810,15 +804,18 @@ mod tests {
                 }
             }
         }
-        assert!(passed > 300, "{passed} states passed the bound");
+        assert!(
+            passed > 300,
+            "{passed} states proven quiet for 1 ms or more"
+        );
         assert!(
             close > 10,
-            "{close} passed within 80% of a static load of zero"
+            "{close} proven within 80% of a static load of zero"
         );
     }
 
-    // The quiet step is the piecewise exact step (no switch in either), to rounding: at 1 ms
-    // on every model, and at 2.5 ms (two pieces) where the bound proves it (the pinned axle).
+    // A quiet step is the piecewise exact step (no switch in either), to rounding: at 1 ms on
+    // every model, and at 2.5 ms (two pieces) where the bound proves it (the pinned axle).
     #[test]
     fn the_quiet_step_is_the_piecewise_step() {
         let mut long = 0;
@@ -830,12 +827,12 @@ mod tests {
             x[3] = 0.01;
             for h in [1e-3, 2.5e-3] {
                 let mut xi = sys.shifted(&x, &u);
-                let mut cache = Cache::default();
-                if !c.advance_quiet(&mut cache, &mut xi, (&u, &ud, true), h) {
+                if c.quiet_for(&xi, &u, &ud, true) < h {
                     assert!(h > 1e-3, "not quiet at h = {h}");
                     continue;
                 }
                 long += usize::from(h > 1e-3);
+                assert!(Cache::default().get(sys, h).advance(&mut xi, &u, &ud));
                 let quiet = sys.physical(&xi, &(u + ud * h));
                 let mut y = x;
                 let (n, mask) = c

@@ -96,7 +96,25 @@ pub struct Rover {
     // Unilateral contact: the contact state in force at the end of the last step, until an
     // input or slope is set (then it is decided afresh from the state).
     mask_end: Option<u8>,
+    // Unilateral contact: what is left of a stretch proven free of switches.
+    quiet: QuietRun,
 }
+
+/// Unilateral contact: a stretch of motion on the ground proven free of switches
+/// ([`ContactModel::quiet_for`]) from a state and the inputs then, while nothing is set.
+#[derive(Clone, Copy, Debug, Default)]
+struct QuietRun {
+    // The state the last step in it left.
+    xi: VecX,
+    // The time left of it.
+    left: f64,
+    // The steps left of it: at most QUIET_STEPS in one, so that their rounding stays far
+    // below the proof's margins.
+    steps: u32,
+}
+
+/// The most steps taken on one proof of a quiet stretch.
+const QUIET_STEPS: u32 = 1000;
 
 impl Rover {
     /// A rover at its initial state with all inputs zero.
@@ -136,6 +154,7 @@ impl Rover {
             u_cp: u,
             switches: 0,
             mask_end: None,
+            quiet: QuietRun::default(),
         })
     }
 
@@ -354,22 +373,47 @@ impl Rover {
         }
         let c = self.contact.as_deref().expect("unilateral");
         // The usual step: on the ground, no input step to pass on, and no support can leave
-        // the ground within it (proven from the start state): the bilateral exact step.
-        if self.sys.params().solver == Solver::Exact
-            && self.u == self.u_cp
-            && c.advance_quiet(
-                &mut self.cache,
-                &mut self.xi,
-                (&self.u, &self.ud, self.ramp),
-                h,
-            )
-        {
-            self.mask_end = Some(support::ALL);
-            self.u = u_end;
-            self.u_cp = u_end;
-            self.ud_given = [false; NU];
-            return Ok(());
+        // the ground within it (proven from the state at the start of a quiet stretch): the
+        // bilateral exact step. The proof holds while nothing is set (mask_end) and the state
+        // is the one the last quiet step left.
+        if self.sys.params().solver == Solver::Exact {
+            let q = &self.quiet;
+            let covered = self.mask_end == Some(support::ALL)
+                && q.left >= h
+                && q.steps > 0
+                && self.xi == q.xi;
+            let (left, steps) = if covered {
+                (q.left, q.steps)
+            } else if self.u == self.u_cp {
+                (
+                    c.quiet_for(&self.xi, &self.u, &self.ud, self.ramp),
+                    QUIET_STEPS,
+                )
+            } else {
+                (0.0, 0)
+            };
+            if left >= h {
+                let d = self.cache.get(c.system(support::ALL), h);
+                let advanced = if self.ramp {
+                    d.advance(&mut self.xi, &self.u, &self.ud)
+                } else {
+                    d.advance_held(&mut self.xi, &self.u)
+                };
+                if advanced {
+                    self.quiet = QuietRun {
+                        xi: self.xi,
+                        left: left - h,
+                        steps: steps - 1,
+                    };
+                    self.mask_end = Some(support::ALL);
+                    self.u = u_end;
+                    self.u_cp = u_end;
+                    self.ud_given = [false; NU];
+                    return Ok(());
+                }
+            }
         }
+        self.quiet.steps = 0;
         let mut x = self.settled(c);
         let (switches, mask) = c.advance(&mut self.cache, &mut x, (&self.u, &self.ud), h)?;
         self.switches += switches as u64;
