@@ -473,7 +473,7 @@ impl Quiet {
         // The scaling: positions 1, rates omega; an input as the position that moves the rates
         // as much as a ground height of 1 does (a force: the force of a unit deflection), its
         // slope omega times that. Any scaling gives a valid bound; the omega kept is the one of
-        // the tightest bound at a 2 ms step for a state of every component at its scale.
+        // the tightest bound over 10 ms for a state of every component at its scale.
         let col = |j: usize| (3..6).map(|i| sys.b0[(i, j)].abs()).fold(0.0, f64::max);
         let ground = (0..4).map(col).fold(0.0, f64::max);
         let scaling = |omega: f64| -> [f64; NZ] {
@@ -518,7 +518,7 @@ impl Quiet {
             let d = scaling(2f64.powf(e as f64 / 4.0));
             let mu = log_norm(&d);
             let r = rates(&d);
-            let h = 2e-3;
+            let h = 1e-2;
             let bound = (0..2 * NS)
                 .map(|f| r[f] * h * (1.0 + 0.72 * mu * h) / w[f])
                 .fold(0.0, f64::max);

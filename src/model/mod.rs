@@ -362,58 +362,78 @@ impl Rover {
         Ok(())
     }
 
-    /// A step under unilateral contact: the impulse of any input step, then the piecewise
-    /// exact (or euler) motion with its switches.
-    #[cold]
+    /// A step under unilateral contact: within a stretch proven free of switches (nothing set
+    /// since its last step, which left this state), the bilateral exact step; else
+    /// [`Rover::step_contact`].
     #[inline(never)]
     fn step_unilateral(&mut self, h: f64) -> Result<(), StepError> {
+        let q = &self.quiet;
+        if self.mask_end == Some(support::ALL) && q.left >= h && q.steps > 0 && self.xi == q.xi {
+            let (left, steps) = (q.left, q.steps);
+            if self.quiet_step(h, left, steps) {
+                return Ok(());
+            }
+        }
+        self.step_contact(h)
+    }
+
+    /// The bilateral exact step inside a quiet stretch with `left` of its time and `steps` of
+    /// its steps left (every support on the ground, no input step to pass on: u = u_cp).
+    /// False, nothing changed, if the inputs or the state at its end would not be finite.
+    #[inline(always)]
+    fn quiet_step(&mut self, h: f64, left: f64, steps: u32) -> bool {
+        let u_end = if self.ramp {
+            let u = self.u + self.ud * h;
+            if !all_finite(&u) {
+                return false;
+            }
+            Some(u)
+        } else {
+            None
+        };
+        // The rover's system is the one with every support on the ground.
+        let d = self.cache.get(&self.sys, h);
+        let advanced = if self.ramp {
+            d.advance(&mut self.xi, &self.u, &self.ud)
+        } else {
+            d.advance_held(&mut self.xi, &self.u)
+        };
+        if !advanced {
+            return false;
+        }
+        self.quiet = QuietRun {
+            xi: self.xi,
+            left: left - h,
+            steps: steps - 1,
+        };
+        self.mask_end = Some(support::ALL);
+        if let Some(u) = u_end {
+            self.u = u;
+            self.u_cp = u;
+        }
+        self.ud_given = [false; NU];
+        true
+    }
+
+    /// A step under unilateral contact from its start: the impulse of any input step, then a
+    /// quiet stretch if one is proven from here, else the piecewise exact (or euler) motion
+    /// with its switches.
+    #[cold]
+    #[inline(never)]
+    fn step_contact(&mut self, h: f64) -> Result<(), StepError> {
         let u_end = self.u + self.ud * h;
         if !all_finite(&u_end) {
             return Err(StepError::NonFinite);
         }
         let c = self.contact.as_deref().expect("unilateral");
-        // The usual step: on the ground, no input step to pass on, and no support can leave
-        // the ground within it (proven from the state at the start of a quiet stretch): the
-        // bilateral exact step. The proof holds while nothing is set (mask_end) and the state
-        // is the one the last quiet step left.
-        if self.sys.params().solver == Solver::Exact {
-            let q = &self.quiet;
-            let covered = self.mask_end == Some(support::ALL)
-                && q.left >= h
-                && q.steps > 0
-                && self.xi == q.xi;
-            let (left, steps) = if covered {
-                (q.left, q.steps)
-            } else if self.u == self.u_cp {
-                (
-                    c.quiet_for(&self.xi, &self.u, &self.ud, self.ramp),
-                    QUIET_STEPS,
-                )
-            } else {
-                (0.0, 0)
-            };
-            if left >= h {
-                let d = self.cache.get(c.system(support::ALL), h);
-                let advanced = if self.ramp {
-                    d.advance(&mut self.xi, &self.u, &self.ud)
-                } else {
-                    d.advance_held(&mut self.xi, &self.u)
-                };
-                if advanced {
-                    self.quiet = QuietRun {
-                        xi: self.xi,
-                        left: left - h,
-                        steps: steps - 1,
-                    };
-                    self.mask_end = Some(support::ALL);
-                    self.u = u_end;
-                    self.u_cp = u_end;
-                    self.ud_given = [false; NU];
-                    return Ok(());
-                }
+        if self.sys.params().solver == Solver::Exact && self.u == self.u_cp {
+            let left = c.quiet_for(&self.xi, &self.u, &self.ud, self.ramp);
+            if left >= h && self.quiet_step(h, left, QUIET_STEPS) {
+                return Ok(());
             }
         }
         self.quiet.steps = 0;
+        let c = self.contact.as_deref().expect("unilateral");
         let mut x = self.settled(c);
         let (switches, mask) = c.advance(&mut self.cache, &mut x, (&self.u, &self.ud), h)?;
         self.switches += switches as u64;
