@@ -1334,7 +1334,7 @@ fn switches_per_step(k: usize) -> f64 {
     r.switches() as f64 / k as f64
 }
 
-const SCENARIOS: [(&str, &str); 16] = [
+const SCENARIOS: [(&str, &str); 17] = [
     ("bare_held", "bare update, held inputs (the held limit)"),
     ("bare", "bare update, ramp inputs (the ramp limit)"),
     ("rover", "Rover::step, fixed h (model, no FMI layer)"),
@@ -1345,6 +1345,10 @@ const SCENARIOS: [(&str, &str); 16] = [
     ("roundrobin5", "fmi2DoStep, 5 sizes round robin"),
     ("euler", "fmi2DoStep, euler, h = 1 ms"),
     ("unilateral", "fmi2DoStep, unilateral contact, no switch"),
+    (
+        "unilateral_set",
+        "fmi2DoStep + SetReal(z_rl), unilateral, no switch (10 um input steps)",
+    ),
     (
         "switching",
         "fmi2DoStep, unilateral, Mars, wheel in and out of a hole",
@@ -1400,13 +1404,18 @@ fn one(t: &Target, name: &str, k: usize) {
                 }
             }
         }
-        "unilateral" | "switching" => {
+        "unilateral" | "unilateral_set" | "switching" => {
             let mut i = t.ready_unilateral(name == "switching");
             for j in 0..k + 2 {
                 if name == "switching" {
                     if let Some(z) = switching_road(j) {
                         unsafe { ok((a.set_real)(i.c, &t.vr_in[0], 1, &z), "z_rl") };
                     }
+                }
+                if name == "unilateral_set" {
+                    // A new value every step (so every step starts afresh), no switch.
+                    let z = WHEELS[0] + 1e-5 * (j % 2) as f64;
+                    unsafe { ok((a.set_real)(i.c, &t.vr_in[0], 1, &z), "z_rl") };
                 }
                 i.step(H);
             }
@@ -1560,7 +1569,9 @@ fn valgrind_report(quick: bool) -> Result<(), String> {
         "\nThe switching scenario makes {:.4} switches per step (the linked model over the same road):",
         switches_per_step(k)
     );
-    println!("the cost of a switch is (switching - unilateral Ir) / switches per step.");
+    println!(
+        "the cost of a switch is (switching - unilateral_set Ir) / switches per step (both set an input every step)."
+    );
     Ok(())
 }
 
