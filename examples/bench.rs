@@ -1317,7 +1317,8 @@ fn switching_road(k: usize) -> Option<f64> {
     Some(0.01 * (2.0 * std::f64::consts::PI * 5.0 * k as f64 * H).sin())
 }
 
-/// Switches per step of the switching scenario, from the linked model over the same road.
+/// Switches per step of the switching scenario, from the linked model over the same road, over
+/// the steps that the difference of the runs of K and 2K calls counts (the run of K makes K + 2).
 fn switches_per_step(k: usize) -> f64 {
     let p = Params {
         contact: mars_rover::model::Contact::Unilateral,
@@ -1325,13 +1326,17 @@ fn switches_per_step(k: usize) -> f64 {
         ..Params::default()
     };
     let mut r = Rover::new(p).unwrap();
-    for j in 0..k {
+    let mut before = 0;
+    for j in 0..2 * k + 2 {
+        if j == k + 2 {
+            before = r.switches();
+        }
         if let Some(z) = switching_road(j) {
             r.set_input(0, z);
         }
         r.step(H).unwrap();
     }
-    r.switches() as f64 / k as f64
+    (r.switches() - before) as f64 / k as f64
 }
 
 const SCENARIOS: [(&str, &str); 17] = [
@@ -1566,7 +1571,7 @@ fn valgrind_report(quick: bool) -> Result<(), String> {
     let _ = std::fs::remove_file(&out_file);
     let k = if quick { 2000 } else { 10000 };
     println!(
-        "\nThe switching scenario makes {:.4} switches per step (the linked model over the same road):",
+        "\nThe switching scenario makes {:.5} switches per step (the linked model over the same road, steps K + 2 to 2K + 2):",
         switches_per_step(k)
     );
     println!(

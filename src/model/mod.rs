@@ -525,6 +525,9 @@ impl Rover {
 
     /// A rover with saved parameters and dynamic state; the discretisations are recomputed on
     /// demand, so the continuation is bit for bit the one the saved rover would have made.
+    /// (Under unilateral contact a stretch proven free of switches is not saved: the next step
+    /// proves afresh, the same step where that succeeds, else the piecewise one, the same to
+    /// rounding.)
     pub fn from_state(params: Params, s: RoverState) -> Result<Self, ParamError> {
         let mut r = Rover::new(params)?;
         r.xi = s.xi;
