@@ -600,6 +600,10 @@ impl Quiet {
         } else {
             phi
         };
+        // An infinite mu (no bound) makes t NaN, which min would turn into QUIET_MAX.
+        if t.is_nan() {
+            return 0.0;
+        }
         t.min(QUIET_MAX)
     }
 }
@@ -812,6 +816,16 @@ mod tests {
             close > 10,
             "{close} proven within 80% of a static load of zero"
         );
+    }
+
+    // Without a finite mu (no bound) nothing is proven, however still the state.
+    #[test]
+    fn no_bound_proves_nothing() {
+        let mut c = ContactModel::new(&Params::default());
+        let (xi, u) = (VecX::repeat(1e-6), VecU::repeat(1e-6));
+        assert!(c.quiet_for(&xi, &u, &VecU::zeros(), false) > 0.0);
+        c.quiet.mu = f64::INFINITY;
+        assert_eq!(c.quiet_for(&xi, &u, &VecU::zeros(), false), 0.0);
     }
 
     // A quiet step is the piecewise exact step (no switch in either), to rounding: at 1 ms on
