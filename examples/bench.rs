@@ -1358,7 +1358,8 @@ fn switching_road(k: usize) -> Option<f64> {
     Some(0.01 * (2.0 * std::f64::consts::PI * 5.0 * k as f64 * H).sin())
 }
 
-/// Switches per step of the switching scenario, from the linked model over the same road.
+/// Switches per step of the switching scenario, from the linked model over the same road, over
+/// the steps that the difference of the runs of K and 2K calls counts (the run of K makes K + 2).
 fn switches_per_step(k: usize) -> f64 {
     let p = Params {
         contact: mars_rover::model::Contact::Unilateral,
@@ -1366,16 +1367,20 @@ fn switches_per_step(k: usize) -> f64 {
         ..Params::default()
     };
     let mut r = Rover::new(p).unwrap();
-    for j in 0..k {
+    let mut before = 0;
+    for j in 0..2 * k + 2 {
+        if j == k + 2 {
+            before = r.switches();
+        }
         if let Some(z) = switching_road(j) {
             r.set_input(0, z);
         }
         r.step(H).unwrap();
     }
-    r.switches() as f64 / k as f64
+    (r.switches() - before) as f64 / k as f64
 }
 
-const SCENARIOS: [(&str, &str); 18] = [
+const SCENARIOS: [(&str, &str); 19] = [
     ("bare_held", "bare update, held inputs (the held limit)"),
     ("bare", "bare update, ramp inputs (the ramp limit)"),
     ("rover", "Rover::step, fixed h (model, no FMI layer)"),
@@ -1386,6 +1391,10 @@ const SCENARIOS: [(&str, &str); 18] = [
     ("roundrobin5", "fmi2DoStep, 5 sizes round robin"),
     ("euler", "fmi2DoStep, euler, h = 1 ms"),
     ("unilateral", "fmi2DoStep, unilateral contact, no switch"),
+    (
+        "unilateral_set",
+        "fmi2DoStep + SetReal(z_rl), unilateral, no switch (10 um input steps)",
+    ),
     (
         "switching",
         "fmi2DoStep, unilateral, Mars, wheel in and out of a hole",
@@ -1449,13 +1458,18 @@ fn one(t: &Target, name: &str, k: usize) {
                 }
             }
         }
-        "unilateral" | "switching" => {
+        "unilateral" | "unilateral_set" | "switching" => {
             let mut i = t.ready_unilateral(name == "switching");
             for j in 0..k + 2 {
                 if name == "switching" {
                     if let Some(z) = switching_road(j) {
                         unsafe { ok((a.set_real)(i.c, &t.vr_in[0], 1, &z), "z_rl") };
                     }
+                }
+                if name == "unilateral_set" {
+                    // A new value every step (so every step starts afresh), no switch.
+                    let z = WHEELS[0] + 1e-5 * (j % 2) as f64;
+                    unsafe { ok((a.set_real)(i.c, &t.vr_in[0], 1, &z), "z_rl") };
                 }
                 i.step(H);
             }
@@ -1664,10 +1678,12 @@ fn valgrind_report(quick: bool) -> Result<(), String> {
     let _ = std::fs::remove_file(&out_file);
     let k = if quick { 2000 } else { 10000 };
     println!(
-        "\nThe switching scenario makes {:.4} switches per step (the linked model over the same road):",
+        "\nThe switching scenario makes {:.5} switches per step (the linked model over the same road, steps K + 2 to 2K + 2):",
         switches_per_step(k)
     );
-    println!("the cost of a switch is (switching - unilateral Ir) / switches per step.");
+    println!(
+        "the cost of a switch is (switching - unilateral_set Ir) / switches per step (both set an input every step)."
+    );
     Ok(())
 }
 

@@ -97,7 +97,25 @@ pub struct Rover {
     // Unilateral contact: the contact state in force at the end of the last step, until an
     // input or slope is set (then it is decided afresh from the state).
     mask_end: Option<u8>,
+    // Unilateral contact: what is left of a stretch proven free of switches.
+    quiet: QuietRun,
 }
+
+/// Unilateral contact: a stretch of motion on the ground proven free of switches
+/// ([`ContactModel::quiet_for`]) from a state and the inputs then, while nothing is set.
+#[derive(Clone, Copy, Debug, Default)]
+struct QuietRun {
+    // The state the last step in it left.
+    xi: VecX,
+    // The time left of it.
+    left: f64,
+    // The steps left of it: at most QUIET_STEPS in one, so that their rounding stays far
+    // below the proof's margins.
+    steps: u32,
+}
+
+/// The most steps taken on one proof of a quiet stretch.
+const QUIET_STEPS: u32 = 1000;
 
 impl Rover {
     /// A rover at its initial state with all inputs zero.
@@ -137,6 +155,7 @@ impl Rover {
             u_cp: u,
             switches: 0,
             mask_end: None,
+            quiet: QuietRun::default(),
         })
     }
 
@@ -344,15 +363,77 @@ impl Rover {
         Ok(())
     }
 
-    /// A step under unilateral contact: the impulse of any input step, then the piecewise
-    /// exact (or euler) motion with its switches.
-    #[cold]
+    /// A step under unilateral contact: within a stretch proven free of switches (nothing set
+    /// since its last step, which left this state), the bilateral exact step; else
+    /// [`Rover::step_contact`].
     #[inline(never)]
     fn step_unilateral(&mut self, h: f64) -> Result<(), StepError> {
+        let q = &self.quiet;
+        if self.mask_end == Some(support::ALL) && q.left >= h && q.steps > 0 && self.xi == q.xi {
+            let (left, steps) = (q.left, q.steps);
+            if self.quiet_step(h, left, steps) {
+                return Ok(());
+            }
+        }
+        self.step_contact(h)
+    }
+
+    /// The bilateral exact step inside a quiet stretch with `left` of its time and `steps` of
+    /// its steps left (every support on the ground, no input step to pass on: u = u_cp).
+    /// False, nothing changed, if the inputs or the state at its end would not be finite.
+    #[inline(always)]
+    fn quiet_step(&mut self, h: f64, left: f64, steps: u32) -> bool {
+        let u_end = if self.ramp {
+            let u = self.u + self.ud * h;
+            if !all_finite(&u) {
+                return false;
+            }
+            Some(u)
+        } else {
+            None
+        };
+        // The rover's system is the one with every support on the ground.
+        let d = self.cache.get(&self.sys, h);
+        let advanced = if self.ramp {
+            d.advance(&mut self.xi, &self.u, &self.ud)
+        } else {
+            d.advance_held(&mut self.xi, &self.u)
+        };
+        if !advanced {
+            return false;
+        }
+        self.quiet = QuietRun {
+            xi: self.xi,
+            left: left - h,
+            steps: steps - 1,
+        };
+        self.mask_end = Some(support::ALL);
+        if let Some(u) = u_end {
+            self.u = u;
+            self.u_cp = u;
+        }
+        self.ud_given = [false; NU];
+        true
+    }
+
+    /// A step under unilateral contact from its start: the impulse of any input step, then a
+    /// quiet stretch if one is proven from here, else the piecewise exact (or euler) motion
+    /// with its switches.
+    #[cold]
+    #[inline(never)]
+    fn step_contact(&mut self, h: f64) -> Result<(), StepError> {
         let u_end = self.u + self.ud * h;
         if !all_finite(&u_end) {
             return Err(StepError::NonFinite);
         }
+        let c = self.contact.as_deref().expect("unilateral");
+        if self.sys.params().solver == Solver::Exact && self.u == self.u_cp {
+            let left = c.quiet_for(&self.xi, &self.u, &self.ud, self.ramp);
+            if left >= h && self.quiet_step(h, left, QUIET_STEPS) {
+                return Ok(());
+            }
+        }
+        self.quiet.steps = 0;
         let c = self.contact.as_deref().expect("unilateral");
         let mut x = self.settled(c);
         let (switches, mask) = c.advance(&mut self.cache, &mut x, (&self.u, &self.ud), h)?;
@@ -445,6 +526,9 @@ impl Rover {
 
     /// A rover with saved parameters and dynamic state; the discretisations are recomputed on
     /// demand, so the continuation is bit for bit the one the saved rover would have made.
+    /// (Under unilateral contact a stretch proven free of switches is not saved: the next step
+    /// proves afresh, the same step where that succeeds, else the piecewise one, the same to
+    /// rounding.)
     pub fn from_state(params: Params, s: RoverState) -> Result<Self, ParamError> {
         let mut r = Rover::new(params)?;
         r.xi = s.xi;
