@@ -7,7 +7,8 @@ mod fsm;
 #[path = "common/host.rs"]
 mod host;
 
-use host::{Declared, Fmu, Instance, DISCARD, ERROR, FATAL, OK};
+use fsm::{Call, Clock, Description, Kind, Query, Ty, Var, S};
+use host::{Fmu, Instance, ERROR, FATAL, OK};
 use std::ffi::c_void;
 
 /// xorshift64*: a small deterministic generator, so a failing sequence can be replayed.
@@ -31,67 +32,55 @@ fn fmu() -> Fmu {
     Fmu::load(&host::default_dir()).expect("the built FMU (cargo run --release -p fmu_build)")
 }
 
-/// The reference model: the standard's co-simulation states and the calls each allows.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum S {
-    Instantiated,
-    Init,
-    Step,
-    Terminated,
-    Error,
-}
-
 const OUTPUTS: [&str; 5] = ["y", "theta_x_dot", "F_rr", "N_fl", "y_a"];
 
-/// Whether the standard lets a host set variable v in state s.
-fn set_allowed(v: &Declared, s: S) -> bool {
-    let before_init_end = matches!(s, S::Instantiated | S::Init);
-    match (v.causality.as_str(), v.variability.as_str()) {
-        ("input", _) | ("parameter", "tunable") => before_init_end || s == S::Step,
-        ("parameter", _) => before_init_end,
-        _ => false,
-    }
-}
-
 /// A base type other than v's that declares no variable of v's value reference, if any.
-fn wrong_type(v: &Declared, vars: &[Declared], rng: &mut Rng) -> Option<&'static str> {
-    let others: Vec<&'static str> = ["Real", "Integer", "Boolean"]
-        .into_iter()
-        .filter(|t| *t != v.ty && !vars.iter().any(|w| w.ty == *t && w.vr == v.vr))
+fn wrong_slot(v: &Var, d: &Description, rng: &mut Rng) -> Option<usize> {
+    let others: Vec<usize> = (0..3)
+        .filter(|&k| k != v.ty.slot() && d.lookup(k, v.vr).is_none())
         .collect();
     (!others.is_empty()).then(|| others[rng.below(others.len() as u64) as usize])
 }
 
 /// A value the model accepts for v (within a few percent of its start value, so that every
 /// parameter rule still holds and every step stays stable), or one the setter refuses.
-fn value_for(v: &Declared, bad: bool, rng: &mut Rng) -> Option<f64> {
-    let start = v.start_value().unwrap_or(0.0);
+fn value_for(v: &Var, bad: bool, rng: &mut Rng) -> Option<f64> {
+    let start = match v.start.as_deref() {
+        Some("true") => 1.0,
+        Some(s) => s.parse().unwrap_or(0.0),
+        None => 0.0,
+    };
     let x = rng.unit();
-    match (v.ty.as_str(), bad) {
-        ("Real", false) if start == 0.0 => Some(0.01 * (x - 0.5)),
-        ("Real", false) => Some(start * (1.0 + 0.05 * (x - 0.5))),
-        ("Real", true) => Some([f64::NAN, f64::INFINITY, f64::NEG_INFINITY][rng.below(3) as usize]),
-        ("Integer", _) => match (v.min, v.max) {
-            (Some(lo), Some(hi)) if bad => Some(if x < 0.5 { lo - 1 } else { hi + 1 } as f64),
-            (Some(lo), Some(hi)) => Some((lo + rng.below((hi - lo + 1) as u64) as i64) as f64),
-            _ if bad => None,
-            _ => Some(rng.below(1000) as f64),
-        },
-        ("Boolean", false) => Some(rng.below(2) as f64),
+    match (&v.ty, bad) {
+        (Ty::Real, false) if start == 0.0 => Some(0.01 * (x - 0.5)),
+        (Ty::Real, false) => Some(start * (1.0 + 0.05 * (x - 0.5))),
+        (Ty::Real, true) => {
+            Some([f64::NAN, f64::INFINITY, f64::NEG_INFINITY][rng.below(3) as usize])
+        }
+        (Ty::Enumeration(items), true) => {
+            let (lo, hi) = (items.iter().min().unwrap(), items.iter().max().unwrap());
+            Some(if x < 0.5 { lo - 1 } else { hi + 1 } as f64)
+        }
+        (Ty::Enumeration(items), false) => {
+            Some(items[rng.below(items.len() as u64) as usize] as f64)
+        }
+        (Ty::Integer, true) => None,
+        (Ty::Integer, false) => Some(rng.below(1000) as f64),
+        (Ty::Boolean, false) => Some(rng.below(2) as f64),
         _ => None,
     }
 }
 
-/// One value through the getter of type ty.
-unsafe fn get_one(inst: &Instance, ty: &str, vr: u32) -> (i32, f64) {
+/// One value through the getter of a slot (Real, Integer, Boolean).
+unsafe fn get_one(inst: &Instance, slot: usize, vr: u32) -> (i32, f64) {
     let f = &inst.fmu.f;
     unsafe {
-        match ty {
-            "Real" => {
+        match slot {
+            0 => {
                 let mut v = f64::NAN;
                 ((f.get_real)(inst.c, &vr, 1, &mut v), v)
             }
-            "Integer" => {
+            1 => {
                 let mut v = 0;
                 ((f.get_integer)(inst.c, &vr, 1, &mut v), v as f64)
             }
@@ -103,13 +92,13 @@ unsafe fn get_one(inst: &Instance, ty: &str, vr: u32) -> (i32, f64) {
     }
 }
 
-/// One value through the setter of type ty.
-unsafe fn set_one(inst: &Instance, ty: &str, vr: u32, x: f64) -> i32 {
+/// One value through the setter of a slot.
+unsafe fn set_one(inst: &Instance, slot: usize, vr: u32, x: f64) -> i32 {
     let f = &inst.fmu.f;
     unsafe {
-        match ty {
-            "Real" => (f.set_real)(inst.c, &vr, 1, &x),
-            "Integer" => (f.set_integer)(inst.c, &vr, 1, &(x as i32)),
+        match slot {
+            0 => (f.set_real)(inst.c, &vr, 1, &x),
+            1 => (f.set_integer)(inst.c, &vr, 1, &(x as i32)),
             _ => (f.set_boolean)(inst.c, &vr, 1, &(x as i32)),
         }
     }
@@ -124,76 +113,141 @@ fn random_call_sequences_get_the_answers_of_the_state_machine() {
         (&rover, "MarsRover", "y", 0x9e37_79b9_7f4a_7c15),
         (&terrain, "Terrain", "z_fl", 0x2545_f491_4f6c_dd1d),
     ] {
-        random_calls(fmu, name, out, seed);
+        for kind in [Kind::CoSimulation, Kind::ModelExchange] {
+            random_calls(fmu, name, kind, out, seed ^ kind.fmi_type() as u64);
+        }
     }
 }
 
-/// 100,000 random calls on one FMU, drawing the variables of the reads and writes from all its
-/// declared variables; `out` is a Real output for fmi2GetRealOutputDerivatives.
-fn random_calls(fmu: &Fmu, name: &str, out: &str, seed: u64) {
-    let inst = fmu.instantiate("fuzz", false).unwrap();
-    let vars = fmu.declared();
+/// The calls of the random sequences: those of both interfaces on an instance of either.
+const OPS: u64 = 33;
+
+/// A random call for an instance of interface `kind`: one of the other interface's calls
+/// (refused) one time in eight that it is drawn, so that the instance spends its time in its
+/// own states.
+fn draw(kind: Kind, rng: &mut Rng) -> u64 {
+    loop {
+        let op = rng.below(OPS);
+        let foreign = match kind {
+            Kind::CoSimulation => (20..=31).contains(&op),
+            Kind::ModelExchange => matches!(op, 3..=5 | 17 | 32),
+        };
+        if !foreign || rng.below(8) == 0 {
+            return op;
+        }
+    }
+}
+
+/// A call that moves the machine on from state s (or out of the Error state), so that every
+/// state is visited often.
+fn onward(s: S, kind: Kind, saved: bool, rng: &mut Rng) -> u64 {
+    match (s, kind) {
+        (S::Instantiated, _) => rng.below(2),
+        (S::Init, _) => 2,
+        // Restoring a saved state (which may itself be one saved in the Error state) or a reset.
+        (S::Error, _) if saved && rng.below(2) == 0 => 16,
+        (S::Error | S::Terminated, _) => 14,
+        // Into Continuous-Time Mode, or an event.
+        (S::Event, Kind::ModelExchange) => [21, 22, 22, 23][rng.below(4) as usize],
+        (S::Continuous, Kind::ModelExchange) => [20, 24, 25, 26][rng.below(4) as usize],
+        _ => rng.below(OPS),
+    }
+}
+
+/// 100,000 random calls on an instance of one FMU and interface, drawing the variables of the
+/// reads and writes from all its declared variables and the calls from both interfaces, each
+/// answer predicted by the reference state machine (tests/common/fsm.rs); `out` is a Real
+/// output for fmi2GetRealOutputDerivatives.
+fn random_calls(fmu: &Fmu, name: &str, kind: Kind, out: &str, seed: u64) {
+    let d = Description::parse(&fmu.xml);
+    let vars = &d.vars;
+    let make = |k: Kind, n: &str| match k {
+        Kind::CoSimulation => fmu.instantiate(n, false),
+        Kind::ModelExchange => fmu.instantiate_me(n, false),
+    };
+    let inst = make(kind, "random").unwrap();
+    // A state saved by an instance of the other interface: refused.
+    let foreign = {
+        let other = make(
+            match kind {
+                Kind::CoSimulation => Kind::ModelExchange,
+                Kind::ModelExchange => Kind::CoSimulation,
+            },
+            "other",
+        )
+        .unwrap();
+        let (_, p) = other.get_state();
+        other.serialize(p).unwrap()
+    };
+    let (nx, ni) = (d.states().len(), d.event_indicators);
     let f = &fmu.f;
     let c = inst.c;
     let mut rng = Rng(seed);
     let mut s = S::Instantiated;
-    let mut t = 0.0f64;
-    // FMU states saved by the sequence, with the reference state and time they hold.
-    let mut saved: Vec<(*mut c_void, S, f64)> = vec![];
+    let mut clock = Clock::FRESH;
+    // FMU states saved by the sequence, with the reference state and clock they hold.
+    let mut saved: Vec<(*mut c_void, S, Clock)> = vec![];
     let vr_out = fmu.vr(out);
     // How often each variable was read and set with its own type.
     let (mut got_read, mut got_set) = (vec![0usize; vars.len()], vec![0usize; vars.len()]);
     let calls = 100_000;
     let mut counts = [0usize; 5];
+    // How often each state was visited.
+    let mut visits = std::collections::HashMap::new();
     for n in 0..calls {
-        let mut op = rng.below(20);
-        // Lean towards the calls that move on, so that every state is visited often.
+        *visits.entry(s).or_insert(0usize) += 1;
+        let mut op = draw(kind, &mut rng);
         if rng.below(3) == 0 {
-            op = match s {
-                S::Instantiated => rng.below(2),
-                S::Init => 2,
-                S::Error if !saved.is_empty() => 16,
-                S::Error | S::Terminated => 14,
-                S::Step => op,
-            };
+            op = onward(s, kind, !saved.is_empty(), &mut rng);
+        }
+        if matches!(op, 16 | 18) && saved.is_empty() {
+            op = 32;
         }
         let x = rng.unit();
-        let get_ok = matches!(s, S::Init | S::Step | S::Terminated | S::Error);
-        let (expected, got, next, t_next);
+        // The call, whether its arguments are valid, its answer then, and the time it sets.
+        let (call, valid, got);
+        let mut answer = OK;
+        let mut to = clock.t;
+        // fmi2SetFMUstate: the state and clock it restores.
+        let mut restores = None;
+        // An array length: right mostly, sometimes one too many or too few.
+        let count = |rng: &mut Rng, n: usize| match rng.below(8) {
+            0 => n + 1,
+            1 if n > 0 => n - 1,
+            _ => n,
+        };
         unsafe {
             match op {
                 0 => {
-                    expected = if s == S::Instantiated { OK } else { ERROR };
+                    call = Call::SetupExperiment;
+                    valid = true;
                     got = (f.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0);
-                    next = s;
-                    t_next = if expected == OK { 0.0 } else { t };
+                    to = 0.0;
                 }
                 1 => {
-                    expected = if s == S::Instantiated { OK } else { ERROR };
+                    call = Call::EnterInit;
+                    valid = true;
                     got = (f.enter_initialization_mode)(c);
-                    next = if expected == OK { S::Init } else { s };
-                    t_next = t;
                 }
                 2 => {
-                    expected = if s == S::Init { OK } else { ERROR };
+                    call = Call::ExitInit;
+                    valid = true;
                     got = (f.exit_initialization_mode)(c);
-                    next = if expected == OK { S::Step } else { s };
-                    t_next = t;
                 }
                 3..=5 => {
                     // Valid steps mostly; sometimes a bad size or a gap.
-                    let kind = rng.below(6);
-                    let h = match kind {
+                    let how = rng.below(6);
+                    let h = match how {
                         0 => -x,
                         1 => 0.0,
                         2 => f64::NAN,
                         _ => 1e-4 + 0.05 * x,
                     };
-                    let cp = if kind == 3 { t + 0.01 } else { t };
-                    expected = if s == S::Step && kind >= 4 { OK } else { ERROR };
+                    let cp = if how == 3 { clock.t + 0.01 } else { clock.t };
+                    call = Call::DoStep;
+                    valid = how >= 4;
                     got = (f.do_step)(c, cp, h, 1);
-                    next = s;
-                    t_next = if expected == OK { cp + h } else { t };
+                    to = cp + h;
                 }
                 6..=8 => {
                     // A variable's own getter; sometimes another type's, which does not know
@@ -201,109 +255,187 @@ fn random_calls(fmu: &Fmu, name: &str, out: &str, seed: u64) {
                     let i = rng.below(vars.len() as u64) as usize;
                     let v = &vars[i];
                     let wrong = if rng.below(4) == 0 {
-                        wrong_type(v, &vars, &mut rng)
+                        wrong_slot(v, &d, &mut rng)
                     } else {
                         None
                     };
-                    let (st, value) = get_one(&inst, wrong.unwrap_or(&v.ty), v.vr);
-                    expected = if get_ok && wrong.is_none() { OK } else { ERROR };
+                    let (st, value) = get_one(&inst, wrong.unwrap_or(v.ty.slot()), v.vr);
+                    call = Call::Get;
+                    valid = wrong.is_none();
                     got = st;
                     if got == OK {
                         got_read[i] += 1;
                         assert!(value.is_finite(), "call {n}: {} = {value}", v.name);
                     }
-                    next = s;
-                    t_next = t;
                 }
                 9..=12 => {
                     // A variable's own setter with a value the model accepts, or a refused
                     // one (not finite, out of a switch's range), or another type's setter.
                     let i = rng.below(vars.len() as u64) as usize;
                     let v = &vars[i];
-                    let bad = rng.below(4) == 0;
-                    let (ty, x) = match value_for(v, bad, &mut rng) {
-                        Some(x) => (v.ty.as_str(), x),
-                        None => (wrong_type(v, &vars, &mut rng).unwrap_or("Real"), 1.0),
+                    let mut bad = rng.below(4) == 0;
+                    let (slot, x) = match value_for(v, bad, &mut rng) {
+                        Some(x) => (v.ty.slot(), x),
+                        None => match wrong_slot(v, &d, &mut rng) {
+                            Some(k) => (k, 1.0),
+                            // No other type is free at its value reference: a valid value.
+                            None => {
+                                bad = false;
+                                (v.ty.slot(), value_for(v, false, &mut rng).unwrap_or(1.0))
+                            }
+                        },
                     };
-                    let refused = bad || ty != v.ty;
-                    expected = if set_allowed(v, s) && !refused {
-                        OK
-                    } else {
-                        ERROR
-                    };
-                    got = set_one(&inst, ty, v.vr, x);
+                    call = Call::Set;
+                    valid = v.settable_in(s) && !bad && slot == v.ty.slot();
+                    got = set_one(&inst, slot, v.vr, x);
                     if got == OK {
                         got_set[i] += 1;
                     }
-                    next = s;
-                    t_next = t;
                 }
                 13 => {
-                    expected = if s == S::Step { OK } else { ERROR };
+                    call = Call::Terminate;
+                    valid = true;
                     got = (f.terminate)(c);
-                    next = if expected == OK { S::Terminated } else { s };
-                    t_next = t;
                 }
                 14 => {
-                    expected = OK;
+                    call = Call::Reset;
+                    valid = true;
                     got = (f.reset)(c);
-                    next = S::Instantiated;
-                    t_next = 0.0;
                 }
                 15 => {
                     let mut p: *mut c_void = std::ptr::null_mut();
-                    expected = OK;
+                    call = Call::FmuState;
+                    valid = true;
                     got = (f.get_fmu_state)(c, &mut p);
                     if got == OK {
-                        saved.push((p, s, t));
+                        saved.push((p, s, clock));
                     }
-                    next = s;
-                    t_next = t;
                 }
                 16 if !saved.is_empty() => {
-                    let (p, ps, pt) = saved[rng.below(saved.len() as u64) as usize];
-                    expected = OK;
+                    let (p, ps, pc) = saved[rng.below(saved.len() as u64) as usize];
+                    call = Call::FmuState;
+                    valid = true;
                     got = (f.set_fmu_state)(c, p);
-                    next = ps;
-                    t_next = pt;
+                    restores = Some((ps, pc));
                 }
                 17 => {
                     let mut v = 0.0;
-                    let kind = rng.below(2) as i32 * 2; // DoStepStatus (0) or LastSuccessfulTime (2)
-                    let allowed = matches!(s, S::Step | S::Terminated);
-                    expected = match (allowed, kind) {
-                        (false, _) => ERROR,
-                        (true, 2) => OK,
-                        _ => DISCARD,
-                    };
-                    got = (f.get_real_status)(c, kind, &mut v);
+                    let query = rng.below(2) as i32 * 2; // DoStepStatus (0) or LastSuccessfulTime (2)
+                    call = Call::Status;
+                    valid = true;
+                    answer = Query::Real.answer(query);
+                    got = (f.get_real_status)(c, query, &mut v);
                     if got == OK {
-                        assert_eq!(v, t, "call {n}: last successful time");
+                        assert_eq!(v, clock.t, "call {n}: last successful time");
                     }
-                    next = s;
-                    t_next = t;
                 }
                 18 if !saved.is_empty() => {
                     // Serialize a saved state and restore it through a fresh buffer.
-                    let (p, ps, pt) = saved[rng.below(saved.len() as u64) as usize];
+                    let (p, ps, pc) = saved[rng.below(saved.len() as u64) as usize];
                     let bytes = inst.serialize(p).expect("serialize");
                     let (st, q) = inst.deserialize(&bytes);
                     assert_eq!(st, OK, "call {n}");
-                    saved.push((q, ps, pt));
-                    expected = OK;
+                    saved.push((q, ps, pc));
+                    call = Call::FmuState;
+                    valid = true;
                     got = (f.set_fmu_state)(c, q);
-                    next = ps;
-                    t_next = pt;
+                    restores = Some((ps, pc));
+                }
+                19 => {
+                    let (st, q) = inst.deserialize(&foreign);
+                    assert!(q.is_null(), "call {n}: a state for a foreign buffer");
+                    call = Call::FmuState;
+                    valid = false;
+                    got = st;
+                }
+                20 => {
+                    call = Call::EnterEvent;
+                    valid = true;
+                    got = (f.enter_event_mode)(c);
+                }
+                21 => {
+                    let mut e = host::EventInfo::default();
+                    call = Call::NewDiscrete;
+                    valid = true;
+                    got = (f.new_discrete_states)(c, &mut e);
+                    if got == OK {
+                        assert_eq!(
+                            (e.new_discrete_states_needed, e.terminate_simulation),
+                            (0, 0),
+                            "call {n}: one event update settles the model"
+                        );
+                    }
+                }
+                22 => {
+                    call = Call::EnterContinuous;
+                    valid = true;
+                    got = (f.enter_continuous_time_mode)(c);
+                }
+                23 | 24 => {
+                    // Forward mostly; sometimes back before the earliest, or not finite.
+                    let t = match rng.below(8) {
+                        0 => clock.earliest - 0.01 * x - 1e-9,
+                        1 => [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][rng.below(3) as usize],
+                        2 if clock.earliest.is_finite() => clock.earliest,
+                        _ => clock.t + 0.01 * x,
+                    };
+                    call = Call::SetTime;
+                    valid = clock.settable(t);
+                    got = (f.set_time)(c, t);
+                    to = t;
+                }
+                25 => {
+                    let (mut e, mut t) = (7, 7);
+                    call = Call::CompletedStep;
+                    valid = true;
+                    got = (f.completed_integrator_step)(c, 1, &mut e, &mut t);
+                    if got == OK {
+                        assert_eq!((e, t), (0, 0), "call {n}: no step event, no stop");
+                    }
+                }
+                26 | 27 => {
+                    // Small states, sometimes a NaN one, sometimes the wrong count.
+                    let m = count(&mut rng, nx);
+                    let mut xs: Vec<f64> = (0..m).map(|_| 0.01 * (rng.unit() - 0.5)).collect();
+                    let nan = m > 0 && rng.below(8) == 0;
+                    if nan {
+                        let k = rng.below(m as u64) as usize;
+                        xs[k] = f64::NAN;
+                    }
+                    call = Call::SetStates;
+                    valid = m == nx && !nan;
+                    got = (f.set_continuous_states)(c, xs.as_ptr(), m);
+                }
+                28..=31 => {
+                    // The model-exchange reads, with the right count or a wrong one.
+                    let which = op - 28;
+                    let expected = if which == 1 { ni } else { nx };
+                    let m = count(&mut rng, expected);
+                    let mut out = vec![f64::NAN; m];
+                    let p = out.as_mut_ptr();
+                    (call, got) = match which {
+                        0 => (Call::GetStates, (f.get_continuous_states)(c, p, m)),
+                        1 => (Call::GetStates, (f.get_event_indicators)(c, p, m)),
+                        2 => (Call::GetDerivatives, (f.get_derivatives)(c, p, m)),
+                        _ => (
+                            Call::GetNominals,
+                            (f.get_nominals_of_continuous_states)(c, p, m),
+                        ),
+                    };
+                    valid = m == expected;
+                    if got == OK {
+                        assert!(out.iter().all(|v| v.is_finite()), "call {n}: {out:?}");
+                        if which == 3 {
+                            assert!(out.iter().all(|&v| v > 0.0), "call {n}: nominals {out:?}");
+                        }
+                    }
                 }
                 _ => {
                     let vr = [vr_out];
                     let mut v = [0.0];
-                    expected = if matches!(s, S::Step | S::Terminated | S::Error) {
-                        OK
-                    } else {
-                        ERROR
-                    };
                     let order = [1];
+                    call = Call::GetOutputDerivatives;
+                    valid = true;
                     got = (f.get_real_output_derivatives)(
                         c,
                         vr.as_ptr(),
@@ -311,20 +443,30 @@ fn random_calls(fmu: &Fmu, name: &str, out: &str, seed: u64) {
                         order.as_ptr(),
                         v.as_mut_ptr(),
                     );
-                    next = s;
-                    t_next = t;
                 }
             }
         }
+        let expected = if s.allows(kind, call) && valid {
+            answer
+        } else {
+            ERROR
+        };
         assert_eq!(
             got,
             expected,
-            "call {n}: op {op} in state {s:?}: {}",
+            "{name} ({kind:?}), call {n}: op {op} ({call:?}) in state {s:?}: {}",
             inst.last_message()
         );
         counts[got as usize] += 1;
-        s = if got == ERROR { S::Error } else { next };
-        t = t_next;
+        match restores {
+            Some((ps, pc)) if got == OK => (s, clock) = (ps, pc.restored()),
+            _ => {
+                s = s.after(kind, call, got);
+                if got == OK {
+                    clock = clock.after(call, to);
+                }
+            }
+        }
     }
     for (p, _, _) in saved {
         assert_eq!(inst.free_state(p), OK);
@@ -341,15 +483,39 @@ fn random_calls(fmu: &Fmu, name: &str, out: &str, seed: u64) {
             got_set[i]
         );
     }
+    // Every state of the interface was visited.
+    let states: &[S] = match kind {
+        Kind::CoSimulation => &[S::Instantiated, S::Init, S::Step, S::Terminated, S::Error],
+        Kind::ModelExchange => &[
+            S::Instantiated,
+            S::Init,
+            S::Event,
+            S::Continuous,
+            S::Terminated,
+            S::Error,
+        ],
+    };
+    for st in states {
+        assert!(
+            visits.get(st).is_some_and(|&k| k > 100),
+            "{name} ({kind:?}): {st:?} visited {visits:?}"
+        );
+    }
     println!(
-        "random FMI calls on {name}: {calls} tried, all answered as the reference state machine \
-         predicts (OK {}, Discard {}, Error {}); each of its {} variables read {} to {} times",
+        "random FMI calls on {name} ({kind:?}): {calls} tried, all answered as the reference \
+         state machine predicts (OK {}, Discard {}, Error {}); each of its {} variables read {} \
+         to {} times; calls made in each state: {}",
         counts[0],
         counts[2],
         counts[3],
         vars.len(),
         got_read.iter().min().unwrap(),
-        got_read.iter().max().unwrap()
+        got_read.iter().max().unwrap(),
+        states
+            .iter()
+            .map(|st| format!("{st:?} {}", visits.get(st).copied().unwrap_or(0)))
+            .collect::<Vec<_>>()
+            .join(", ")
     );
 }
 
@@ -365,49 +531,79 @@ fn continuation(inst: &Instance, n: usize) -> Vec<f64> {
     out
 }
 
-#[test]
-fn mutated_serialized_states_are_refused_unless_intact() {
-    let fmu = fmu();
-    let inst = fmu.instantiate("mutations", false).unwrap();
-    inst.setup(0.0, None);
-    inst.set_real(&["y_0", "theta_z_0", "z_rr"], &[0.01, 0.02, 0.005]);
-    assert_eq!(inst.exit_init(), OK);
-    for k in 0..37 {
-        assert_eq!(inst.do_step(k as f64 * 0.01, 0.01), OK);
+/// A model-exchange continuation from time t0, as an integrator drives it: time, states,
+/// derivatives, event indicators and outputs of 20 explicit Euler steps of 10 ms.
+fn me_continuation(inst: &Instance, t0: f64) -> Vec<f64> {
+    let mut out = vec![];
+    for k in 1..=20 {
+        let (st, mut x) = inst.states(7);
+        assert_eq!(st, OK, "{}", inst.last_message());
+        let (st, dx) = inst.derivatives(7);
+        assert_eq!(st, OK, "{}", inst.last_message());
+        let (st, z) = inst.indicators(6);
+        assert_eq!(st, OK, "{}", inst.last_message());
+        out.extend(x.iter().chain(&dx).chain(&z));
+        out.extend(inst.reals(&OUTPUTS));
+        for (x, dx) in x.iter_mut().zip(&dx) {
+            *x += 0.01 * dx;
+        }
+        assert_eq!(inst.set_time(t0 + k as f64 * 0.01), OK);
+        assert_eq!(inst.set_states(&x), OK);
+        assert_eq!(inst.completed_step(), (OK, false, false));
     }
-    let (_, before) = inst.get_state();
-    let good = inst.serialize(before).unwrap();
-    let reference = continuation(&inst, 20);
-    let mut rng = Rng(42);
-    let cases = 100_000;
-    let (mut refused, mut intact) = (0, 0);
-    for n in 0..cases {
-        let mut b = good.clone();
-        match rng.below(5) {
-            0 => b.truncate(rng.below(good.len() as u64) as usize),
-            1 => {
-                for _ in 0..1 + rng.below(8) {
-                    let i = rng.below(b.len() as u64) as usize;
-                    b[i] ^= 1 << rng.below(8);
-                }
-            }
-            2 => {
+    out
+}
+
+/// A damaged copy of a serialized state: truncated, bits flipped, a run overwritten, bytes
+/// appended, or random bytes.
+fn mutate(good: &[u8], rng: &mut Rng) -> Vec<u8> {
+    let mut b = good.to_vec();
+    match rng.below(5) {
+        0 => b.truncate(rng.below(good.len() as u64) as usize),
+        1 => {
+            for _ in 0..1 + rng.below(8) {
                 let i = rng.below(b.len() as u64) as usize;
-                let len = 1 + rng.below((b.len() - i) as u64) as usize;
-                for x in &mut b[i..i + len] {
-                    *x = rng.next() as u8;
-                }
-            }
-            3 => {
-                for _ in 0..1 + rng.below(16) {
-                    b.push(rng.next() as u8);
-                }
-            }
-            _ => {
-                let len = rng.below(2 * good.len() as u64) as usize;
-                b = (0..len).map(|_| rng.next() as u8).collect();
+                b[i] ^= 1 << rng.below(8);
             }
         }
+        2 => {
+            let i = rng.below(b.len() as u64) as usize;
+            let len = 1 + rng.below((b.len() - i) as u64) as usize;
+            for x in &mut b[i..i + len] {
+                *x = rng.next() as u8;
+            }
+        }
+        3 => {
+            for _ in 0..1 + rng.below(16) {
+                b.push(rng.next() as u8);
+            }
+        }
+        _ => {
+            let len = rng.below(2 * good.len() as u64) as usize;
+            b = (0..len).map(|_| rng.next() as u8).collect();
+        }
+    }
+    b
+}
+
+/// 100,000 mutations of `good`, the serialization of `before` (a state of `inst`): each one
+/// refused with no state handed out, or intact and accepted; after all of them the instance
+/// continues exactly as before, and so does a second instance restored from `good`.
+/// Returns (refused, intact).
+fn mutations(
+    inst: &Instance,
+    other: &Instance,
+    before: *mut c_void,
+    good: &[u8],
+    continuation: &dyn Fn(&Instance) -> Vec<f64>,
+    seed: u64,
+) -> (usize, usize) {
+    let reference = continuation(inst);
+    let mut rng = Rng(seed);
+    let (mut refused, mut intact) = (0, 0);
+    for n in 0..100_000 {
+        assert_eq!(inst.set_state(before), OK, "case {n}");
+        let b = mutate(good, &mut rng);
         let (st, s) = inst.deserialize(&b);
         if b == good {
             assert_eq!(st, OK, "case {n}: the intact buffer was refused");
@@ -425,20 +621,121 @@ fn mutated_serialized_states_are_refused_unless_intact() {
                 "case {n}: a state was handed out for a refused buffer"
             );
             refused += 1;
-            // The standard's way on after fmi2Error: restore the state saved before.
-            assert_eq!(inst.set_state(before), OK, "case {n}");
         }
     }
-    // The instance still continues exactly as before any of it.
+    // The instance still continues exactly as before any of it (the standard's way on after
+    // fmi2Error: restore the state saved before).
     assert_eq!(inst.set_state(before), OK);
-    assert_eq!(continuation(&inst, 20), reference);
+    assert_eq!(continuation(inst), reference);
     // The intact buffer restores the same continuation in a second instance.
-    let other = fmu.instantiate("restored", false).unwrap();
-    let (st, s) = other.deserialize(&good);
+    let (st, s) = other.deserialize(good);
     assert_eq!(st, OK);
     assert_eq!(other.set_state(s), OK);
-    assert_eq!(continuation(&other, 20), reference);
-    println!("serialized-state mutations: {cases} cases, {refused} refused, {intact} intact and accepted, 0 crashes");
+    assert_eq!(continuation(other), reference);
+    (refused, intact)
+}
+
+#[test]
+fn mutated_serialized_states_are_refused_unless_intact() {
+    let fmu = fmu();
+    let start = |inst: &Instance| {
+        inst.setup(0.0, None);
+        inst.set_real(&["y_0", "theta_z_0", "z_rr"], &[0.01, 0.02, 0.005]);
+        assert_eq!(inst.exit_init(), OK);
+    };
+    // Co-simulation: a state after 37 steps.
+    let cs = fmu.instantiate("mutations", false).unwrap();
+    start(&cs);
+    for k in 0..37 {
+        assert_eq!(cs.do_step(k as f64 * 0.01, 0.01), OK);
+    }
+    let (_, before) = cs.get_state();
+    let good = cs.serialize(before).unwrap();
+    let other = fmu.instantiate("restored", false).unwrap();
+    let (refused, intact) = mutations(&cs, &other, before, &good, &|i| continuation(i, 20), 42);
+    println!(
+        "serialized-state mutations (co-simulation): 100000 cases, {refused} refused, {intact} \
+         intact and accepted, 0 crashes; the instance then continued bit for bit"
+    );
+    // Model exchange: states saved in Continuous-Time Mode after 37 integrator steps, and in
+    // Event Mode at an input step after them.
+    let me = fmu.instantiate_me("mutations", false).unwrap();
+    start(&me);
+    assert_eq!(me.new_discrete().0, OK);
+    assert_eq!(me.enter_continuous(), OK);
+    let t0 = 0.37;
+    let run = me_continuation(&me, 0.0);
+    assert!(run.iter().all(|v| v.is_finite()));
+    for k in 21..=37 {
+        let (_, mut x) = me.states(7);
+        let (_, dx) = me.derivatives(7);
+        for (x, dx) in x.iter_mut().zip(&dx) {
+            *x += 0.01 * dx;
+        }
+        assert_eq!(me.set_time(k as f64 * 0.01), OK);
+        assert_eq!(me.set_states(&x), OK);
+        assert_eq!(me.completed_step().0, OK);
+    }
+    let other = fmu.instantiate_me("restored", false).unwrap();
+    let mut figures = vec![];
+    for (mode, seed) in [("Continuous-Time Mode", 43), ("Event Mode", 44)] {
+        if mode == "Event Mode" {
+            assert_eq!(me.enter_event(), OK);
+            assert_eq!(me.set_real(&["z_fl"], &[0.004]), OK);
+            assert_eq!(me.new_discrete().0, OK);
+        }
+        let (_, before) = me.get_state();
+        let good = me.serialize(before).unwrap();
+        let event = mode == "Event Mode";
+        let (refused, intact) = mutations(
+            &me,
+            &other,
+            before,
+            &good,
+            &|i| {
+                // From Event Mode on into Continuous-Time Mode first.
+                let mut out = vec![];
+                if event {
+                    let (st, e) = i.new_discrete();
+                    assert_eq!(st, OK);
+                    out.push(e.values_changed as f64);
+                    assert_eq!(i.enter_continuous(), OK);
+                }
+                out.extend(me_continuation(i, t0));
+                out
+            },
+            seed,
+        );
+        figures.push(format!(
+            "in {mode}: {refused} refused, {intact} intact and accepted"
+        ));
+        assert_eq!(me.set_state(before), OK);
+    }
+    // A state of the other interface is refused by each.
+    let (_, p) = me.get_state();
+    let me_bytes = me.serialize(p).unwrap();
+    let (st, q) = cs.deserialize(&me_bytes);
+    assert_eq!(
+        (st, q.is_null()),
+        (ERROR, true),
+        "a model-exchange state in co-simulation"
+    );
+    assert!(
+        cs.last_message().contains("ModelExchange"),
+        "{}",
+        cs.last_message()
+    );
+    let (st, q) = me.deserialize(&good);
+    assert_eq!(
+        (st, q.is_null()),
+        (ERROR, true),
+        "a co-simulation state in model exchange"
+    );
+    println!(
+        "serialized-state mutations (model exchange): 100000 cases each {}, 0 crashes; the \
+         instance then continued bit for bit; a state of the other interface was refused by each",
+        figures.join(", ")
+    );
 }
 
 #[test]

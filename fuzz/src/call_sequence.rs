@@ -1,22 +1,28 @@
 //! Call sequences decoded from the input, each answer checked against the reference state
 //! machine (tests/common/fsm.rs) and the variables of the model description.
 //!
-//! Every byte group is one call: fmi2Instantiate with random arguments, fmi2FreeInstance,
-//! setup, initialisation, steps with random sizes and communication points, gets and sets of
-//! random value references with random values, the status queries, output and directional
-//! derivatives, FMU states (get, overwrite, set, free, serialize, deserialize of intact and
-//! damaged buffers, foreign pointers), reset, terminate, logging categories, and calls with a
-//! NULL instance or NULL arrays.
+//! Every byte group is one call: fmi2Instantiate with random arguments (the interface of
+//! the input's mode byte, sometimes another fmi2Type), fmi2FreeInstance, setup,
+//! initialisation, steps with random sizes and communication points, gets and sets of random
+//! value references with random values, the status queries, output and directional
+//! derivatives, FMU states (get, overwrite, set, free, serialize, deserialize of intact,
+//! damaged and other-interface buffers, foreign pointers), reset, terminate, logging
+//! categories, the model-exchange calls (fmi2SetTime with random times, the event iteration,
+//! continuous states, derivatives, event indicators and nominals with right and wrong
+//! lengths), and calls with a NULL instance or NULL arrays. Calls of either interface go to an
+//! instance of either: the other's are refused.
 //!
 //! The reference predicts each answer exactly, except where the model judges a value (a
 //! parameter or input set to an arbitrary finite number, or an integer parameter changed,
-//! may make initialisation, a read or a step fail): after such a set, until a reset or the
-//! restore of a state saved before it, those calls may answer fmi2OK or fmi2Error, and the
-//! reference follows the answer. An fmi2Fatal, a crash or a leak is always a failure.
+//! or continuous states set to arbitrary finite values, may make initialisation, a read, a
+//! step or an event update fail): after such a set, until a reset or the restore of a state
+//! saved before it, those calls may answer fmi2OK or fmi2Error, and the reference follows the
+//! answer. An fmi2Fatal, a crash or a leak is always a failure.
 
+use crate::exchange::Array;
 use crate::fmi2::{assert_refusal_logged, Args, Callback, Component};
-use crate::fsm::{Call, Description, Ty, Var, S};
-use crate::host::{DISCARD, ERROR, OK};
+use crate::fsm::{Call, Clock, Description, Kind, Query, Ty, Var, S};
+use crate::host::{ERROR, OK};
 use crate::{Bytes, Fmu, Harness};
 use mars_rover::fmi2::ffi as f;
 use std::ffi::{c_void, CString};
@@ -28,7 +34,7 @@ pub struct Target;
 #[derive(Clone, Copy, Debug)]
 struct Ref {
     s: S,
-    t: f64,
+    clock: Clock,
     stop: Option<f64>,
     /// A value was set that the model judges: see the module documentation.
     judged: bool,
@@ -38,7 +44,7 @@ impl Ref {
     fn fresh() -> Ref {
         Ref {
             s: S::Instantiated,
-            t: 0.0,
+            clock: Clock::FRESH,
             stop: None,
             judged: false,
         }
@@ -56,6 +62,8 @@ enum Expect {
 /// A live instance and what the reference knows of it.
 struct Live<M: Fmu> {
     c: Component<M>,
+    /// The instance's interface.
+    kind: Kind,
     r: Ref,
     /// FMU states handed out, with the reference of the moment they were taken.
     states: Vec<(*mut c_void, Ref)>,
@@ -137,13 +145,20 @@ impl<M: Fmu> Live<M> {
             ),
         }
         assert_refusal_logged(&self.c, what, got);
-        self.r.s = self.r.s.after(call, got);
+        self.r.s = self.r.s.after(self.kind, call, got);
+    }
+
+    /// Moves the reference's clock on after a call that answered fmi2OK (see [`Clock::after`]).
+    fn tick(&mut self, call: Call, got: i32, to: f64) {
+        if got == OK {
+            self.r.clock = self.r.clock.after(call, to);
+        }
     }
 
     /// fmi2OK if the state allows the call and its arguments are valid, else fmi2Error;
     /// either if the model judges it.
     fn expect(&self, call: Call, valid: bool, judged: bool) -> Expect {
-        if !(self.r.s.allows(call) && valid) {
+        if !(self.r.s.allows(self.kind, call) && valid) {
             Expect::Is(ERROR)
         } else if judged && self.r.judged {
             Expect::OkOrError
@@ -158,7 +173,7 @@ impl<M: Fmu> Live<M> {
             1 => 1e-4 + 0.05 * r.unit(),
             _ => 0.01,
         };
-        let t = self.r.t;
+        let t = self.r.clock.t;
         let cp = match r.below(8) {
             0 => t + 0.01,
             1 => t - 0.01,
@@ -177,7 +192,7 @@ impl<M: Fmu> Live<M> {
         };
         let mut e = self.expect(Call::DoStep, args && !past, true);
         // A huge step: the model may find no finite solution.
-        if (args || blurred) && (near || h > 1.0) && self.r.s.allows(Call::DoStep) {
+        if (args || blurred) && (near || h > 1.0) && self.r.s.allows(self.kind, Call::DoStep) {
             e = Expect::OkOrError;
         }
         let got = self.c.do_step(cp, h);
@@ -188,9 +203,7 @@ impl<M: Fmu> Live<M> {
             self.c.last_message()
         );
         self.check(Call::DoStep, "fmi2DoStep", e, got);
-        if got == OK {
-            self.r.t = end;
-        }
+        self.tick(Call::DoStep, got, end);
     }
 
     /// A value-reference list of up to 4 and whether every one is of `slot` and passes
@@ -326,7 +339,7 @@ impl<M: Fmu> Live<M> {
                 let v: Vec<f64> = vrs.iter().map(|_| real(r, None).0).collect();
                 let valid =
                     valid && order.iter().all(|&o| o == 1) && v.iter().all(|x| x.is_finite());
-                let e = self.expect(Call::Set, valid, false);
+                let e = self.expect(Call::SetInputDerivatives, valid, false);
                 let got = unsafe {
                     f::set_real_input_derivatives::<M>(
                         self.c.c,
@@ -336,17 +349,33 @@ impl<M: Fmu> Live<M> {
                         v.as_ptr(),
                     )
                 };
-                self.check(Call::Set, "fmi2SetRealInputDerivatives", e, got);
+                self.check(
+                    Call::SetInputDerivatives,
+                    "fmi2SetRealInputDerivatives",
+                    e,
+                    got,
+                );
             }
             _ => {
+                // In model exchange the state derivatives are unknowns too, and the
+                // continuous states knowns.
+                let me = self.kind == Kind::ModelExchange;
+                let states = d.states();
                 let (unknowns, u_ok) = self.vrs(
                     r,
-                    |v| matches!(v.causality.as_str(), "output" | "calculatedParameter"),
+                    |v| {
+                        matches!(v.causality.as_str(), "output" | "calculatedParameter")
+                            || (me && v.derivative.is_some())
+                    },
                     0,
                 );
                 let (knowns, k_ok) = self.vrs(
                     r,
-                    |v| v.causality == "input" || (init && v.causality == "parameter"),
+                    |v| {
+                        v.causality == "input"
+                            || (init && v.causality == "parameter")
+                            || (me && states.iter().any(|s| s.vr == v.vr))
+                    },
                     0,
                 );
                 let dv: Vec<f64> = knowns.iter().map(|_| real(r, None).0).collect();
@@ -365,27 +394,23 @@ impl<M: Fmu> Live<M> {
                     )
                 };
                 self.check(Call::Get, "fmi2GetDirectionalDerivative", e, got);
-                let _ = d;
             }
         }
     }
 
     fn status(&mut self, r: &mut Bytes) {
         let kind = r.below(5) as i32;
-        let allowed = self.r.s.allows(Call::Status);
-        let (got, e, what) = unsafe {
+        let allowed = self.r.s.allows(self.kind, Call::Status);
+        let (got, query, what) = unsafe {
             match r.below(5) {
                 0 => {
                     let mut v = f64::NAN;
                     let got = f::get_real_status::<M>(self.c.c, kind, &mut v);
                     if got == OK {
-                        assert_eq!(v.to_bits(), self.r.t.to_bits(), "last successful time");
+                        let t = self.r.clock.t;
+                        assert_eq!(v.to_bits(), t.to_bits(), "last successful time");
                     }
-                    (
-                        got,
-                        if kind == 2 { OK } else { DISCARD },
-                        "fmi2GetRealStatus",
-                    )
+                    (got, Query::Real, "fmi2GetRealStatus")
                 }
                 1 => {
                     let mut v = 7;
@@ -393,30 +418,26 @@ impl<M: Fmu> Live<M> {
                     if got == OK {
                         assert_eq!(v, 0, "fmi2Terminated");
                     }
-                    (
-                        got,
-                        if kind == 3 { OK } else { DISCARD },
-                        "fmi2GetBooleanStatus",
-                    )
+                    (got, Query::Boolean, "fmi2GetBooleanStatus")
                 }
                 2 => (
                     f::get_integer_status::<M>(self.c.c, kind, &mut 0),
-                    DISCARD,
+                    Query::Integer,
                     "fmi2GetIntegerStatus",
                 ),
                 3 => (
                     f::get_string_status::<M>(self.c.c, kind, &mut std::ptr::null()),
-                    DISCARD,
+                    Query::String,
                     "fmi2GetStringStatus",
                 ),
                 _ => (
                     f::get_status::<M>(self.c.c, kind, &mut 0),
-                    DISCARD,
+                    Query::Status,
                     "fmi2GetStatus",
                 ),
             }
         };
-        let e = Expect::Is(if allowed { e } else { ERROR });
+        let e = Expect::Is(if allowed { query.answer(kind) } else { ERROR });
         self.check(Call::Status, what, e, got);
     }
 
@@ -442,7 +463,10 @@ impl<M: Fmu> Live<M> {
                     let (p, saved) = self.states[i];
                     let got = self.c.set_state(p);
                     self.check(Call::FmuState, "fmi2SetFMUstate", Expect::Is(OK), got);
-                    self.r = saved;
+                    self.r = Ref {
+                        clock: saved.clock.restored(),
+                        ..saved
+                    };
                 }
             }
             2 => {
@@ -459,6 +483,18 @@ impl<M: Fmu> Live<M> {
                     let b = self.c.serialize(p).expect("fmi2SerializeFMUstate");
                     self.blobs.push((b, saved));
                 }
+            }
+            4 if r.below(8) == 0 => {
+                // A state of the other interface, intact: refused.
+                let other = match self.kind {
+                    Kind::CoSimulation => Kind::ModelExchange,
+                    Kind::ModelExchange => Kind::CoSimulation,
+                };
+                let b = foreign::<M>(other);
+                let (got, p) = self.c.deserialize(&b);
+                assert!(p.is_null());
+                let e = Expect::Is(ERROR);
+                self.check(Call::FmuState, "fmi2DeSerializeFMUstate", e, got);
             }
             4 => {
                 if let Some(i) = pick(r, self.blobs.len()) {
@@ -540,7 +576,11 @@ impl<M: Fmu> Live<M> {
 
     /// One call; false when the instance was freed.
     fn call(&mut self, r: &mut Bytes) -> bool {
-        let op = r.below(17);
+        // Model exchange draws its own calls more often (ops 17 to 23).
+        let op = r.below(match self.kind {
+            Kind::CoSimulation => 18,
+            Kind::ModelExchange => 24,
+        });
         match op {
             0 => {
                 let (start, stop) = (TIMES[r.below(TIMES.len())], r.below(3));
@@ -553,8 +593,9 @@ impl<M: Fmu> Live<M> {
                 let e = self.expect(Call::SetupExperiment, valid, false);
                 let got = self.c.setup(start, stop);
                 self.check(Call::SetupExperiment, "fmi2SetupExperiment", e, got);
+                self.tick(Call::SetupExperiment, got, start);
                 if got == OK {
-                    (self.r.t, self.r.stop) = (start, stop);
+                    self.r.stop = stop;
                 }
             }
             1 => {
@@ -566,6 +607,7 @@ impl<M: Fmu> Live<M> {
                 let e = self.expect(Call::ExitInit, true, true);
                 let got = self.c.exit();
                 self.check(Call::ExitInit, "fmi2ExitInitializationMode", e, got);
+                self.tick(Call::ExitInit, got, 0.0);
             }
             3 | 4 => self.step(r),
             5 => self.get(r),
@@ -588,10 +630,119 @@ impl<M: Fmu> Live<M> {
                 let got = unsafe { f::cancel_step::<M>(self.c.c) };
                 self.check(Call::DoStep, "fmi2CancelStep", Expect::Is(ERROR), got);
             }
-            _ => return false,
+            16 => return false,
+            _ => self.exchange(r),
         }
         true
     }
+
+    /// A model-exchange call.
+    fn exchange(&mut self, r: &mut Bytes) {
+        let (nx, _) = crate::exchange::counts::<M>();
+        // An array length: mostly the model's, sometimes another; sometimes a NULL array.
+        let length = |r: &mut Bytes, n: usize| match r.below(8) {
+            0 => n + 1 + r.below(3),
+            1 => n.saturating_sub(1),
+            2 => 0,
+            _ => n,
+        };
+        match r.below(10) {
+            0 => {
+                let e = self.expect(Call::EnterEvent, true, false);
+                let got = self.c.enter_event();
+                self.check(Call::EnterEvent, "fmi2EnterEventMode", e, got);
+            }
+            1 => {
+                let null = r.below(16) == 0;
+                let mut info = crate::host::EventInfo::default();
+                let e = self.expect(Call::NewDiscrete, !null, true);
+                let got = self.c.new_discrete((!null).then_some(&mut info));
+                self.check(Call::NewDiscrete, "fmi2NewDiscreteStates", e, got);
+                self.tick(Call::NewDiscrete, got, 0.0);
+                if got == OK {
+                    assert_eq!(
+                        (info.new_discrete_states_needed, info.terminate_simulation),
+                        (0, 0),
+                        "one event update settles the model"
+                    );
+                }
+            }
+            2 => {
+                let e = self.expect(Call::EnterContinuous, true, false);
+                let got = self.c.enter_continuous();
+                self.check(Call::EnterContinuous, "fmi2EnterContinuousTimeMode", e, got);
+            }
+            3 => {
+                let null = r.below(16) == 0;
+                let e = self.expect(Call::CompletedStep, !null, false);
+                let (got, event, stop) = self.c.completed_step(null);
+                self.check(Call::CompletedStep, "fmi2CompletedIntegratorStep", e, got);
+                self.tick(Call::CompletedStep, got, 0.0);
+                if got == OK {
+                    assert_eq!((event, stop), (0, 0), "no step event, no stop");
+                }
+            }
+            4 | 5 => {
+                let clock = self.r.clock;
+                let t = match r.below(8) {
+                    0 => TIMES[r.below(TIMES.len())],
+                    1 => r.f64(),
+                    2 => clock.earliest,
+                    3 => clock.t - 0.01 * r.unit(),
+                    4 => f64::NEG_INFINITY,
+                    _ => clock.t + 0.05 * r.unit(),
+                };
+                let e = self.expect(Call::SetTime, clock.settable(t), false);
+                let got = self.c.set_time(t);
+                self.check(Call::SetTime, "fmi2SetTime", e, got);
+                self.tick(Call::SetTime, got, t);
+            }
+            6 => {
+                let n = length(r, nx);
+                let null = n > 0 && r.below(16) == 0;
+                let mut judged = false;
+                let x: Vec<f64> = (0..n)
+                    .map(|_| {
+                        let (x, j) = real(r, None);
+                        judged |= j;
+                        x
+                    })
+                    .collect();
+                let finite = x.iter().all(|x| x.is_finite());
+                let e = self.expect(Call::SetStates, n == nx && !null && finite, false);
+                let got = self.c.set_states((!null).then_some(&x), n);
+                self.check(Call::SetStates, "fmi2SetContinuousStates", e, got);
+                if got == OK && judged {
+                    self.r.judged = true;
+                }
+            }
+            k => {
+                let a = Array::ALL[k - 7 + (k == 9 && r.below(2) == 0) as usize];
+                let n = length(r, a.len::<M>());
+                let null = n > 0 && r.below(16) == 0;
+                let mut out = vec![f64::NAN; n];
+                // The nominals are fixed; the others are brought up to date by the model.
+                let judged = a != Array::Nominals;
+                let e = self.expect(a.call(), n == a.len::<M>() && !null, judged);
+                let got = self.c.read(a, (!null).then_some(&mut out), n);
+                self.check(a.call(), a.name(), e, got);
+                if got == OK && !self.r.judged {
+                    assert!(out.iter().all(|x| x.is_finite()), "{}: {out:?}", a.name());
+                }
+                if got == OK && a == Array::Nominals {
+                    assert!(out.iter().all(|&x| x > 0.0), "nominals {out:?}");
+                }
+            }
+        }
+    }
+}
+
+/// The serialized state of a fresh instance of interface `kind` (the same for every input).
+fn foreign<M: Fmu>(kind: Kind) -> Vec<u8> {
+    let c = Component::<M>::new("foreign", kind);
+    let mut p = std::ptr::null_mut();
+    assert_eq!(c.get_state(&mut p), OK);
+    c.serialize(p).unwrap()
 }
 
 /// Calls with a NULL instance: fmi2Error (nothing to log to), or nothing for the functions
@@ -599,12 +750,15 @@ impl<M: Fmu> Live<M> {
 fn null_instance<M: Fmu>(r: &mut Bytes) {
     let c = std::ptr::null_mut();
     let got = unsafe {
-        match r.below(6) {
+        match r.below(9) {
             0 => f::do_step::<M>(c, 0.0, 0.01, 1),
             1 => f::get_real::<M>(c, std::ptr::null(), 0, std::ptr::null_mut()),
             2 => f::reset::<M>(c),
             3 => f::set_fmu_state::<M>(c, std::ptr::null_mut()),
             4 => f::enter_initialization_mode::<M>(c),
+            5 => f::set_time::<M>(c, 0.0),
+            6 => f::get_derivatives::<M>(c, std::ptr::null_mut(), 0),
+            7 => f::enter_event_mode::<M>(c),
             _ => {
                 f::free_instance::<M>(c);
                 ERROR
@@ -614,8 +768,9 @@ fn null_instance<M: Fmu>(r: &mut Bytes) {
     assert_eq!(got, ERROR, "a call with a NULL instance");
 }
 
-/// fmi2Instantiate with arguments from the input, checked against what they allow.
-fn instantiate<M: Fmu>(r: &mut Bytes) -> Option<Component<M>> {
+/// fmi2Instantiate (mostly of interface `kind`) with arguments from the input, checked
+/// against what they allow.
+fn instantiate<M: Fmu>(kind: Kind, r: &mut Bytes) -> Option<Component<M>> {
     let d = M::description();
     let bad_utf8 = CString::new(vec![0xc3u8, 0x28]).unwrap();
     let names = [
@@ -637,7 +792,7 @@ fn instantiate<M: Fmu>(r: &mut Bytes) -> Option<Component<M>> {
     let fmu_type = if r.below(8) == 0 {
         r.u8() as i32 - 2
     } else {
-        1
+        kind.fmi_type()
     };
     let resources = [
         Some(c"file:///tmp/r"),
@@ -658,7 +813,7 @@ fn instantiate<M: Fmu>(r: &mut Bytes) -> Option<Component<M>> {
         .is_some_and(|n| n.to_str().is_ok_and(|s| !s.is_empty()));
     let valid = valid_name
         && guid.as_ref().is_some_and(|g| g.to_str() == Ok(&d.guid))
-        && fmu_type == 1
+        && matches!(fmu_type, 0 | 1)
         && callbacks == Callback::Logger;
     let got = Component::<M>::instantiate(&Args {
         name: name.as_deref(),
@@ -690,7 +845,7 @@ fn instantiate<M: Fmu>(r: &mut Bytes) -> Option<Component<M>> {
 }
 
 impl Harness for Target {
-    fn run<M: Fmu>(data: &[u8]) {
+    fn run<M: Fmu>(kind: Kind, data: &[u8]) {
         let mut r = Bytes(data);
         let mut live: Option<Live<M>> = None;
         for _ in 0..256 {
@@ -707,7 +862,8 @@ impl Harness for Target {
                 None => match r.below(4) {
                     0 => null_instance::<M>(&mut r),
                     _ => {
-                        live = instantiate::<M>(&mut r).map(|c| Live {
+                        live = instantiate::<M>(kind, &mut r).map(|c| Live {
+                            kind: c.kind,
                             c,
                             r: Ref::fresh(),
                             states: vec![],

@@ -1,9 +1,10 @@
-//! One FMI 2.0 co-simulation instance of a model, called through the boundary functions of
-//! `mars_rover::fmi2::ffi` with C pointers, as a master calls the exports.
+//! One FMI 2.0 instance of a model, co-simulation or model exchange, called through the
+//! boundary functions of `mars_rover::fmi2::ffi` with C pointers, as a master calls the
+//! exports (the model-exchange calls are in `exchange.rs`).
 
 #![allow(clippy::missing_safety_doc)]
 
-use crate::fsm::{Description, Ty, S};
+use crate::fsm::{Call, Description, Kind, Ty, S};
 use crate::host::{record, Callbacks, Log, ERROR, OK};
 use crate::Fmu;
 use mars_rover::fmi2::ffi::{self as f, fmi2CallbackFunctions};
@@ -35,6 +36,8 @@ pub struct Args<'a> {
 /// A live instance; freed (with every FMU state it still holds) on drop.
 pub struct Component<M: Fmu> {
     pub c: *mut c_void,
+    /// The interface it was made for.
+    pub kind: Kind,
     pub log: Box<Log>,
     _cb: Box<Callbacks>,
     _m: PhantomData<M>,
@@ -76,21 +79,26 @@ impl<M: Fmu> Component<M> {
         if c.is_null() {
             return Err(log);
         }
+        let kind = match a.fmu_type {
+            0 => Kind::ModelExchange,
+            _ => Kind::CoSimulation,
+        };
         Ok(Component {
             c,
+            kind,
             log,
             _cb: cb,
             _m: PhantomData,
         })
     }
 
-    /// An instance with the right GUID and a resource location.
-    pub fn new(name: &str) -> Self {
+    /// An instance of interface `kind` with the right GUID and a resource location.
+    pub fn new(name: &str, kind: Kind) -> Self {
         let name = CString::new(name).unwrap();
         let guid = CString::new(M::description().guid.as_str()).unwrap();
         Self::instantiate(&Args {
             name: Some(&name),
-            fmu_type: 1,
+            fmu_type: kind.fmi_type(),
             guid: Some(&guid),
             resources: Some(c"file:///tmp/resources"),
             callbacks: Callback::Logger,
@@ -190,10 +198,16 @@ impl<M: Fmu> Component<M> {
     }
 
     /// Every variable's value (floats, integers and booleans by bits) with the status of each
-    /// read, where the state allows reads: what an instance shows a master.
+    /// read, where the state allows reads, and in model exchange the states, derivatives, event
+    /// indicators and nominals it allows: what an instance shows a master.
     pub fn observe(&self, s: S) -> Vec<u64> {
-        let mut out = vec![];
-        if !s.allows(crate::fsm::Call::Get) {
+        self.observe_where(|c| s.allows(self.kind, c))
+    }
+
+    /// [`Self::observe`] with the reads that `allowed` lets through.
+    pub fn observe_where(&self, allowed: impl Fn(Call) -> bool) -> Vec<u64> {
+        let mut out = self.observe_exchange(&allowed);
+        if !allowed(Call::Get) {
             return out;
         }
         let slots = slots_of::<M>();
@@ -207,7 +221,7 @@ impl<M: Fmu> Component<M> {
         let mut vb = vec![0; b.len()];
         out.push(self.get_boolean(b, &mut vb) as u64);
         out.extend(vb.iter().map(|&x| x as u64));
-        if s.allows(crate::fsm::Call::Status) {
+        if allowed(Call::Status) {
             let (st, t) = self.real_status(2);
             out.push(st as u64);
             out.push(t.to_bits());

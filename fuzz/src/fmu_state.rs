@@ -1,9 +1,12 @@
 //! fmi2DeSerializeFMUstate then fmi2SetFMUstate on damaged and crafted buffers.
 //!
-//! Input (after the mode byte): flags, a scenario, then edits. The scenario drives an
-//! instance into one of the machine states (instantiated with parameters set, initialising,
-//! stepping, after many steps, terminated, after an fmi2Error, with another structural
-//! variant); its serialized state is the intact buffer. The edits damage a copy (truncate,
+//! Input (after the mode byte, which picks the model and the interface): flags, a scenario,
+//! then edits. The scenario drives an instance into one of the machine states: in
+//! co-simulation instantiated with parameters set, initialising, stepping, after many steps,
+//! terminated, after an fmi2Error, with another structural variant; in model exchange
+//! instantiated, initialising, in Event Mode after initialisation, in Continuous-Time Mode
+//! after many integrator steps, terminated, after an fmi2Error, and in Event Mode at an input
+//! step of another structural variant. Its serialized state is the intact buffer. The edits damage a copy (truncate,
 //! flip, overwrite a float, insert, delete), or, with flag 4, the rest of the input is the
 //! buffer itself. With flag 2 the checksum is made right again (FNV-1a, written here from its
 //! definition), so that the fuzzer also reaches the payload's checks.
@@ -14,8 +17,9 @@
 //! bit as the original instance that was never saved and restored; any accepted buffer is
 //! complete: its state serialized again and restored in a third instance continues the same.
 
+use crate::exchange::Array;
 use crate::fmi2::{assert_refusal_logged, Component};
-use crate::fsm::{Call, Ty, S};
+use crate::fsm::{Call, Kind, Ty, S};
 use crate::host::{ERROR, OK};
 use crate::{Bytes, Fmu, Harness};
 use std::any::{Any, TypeId};
@@ -28,12 +32,13 @@ pub struct Target;
 /// Number of scenarios.
 pub const SCENARIOS: u8 = 7;
 
-/// A scenario's original: its serialized state, machine state, what it shows, how it
+/// A scenario's original: its serialized state, machine state and time, what it shows, how it
 /// continues, and an instance that holds it as a saved FMU state (kept across inputs, so that
 /// an input costs a restore instead of an initialisation).
 struct Original<M: Fmu> {
     good: Vec<u8>,
     state: S,
+    time: f64,
     vars: Vec<u64>,
     continuation: Vec<u64>,
     a: Component<M>,
@@ -42,16 +47,10 @@ struct Original<M: Fmu> {
 
 /// Drives a fresh instance through scenario k; returns the machine state it ends in.
 fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
+    if c.kind == Kind::ModelExchange {
+        return drive_exchange(c, k);
+    }
     let d = M::description();
-    let set_parameters = |c: &Component<M>| {
-        for v in d.vars.iter().filter(|v| v.causality == "parameter") {
-            if v.ty == Ty::Real {
-                let start: f64 = v.start.as_deref().unwrap_or("0").parse().unwrap();
-                let x = if start == 0.0 { 0.01 } else { start * 1.25 };
-                assert_eq!(c.set_real(&[v.vr], &[x]), OK, "{}", v.name);
-            }
-        }
-    };
     let init = |c: &Component<M>, stop: Option<f64>| {
         assert_eq!(c.setup(0.0, stop), OK);
         assert_eq!(c.enter(), OK);
@@ -117,44 +116,192 @@ fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
     }
 }
 
-/// What the instance does next from machine state s: reads, input sets and steps, with every
-/// status, bit for bit.
-fn continuation<M: Fmu>(c: &Component<M>, mut s: S) -> Vec<u64> {
-    let mut out = c.observe(s);
-    for k in 0..4 {
-        if s.allows(Call::Set) {
-            let st = c.drive_inputs(100 + k);
-            out.push(st as u64);
-            s = s.after(Call::Set, st);
+/// Sets every Real parameter a quarter above its start value (0.01 for a start of 0).
+fn set_parameters<M: Fmu>(c: &Component<M>) {
+    for v in M::description()
+        .vars
+        .iter()
+        .filter(|v| v.causality == "parameter")
+    {
+        if v.ty == Ty::Real {
+            let start: f64 = v.start.as_deref().unwrap_or("0").parse().unwrap();
+            let x = if start == 0.0 { 0.01 } else { start * 1.25 };
+            assert_eq!(c.set_real(&[v.vr], &[x]), OK, "{}", v.name);
         }
-        let t = if s.allows(Call::Status) {
+    }
+}
+
+/// Scenario k of a model-exchange instance.
+fn drive_exchange<M: Fmu>(c: &Component<M>, k: u8) -> S {
+    let d = M::description();
+    let init = |c: &Component<M>, stop: Option<f64>| {
+        assert_eq!(c.setup(0.0, stop), OK);
+        assert_eq!(c.enter(), OK);
+    };
+    // Out of initialisation through the event iteration into Continuous-Time Mode.
+    let start = |c: &Component<M>| {
+        assert_eq!(c.exit(), OK, "{}", c.last_message());
+        assert_eq!(c.new_discrete(Some(&mut Default::default())), OK);
+        assert_eq!(c.enter_continuous(), OK);
+    };
+    let steps = |c: &Component<M>, n: usize| {
+        for k in 0..n {
+            let st = c.integrate(k, (k + 1) as f64 * 0.01);
+            assert!(st.iter().all(|&s| s == OK), "{st:?}: {}", c.last_message());
+        }
+    };
+    match k % SCENARIOS {
+        0 => {
+            set_parameters(c);
+            S::Instantiated
+        }
+        1 => {
+            assert_eq!(c.setup(0.5, None), OK);
+            assert_eq!(c.enter(), OK);
+            set_parameters(c);
+            S::Init
+        }
+        2 => {
+            init(c, None);
+            assert_eq!(c.exit(), OK);
+            S::Event
+        }
+        3 => {
+            init(c, None);
+            set_parameters(c);
+            start(c);
+            steps(c, 37);
+            S::Continuous
+        }
+        4 => {
+            init(c, None);
+            start(c);
+            steps(c, 5);
+            assert_eq!(c.terminate(), OK);
+            S::Terminated
+        }
+        5 => {
+            init(c, None);
+            start(c);
+            steps(c, 3);
+            // Time going back: fmi2Error, the machine in the Error state.
+            assert_eq!(c.set_time(0.0), ERROR);
+            S::Error
+        }
+        _ => {
+            init(c, Some(10.0));
+            // Every enumeration at its last item: the other structural variants.
+            for v in &d.vars {
+                if let (Ty::Enumeration(items), "parameter") = (&v.ty, v.causality.as_str()) {
+                    let last = *items.last().unwrap();
+                    assert_eq!(c.set_integer(&[v.vr], &[last]), OK, "{}", v.name);
+                }
+            }
+            start(c);
+            steps(c, 12);
+            // An input step at an event.
+            assert_eq!(c.enter_event(), OK);
+            assert_eq!(c.drive_inputs(1000), OK);
+            S::Event
+        }
+    }
+}
+
+/// What the instance does next from machine state s at time t: reads, input sets and steps
+/// (co-simulation) or the event iteration and integrator steps (model exchange), with every
+/// status, bit for bit.
+fn continuation<M: Fmu>(c: &Component<M>, s: S, t: f64) -> Vec<u64> {
+    if c.kind == Kind::ModelExchange {
+        return continuation_exchange(c, s, t);
+    }
+    continuation_cs(c, s)
+}
+
+/// [`continuation`] in model exchange: out of initialisation, through the event iteration,
+/// then four integrator steps of 10 ms from t, whatever the state allows.
+fn continuation_exchange<M: Fmu>(c: &Component<M>, mut s: S, t: f64) -> Vec<u64> {
+    let k = Kind::ModelExchange;
+    let mut out = c.observe(s);
+    let push = |out: &mut Vec<u64>, s: &mut S, call: Call, st: i32| {
+        out.push(st as u64);
+        *s = s.after(k, call, st);
+    };
+    if s == S::Init {
+        push(&mut out, &mut s, Call::ExitInit, c.exit());
+    }
+    if s == S::Event {
+        let mut e = Default::default();
+        push(
+            &mut out,
+            &mut s,
+            Call::NewDiscrete,
+            c.new_discrete(Some(&mut e)),
+        );
+        out.push(e.values_changed as u64);
+        push(
+            &mut out,
+            &mut s,
+            Call::EnterContinuous,
+            c.enter_continuous(),
+        );
+    }
+    for n in 0..4 {
+        // Each call of the step, as far as the state allows (the others are refused).
+        let inputs = c.drive_inputs(100 + n);
+        push(&mut out, &mut s, Call::Set, inputs);
+        let (st, mut x) = c.array(Array::States);
+        push(&mut out, &mut s, Call::GetStates, st);
+        let (st, dx) = c.array(Array::Derivatives);
+        push(&mut out, &mut s, Call::GetDerivatives, st);
+        for (x, dx) in x.iter_mut().zip(&dx) {
+            *x += 0.01 * dx;
+        }
+        let st = c.set_time(t + (n + 1) as f64 * 0.01);
+        push(&mut out, &mut s, Call::SetTime, st);
+        let st = c.set_states(Some(&x), x.len());
+        push(&mut out, &mut s, Call::SetStates, st);
+        let st = c.completed_step(false).0;
+        push(&mut out, &mut s, Call::CompletedStep, st);
+        out.extend(c.observe(s));
+    }
+    out
+}
+
+/// [`continuation`] in co-simulation.
+fn continuation_cs<M: Fmu>(c: &Component<M>, mut s: S) -> Vec<u64> {
+    let k = Kind::CoSimulation;
+    let mut out = c.observe(s);
+    for n in 0..4 {
+        if s.allows(k, Call::Set) {
+            let st = c.drive_inputs(100 + n);
+            out.push(st as u64);
+            s = s.after(k, Call::Set, st);
+        }
+        let t = if s.allows(k, Call::Status) {
             c.real_status(2).1
         } else {
             0.0
         };
         let st = c.do_step(t, 0.01);
         out.push(st as u64);
-        s = s.after(Call::DoStep, st);
+        s = s.after(k, Call::DoStep, st);
         out.extend(c.observe(s));
     }
     out
 }
 
-/// The variables alone (no status queries), where the state allows reads.
+/// The variables alone, where the state allows reads: those reads (and in model exchange
+/// the arrays) that both s and the Error state allow, so that a refusal, which leaves the
+/// instance in the Error state, can be compared with the state before it.
 fn vars<M: Fmu>(c: &Component<M>, s: S) -> Option<Vec<u64>> {
-    // fmi2Error's state allows reads but not the status queries: compare the reads alone.
-    let n = if s.allows(Call::Status) { 2 } else { 0 };
-    s.allows(Call::Get).then(|| {
-        let mut v = c.observe(s);
-        v.truncate(v.len() - n);
-        v
-    })
+    s.allows(c.kind, Call::Get)
+        .then(|| c.observe_where(|call| s.allows(c.kind, call) && S::Error.allows(c.kind, call)))
 }
 
-/// Runs `f` on scenario k's original, made on first use.
-fn with_original<M: Fmu, R>(k: u8, f: impl FnOnce(&Original<M>) -> R) -> R {
-    // The originals made so far, by model and scenario.
-    type Cache = RefCell<Vec<(TypeId, u8, Box<dyn Any>)>>;
+/// Runs `f` on scenario k's original of interface `kind`, made on first use.
+fn with_original<M: Fmu, R>(kind: Kind, k: u8, f: impl FnOnce(&Original<M>) -> R) -> R {
+    // The originals made so far, by model, interface and scenario.
+    type Cache = RefCell<Vec<(TypeId, Kind, u8, Box<dyn Any>)>>;
     thread_local! {
         static CACHE: Cache = const { RefCell::new(Vec::new()) };
     }
@@ -162,33 +309,39 @@ fn with_original<M: Fmu, R>(k: u8, f: impl FnOnce(&Original<M>) -> R) -> R {
     let id = TypeId::of::<M>();
     CACHE.with(|cache| {
         let mut cache = cache.borrow_mut();
-        let i = match cache.iter().position(|e| e.0 == id && e.1 == k) {
+        let i = match cache
+            .iter()
+            .position(|e| e.0 == id && e.1 == kind && e.2 == k)
+        {
             Some(i) => i,
             None => {
-                cache.push((id, k, Box::new(make_original::<M>(k))));
+                cache.push((id, kind, k, Box::new(make_original::<M>(kind, k))));
                 cache.len() - 1
             }
         };
-        f(cache[i].2.downcast_ref().unwrap())
+        f(cache[i].3.downcast_ref().unwrap())
     })
 }
 
-fn make_original<M: Fmu>(k: u8) -> Original<M> {
-    let a = Component::<M>::new("original");
+fn make_original<M: Fmu>(kind: Kind, k: u8) -> Original<M> {
+    let a = Component::<M>::new("original", kind);
     let state = drive(&a, k);
     let mut saved = std::ptr::null_mut();
     assert_eq!(a.get_state(&mut saved), OK);
     let good = a.serialize(saved).unwrap();
+    let (s, time) = machine_state(&good);
+    assert_eq!(s, state, "the machine state of the serialized state");
     let vars = vars(&a, state).unwrap_or_default();
     // The original continues without ever being saved or restored.
-    let reference = continuation(&a, state);
+    let reference = continuation(&a, state, time);
     // The saved state (which keeps the discretisations the scenario computed, so that an input
     // costs no matrix exponential) continues the same.
     assert_eq!(a.set_state(saved), OK);
-    assert_eq!(continuation(&a, state), reference);
+    assert_eq!(continuation(&a, state, time), reference);
     Original {
         good,
         state,
+        time,
         vars,
         continuation: reference,
         a,
@@ -250,11 +403,11 @@ fn buffer(good: &[u8], flags: u8, r: &mut Bytes) -> Vec<u8> {
 }
 
 impl Harness for Target {
-    fn run<M: Fmu>(data: &[u8]) {
+    fn run<M: Fmu>(kind: Kind, data: &[u8]) {
         let mut r = Bytes(data);
         let flags = r.u8();
         let k = r.u8();
-        with_original::<M, _>(k, |o| {
+        with_original::<M, _>(kind, k, |o| {
             let buf = buffer(&o.good, flags, &mut r);
             check(o, &buf)
         })
@@ -272,13 +425,13 @@ fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) {
         assert_eq!(st, ERROR);
         assert!(s.is_null(), "a state was handed out for a refused buffer");
         assert_refusal_logged(a, "fmi2DeSerializeFMUstate", st);
-        // Every variable as before (reads are allowed after fmi2Error).
+        // Every variable as before (the reads that both its state and fmi2Error's allow).
         if o.state != S::Instantiated {
-            assert_eq!(vars(a, S::Error).unwrap(), o.vars);
+            assert_eq!(vars(a, o.state).unwrap(), o.vars);
         }
         // The standard's way on: restore the saved state; it continues as the original.
         assert_eq!(a.set_state(o.saved), OK);
-        assert_eq!(continuation(a, o.state), o.continuation);
+        assert_eq!(continuation(a, o.state, o.time), o.continuation);
     } else {
         assert!(!s.is_null());
         assert_eq!(a.set_state(s), OK);
@@ -287,8 +440,8 @@ fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) {
         assert_eq!(a.get_state(&mut p), OK);
         let again = a.serialize(p).unwrap();
         assert_eq!(a.free_state(&mut p), OK);
-        let state = machine_state(&again);
-        let ours = continuation(a, state);
+        let (state, time) = machine_state(&again);
+        let ours = continuation(a, state, time);
         if buf == o.good {
             assert_eq!(
                 ours, o.continuation,
@@ -296,12 +449,12 @@ fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) {
             );
         }
         // Complete: the state serialized again continues the same in another instance.
-        let c = Component::<M>::new("c");
+        let c = Component::<M>::new("c", a.kind);
         let (st, q) = c.deserialize(&again);
         assert_eq!(st, OK, "{}", c.last_message());
         assert_eq!(c.set_state(q), OK);
         assert_eq!(
-            continuation(&c, state),
+            continuation(&c, state, time),
             ours,
             "a restored state is incomplete"
         );
@@ -309,9 +462,10 @@ fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) {
     }
 }
 
-/// The machine state of a serialized state that the FMU accepted, by how it answers: the
-/// frame's payload starts with the state's bit (see the FMU's state format).
-fn machine_state(bytes: &[u8]) -> S {
+/// The machine state and time of a serialized state that the FMU accepted: the frame's
+/// payload starts with the state's bit, the interface and the time (see the FMU's state
+/// format).
+fn machine_state(bytes: &[u8]) -> (S, f64) {
     // The frame: magic (8), version (8), model identifier and GUID (each u64 length + bytes),
     // payload length (8), then the payload.
     let mut at = 16;
@@ -319,12 +473,16 @@ fn machine_state(bytes: &[u8]) -> S {
         let n = u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()) as usize;
         at += 8 + n;
     }
-    match bytes[at + 8] {
+    let s = match bytes[at + 8] {
         1 => S::Instantiated,
         2 => S::Init,
         4 => S::Step,
         8 => S::Terminated,
         16 => S::Error,
+        64 => S::Event,
+        128 => S::Continuous,
         b => panic!("accepted a state with machine state {b}"),
-    }
+    };
+    let time = f64::from_le_bytes(bytes[at + 10..at + 18].try_into().unwrap());
+    (s, time)
 }

@@ -5,8 +5,10 @@
 //! The crate links the FMU as a Rust library and calls the generic bodies of the exports
 //! (`mars_rover::fmi2::ffi`), which the shared library's `extern "C"` functions forward to one
 //! for one; so one binary reaches both models. The first byte of every input picks the
-//! interface and model ([`by_model`]): a further interface (Model Exchange, FMI 3.0) is a new
-//! mode there and a new component wrapper beside [`fmi2`], with the same targets.
+//! interface and model ([`by_model`]): FMI 2.0 co-simulation or model exchange, the rover or
+//! the terrain. The component wrapper [`fmi2`] makes the calls of both interfaces (those of
+//! model exchange in [`exchange`]); a further interface (FMI 3.0) is a new mode and wrapper,
+//! with the same targets.
 
 #[path = "../../tests/common/fsm.rs"]
 mod fsm;
@@ -14,11 +16,12 @@ mod fsm;
 mod host;
 
 pub mod call_sequence;
+mod exchange;
 mod fmi2;
 pub mod fmu_state;
 pub mod string_args;
 
-use fsm::Description;
+use fsm::{Description, Kind};
 use mars_rover::fmi2::Model;
 use mars_rover::{rover::RoverFmu, terrain::TerrainFmu};
 use std::sync::OnceLock;
@@ -52,19 +55,24 @@ impl Fmu for TerrainFmu {
 
 /// A fuzz target, generic over the model.
 pub trait Harness {
-    /// Runs one input (without its mode byte).
-    fn run<M: Fmu>(data: &[u8]);
+    /// Runs one input (without its mode byte) on instances of interface `kind`.
+    fn run<M: Fmu>(kind: Kind, data: &[u8]);
 }
 
-/// Runs a target on the interface and model that the input's first byte selects: even for
-/// the rover, odd for the terrain (FMI 2.0 co-simulation, the one interface so far).
+/// Runs a target on the interface and model that the input's first byte selects: bit 0 the
+/// model (clear for the rover, set for the terrain), bit 1 the interface (clear for FMI 2.0
+/// co-simulation, set for model exchange).
 pub fn by_model<H: Harness>(data: &[u8]) {
     let Some((&mode, rest)) = data.split_first() else {
         return;
     };
+    let kind = match mode & 2 {
+        0 => Kind::CoSimulation,
+        _ => Kind::ModelExchange,
+    };
     match mode & 1 {
-        0 => H::run::<RoverFmu>(rest),
-        _ => H::run::<TerrainFmu>(rest),
+        0 => H::run::<RoverFmu>(kind, rest),
+        _ => H::run::<TerrainFmu>(kind, rest),
     }
 }
 

@@ -13,6 +13,7 @@
 //! are accepted exactly when each is one of the description's LogCategories.
 
 use crate::fmi2::{assert_refusal_logged, Args, Callback, Component};
+use crate::fsm::Kind;
 use crate::host::{ERROR, OK};
 use crate::{Bytes, Fmu, Harness};
 use mars_rover::fmi2::ffi as f;
@@ -61,7 +62,7 @@ fn categories(xml: &str) -> Vec<String> {
 }
 
 impl Harness for Target {
-    fn run<M: Fmu>(data: &[u8]) {
+    fn run<M: Fmu>(kind: Kind, data: &[u8]) {
         let d = M::description();
         let mut r = Bytes(data);
         let flags = r.u8();
@@ -88,7 +89,7 @@ impl Harness for Target {
             name: (flags & 8 == 0).then_some(name_c.as_c_str()),
             guid: (flags & 0x10 == 0).then_some(guid_c.as_c_str()),
             resources: (flags & 0x20 == 0).then_some(res_c.as_c_str()),
-            fmu_type: 1,
+            fmu_type: kind.fmi_type(),
             callbacks: Callback::Logger,
             logging,
         };

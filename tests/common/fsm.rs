@@ -1,17 +1,39 @@
-//! The reference model of the FMI 2.0 co-simulation state machine (FMI 2.0, section 4.2.4)
-//! that the robustness tests and the fuzz targets (fuzz/) predict the FMU's answers with: which
-//! calls each state allows, where each call leads, and which variable of a model description
-//! may be set when. It reads the facts of the variables from modelDescription.xml, as a master
-//! does, not from the FMU's variable table. Included with `#[path]`; no dependencies.
+//! The reference model of the FMI 2.0 state machines, co-simulation (section 4.2.4) and model
+//! exchange (section 3.2.3), that the robustness tests and the fuzz targets (fuzz/) predict the
+//! FMU's answers with: which calls each state allows, where each call leads, which variable of
+//! a model description may be set when, and which times fmi2SetTime may set. It reads the facts
+//! of the variables from modelDescription.xml, as a master does, not from the FMU's variable
+//! table. Included with `#[path]`; no dependencies.
 
 #![allow(dead_code)]
 
-/// The co-simulation states (fmi2Fatal ends an instance and is never predicted).
+/// The interface an instance was made for (fmi2Type).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    ModelExchange,
+    CoSimulation,
+}
+
+impl Kind {
+    /// fmi2Type's value.
+    pub fn fmi_type(self) -> i32 {
+        match self {
+            Kind::ModelExchange => 0,
+            Kind::CoSimulation => 1,
+        }
+    }
+}
+
+/// The states of both machines (fmi2Fatal ends an instance and is never predicted). `Step`
+/// is co-simulation's; `Event` and `Continuous` (Event Mode, Continuous-Time Mode) are model
+/// exchange's; the others are shared.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum S {
     Instantiated,
     Init,
     Step,
+    Event,
+    Continuous,
     Terminated,
     Error,
 }
@@ -22,51 +44,168 @@ pub enum Call {
     SetupExperiment,
     EnterInit,
     ExitInit,
-    DoStep,
     Terminate,
     Reset,
     /// fmi2GetReal/Integer/Boolean/String, fmi2GetDirectionalDerivative.
     Get,
-    /// fmi2SetReal/Integer/Boolean/String, fmi2SetRealInputDerivatives.
+    /// fmi2SetReal/Integer/Boolean/String (which variables: [`Var::settable_in`]).
     Set,
-    GetOutputDerivatives,
-    /// fmi2GetStatus, fmi2GetRealStatus and the other status queries.
-    Status,
     /// fmi2GetFMUstate, fmi2SetFMUstate, fmi2FreeFMUstate, the serialization calls.
     FmuState,
     SetDebugLogging,
+    // Co-simulation only.
+    /// fmi2DoStep (and fmi2CancelStep, which is never allowed: steps are synchronous).
+    DoStep,
+    SetInputDerivatives,
+    GetOutputDerivatives,
+    /// fmi2GetStatus, fmi2GetRealStatus and the other status queries.
+    Status,
+    // Model exchange only.
+    EnterEvent,
+    SetTime,
+    NewDiscrete,
+    EnterContinuous,
+    /// fmi2SetContinuousStates.
+    SetStates,
+    CompletedStep,
+    /// fmi2GetContinuousStates, fmi2GetEventIndicators.
+    GetStates,
+    GetDerivatives,
+    GetNominals,
+}
+
+impl Call {
+    /// The interface the call belongs to; None for the calls both have. An instance of the
+    /// other interface refuses it with fmi2Error.
+    pub fn interface(self) -> Option<Kind> {
+        use Call::*;
+        match self {
+            DoStep | SetInputDerivatives | GetOutputDerivatives | Status => {
+                Some(Kind::CoSimulation)
+            }
+            EnterEvent | SetTime | NewDiscrete | EnterContinuous | SetStates | CompletedStep
+            | GetStates | GetDerivatives | GetNominals => Some(Kind::ModelExchange),
+            _ => None,
+        }
+    }
 }
 
 impl S {
-    /// Whether the state allows the call.
-    pub fn allows(self, c: Call) -> bool {
+    /// Whether the state allows the call in an instance of interface `k`.
+    pub fn allows(self, k: Kind, c: Call) -> bool {
+        c.interface().is_none_or(|i| i == k) && self.in_table(c)
+    }
+
+    /// The state tables of both interfaces (a call of one interface is never reached in the
+    /// states only the other has).
+    fn in_table(self, c: Call) -> bool {
         use Call::*;
         use S::*;
         match c {
             SetupExperiment | EnterInit => self == Instantiated,
             ExitInit => self == Init,
-            DoStep | Terminate => self == Step,
-            Get => matches!(self, Init | Step | Terminated | Error),
-            Set => matches!(self, Instantiated | Init | Step),
+            DoStep => self == Step,
+            Terminate => matches!(self, Step | Event | Continuous),
+            Get => matches!(self, Init | Step | Event | Continuous | Terminated | Error),
+            Set => matches!(self, Instantiated | Init | Step | Event | Continuous),
+            SetInputDerivatives => matches!(self, Instantiated | Init | Step),
             GetOutputDerivatives => matches!(self, Step | Terminated | Error),
             Status => matches!(self, Step | Terminated),
             Reset | FmuState | SetDebugLogging => true,
+            EnterEvent | SetTime => matches!(self, Event | Continuous),
+            NewDiscrete | EnterContinuous => self == Event,
+            SetStates | CompletedStep => self == Continuous,
+            GetStates => matches!(self, Init | Event | Continuous | Terminated | Error),
+            GetDerivatives => matches!(self, Event | Continuous | Terminated | Error),
+            GetNominals => matches!(self, Instantiated | Event | Continuous | Terminated | Error),
         }
     }
 
-    /// The state after the call answered `status` (fmi2SetFMUstate's target state is the
-    /// saved one: the caller knows it).
-    pub fn after(self, c: Call, status: i32) -> S {
+    /// The state after the call answered `status` in an instance of interface `k`
+    /// (fmi2SetFMUstate's target state is the saved one: the caller knows it).
+    pub fn after(self, k: Kind, c: Call, status: i32) -> S {
         match status {
             // fmi2OK, fmi2Warning, fmi2Discard: the call took effect (or changed nothing).
             0..=2 => match c {
                 Call::EnterInit => S::Init,
-                Call::ExitInit => S::Step,
+                Call::ExitInit => match k {
+                    Kind::CoSimulation => S::Step,
+                    Kind::ModelExchange => S::Event,
+                },
+                Call::EnterEvent => S::Event,
+                Call::EnterContinuous => S::Continuous,
                 Call::Terminate => S::Terminated,
                 Call::Reset => S::Instantiated,
                 _ => self,
             },
             _ => S::Error,
+        }
+    }
+}
+
+/// A status query of co-simulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Query {
+    Status,
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl Query {
+    /// The answer to a query of status kind `kind` where the state allows it: fmi2OK for the
+    /// two the FMU reports (fmi2LastSuccessfulTime as a Real, fmi2Terminated as a Boolean),
+    /// fmi2Discard for every other (steps are never asynchronous).
+    pub fn answer(self, kind: i32) -> i32 {
+        match (self, kind) {
+            (Query::Real, 2) | (Query::Boolean, 3) => 0,
+            _ => 2,
+        }
+    }
+}
+
+/// The times the reference follows: the instance's time and, in model exchange, the earliest
+/// time fmi2SetTime may set (the time of initialisation, of the last fmi2NewDiscreteStates or
+/// fmi2CompletedIntegratorStep, of a restored state).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clock {
+    pub t: f64,
+    pub earliest: f64,
+}
+
+impl Clock {
+    /// After fmi2Instantiate or fmi2Reset.
+    pub const FRESH: Clock = Clock {
+        t: 0.0,
+        earliest: f64::NEG_INFINITY,
+    };
+
+    /// Whether `t` is a valid argument of fmi2SetTime: finite and not before the earliest.
+    pub fn settable(&self, t: f64) -> bool {
+        t.is_finite() && t >= self.earliest
+    }
+
+    /// The clock after call `c` answered fmi2OK; `to` is the time it set (fmi2SetupExperiment's
+    /// start, fmi2SetTime's time, the end of fmi2DoStep's step), ignored for the others.
+    pub fn after(self, c: Call, to: f64) -> Clock {
+        match c {
+            Call::SetupExperiment | Call::SetTime | Call::DoStep => Clock { t: to, ..self },
+            Call::ExitInit | Call::NewDiscrete | Call::CompletedStep => Clock {
+                earliest: self.t,
+                ..self
+            },
+            Call::Reset => Clock::FRESH,
+            _ => self,
+        }
+    }
+
+    /// The clock of a restored FMU state saved at this clock: its time, which is also the
+    /// earliest fmi2SetTime may set.
+    pub fn restored(self) -> Clock {
+        Clock {
+            t: self.t,
+            earliest: self.t,
         }
     }
 }
@@ -104,17 +243,21 @@ pub struct Var {
     pub variability: String,
     /// The start attribute, where there is one.
     pub start: Option<String>,
+    /// The 1-based index (in the description's order) of the state this Real is the
+    /// derivative of, where it is one.
+    pub derivative: Option<usize>,
 }
 
 impl Var {
-    /// Whether a set of this variable is allowed in state `s` (FMI 2.0, section 4.2.4:
-    /// inputs and tunable parameters whenever sets are; fixed parameters before the end of
-    /// initialisation; outputs and calculated parameters never).
+    /// Whether a set of this variable is allowed in state `s` (FMI 2.0, sections 4.2.4 and
+    /// 3.2.3: inputs whenever sets are; tunable parameters too, but not in Continuous-Time
+    /// Mode; fixed parameters before the end of initialisation; outputs, calculated
+    /// parameters, states and derivatives never).
     pub fn settable_in(&self, s: S) -> bool {
-        s.allows(Call::Set)
+        s.in_table(Call::Set)
             && match self.causality.as_str() {
                 "input" => true,
-                "parameter" if self.variability == "tunable" => true,
+                "parameter" if self.variability == "tunable" => s != S::Continuous,
                 "parameter" => matches!(s, S::Instantiated | S::Init),
                 _ => false,
             }
@@ -132,6 +275,8 @@ fn attr(tag: &str, name: &str) -> Option<String> {
 pub struct Description {
     pub guid: String,
     pub vars: Vec<Var>,
+    /// numberOfEventIndicators (model exchange's ni).
+    pub event_indicators: usize,
 }
 
 impl Description {
@@ -141,6 +286,8 @@ impl Description {
             .find("<fmiModelDescription")
             .expect("fmiModelDescription");
         let guid = attr(&xml[root..], "guid").expect("guid");
+        let event_indicators = attr(&xml[root..], "numberOfEventIndicators")
+            .map_or(0, |n| n.parse().expect("numberOfEventIndicators"));
         let mut types: Vec<(String, Vec<i32>)> = vec![];
         for chunk in xml.split("<SimpleType").skip(1) {
             let chunk = &chunk[..chunk.find("</SimpleType>").unwrap_or(chunk.len())];
@@ -194,9 +341,14 @@ impl Description {
                 causality: attr(head, "causality").unwrap_or_else(|| "local".into()),
                 variability: attr(head, "variability").unwrap_or_else(|| "continuous".into()),
                 start: attr(body, "start"),
+                derivative: attr(body, "derivative").map(|i| i.parse().expect("derivative")),
             });
         }
-        Description { guid, vars }
+        Description {
+            guid,
+            vars,
+            event_indicators,
+        }
     }
 
     /// The variable a value reference denotes for calls of the given slot (see [`Ty::slot`]).
@@ -210,6 +362,23 @@ impl Description {
             .iter()
             .find(|v| v.name == name)
             .unwrap_or_else(|| panic!("no variable {name}"))
+    }
+
+    /// The continuous states of model exchange, in the order of their derivatives (the
+    /// order of the state vector); their number is nx.
+    pub fn states(&self) -> Vec<&Var> {
+        self.vars
+            .iter()
+            .filter_map(|v| v.derivative.map(|i| &self.vars[i - 1]))
+            .collect()
+    }
+
+    /// The derivatives of the continuous states, in their order.
+    pub fn derivatives(&self) -> Vec<&Var> {
+        self.vars
+            .iter()
+            .filter(|v| v.derivative.is_some())
+            .collect()
     }
 
     /// The variables of one slot.
