@@ -150,7 +150,7 @@ fn onward(s: S, kind: Kind, saved: bool, rng: &mut Rng) -> u64 {
         // Into Continuous-Time Mode, or an event.
         (S::Event, Kind::ModelExchange) => [21, 22, 22, 23][rng.below(4) as usize],
         (S::Continuous, Kind::ModelExchange) => [20, 24, 25, 26][rng.below(4) as usize],
-        _ => rng.below(OPS),
+        _ => draw(kind, rng),
     }
 }
 
@@ -197,7 +197,8 @@ fn random_calls(fmu: &Fmu, name: &str, kind: Kind, out: &str, seed: u64) {
     for n in 0..calls {
         *visits.entry(s).or_insert(0usize) += 1;
         let mut op = draw(kind, &mut rng);
-        if rng.below(3) == 0 {
+        // (Out of the Error state more often: its calls are mostly refused.)
+        if rng.below(3) == 0 || (s == S::Error && rng.below(2) == 0) {
             op = onward(s, kind, !saved.is_empty(), &mut rng);
         }
         if matches!(op, 16 | 18) && saved.is_empty() {
