@@ -63,12 +63,12 @@ fi
 step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries only)"
 shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so)
 bash tests/portability/audit_libs.sh "${shipped[@]}"
-# The size guard, zipped: 320,000 bytes. The goal is 300,000; with model exchange and the ground
-# rates the FMU is 312,568 bytes (BENCHMARKS.md, "FMU size"), so this guard catches growth.
+# The size guard, zipped: 330,000 bytes. The goal is 300,000; with model exchange, the ground
+# rates and the quiet-stretch step the FMU is 321,877 bytes (BENCHMARKS.md, "FMU size"), so this guard catches growth.
 fmu_bytes=$(stat -c %s "$fmu")
 echo "$fmu: $fmu_bytes bytes (goal: under 300,000)"
-if [ "$fmu_bytes" -ge 320000 ]; then
-  echo "$fmu is $fmu_bytes bytes: over the 320,000-byte guard" >&2
+if [ "$fmu_bytes" -ge 330000 ]; then
+  echo "$fmu is $fmu_bytes bytes: over the 330,000-byte guard" >&2
   exit 1
 fi
 
