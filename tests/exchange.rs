@@ -466,3 +466,24 @@ fn the_terrain_schedules_time_events_at_its_steps() {
     assert_eq!(t.enter_continuous(), OK);
     assert_eq!(t.derivatives(0).0, OK);
 }
+
+/// Found by the random call test: after an fmi2Error in Initialization Mode (the model not yet
+/// initialised) the reads the Error state allows, the event indicators and states among them,
+/// answered "the model is not initialised"; they read the model built from the start values.
+#[test]
+fn reads_in_the_error_state_before_initialisation_ends() {
+    let fmu = rover();
+    let i = fmu.instantiate_me("error", false).unwrap();
+    assert_eq!(i.setup(0.0, None), OK);
+    assert_eq!(i.set_real(&["y_0"], &[0.01]), OK);
+    // fmi2SetTime is not allowed in Initialization Mode: fmi2Error, the Error state.
+    assert_eq!(i.set_time(0.0), ERROR);
+    let (st, x) = i.states(NX);
+    assert_eq!(st, OK, "{}", i.last_message());
+    assert_eq!(x[0], 0.01);
+    assert_eq!(i.indicators(NZ), (OK, vec![1.0; NZ]));
+    let (st, d) = i.derivatives(NX);
+    assert_eq!(st, OK, "{}", i.last_message());
+    assert_eq!(d[0], 0.0, "released at rest");
+    assert!(d[3] < 0.0, "the spring pulls the raised body down: {d:?}");
+}

@@ -52,11 +52,13 @@ impl<M: Model> Instance<M> {
         ))
     }
 
-    /// Before the end of initialisation the model is built on a read; afterwards it exists, and
-    /// the states' calls need none of the outputs a read prepares (a right-hand side costs the
-    /// arithmetic of the derivatives alone).
+    /// Before the end of initialisation (and after an fmi2Error, which may come before it) the
+    /// model is built on a read; in Event and Continuous-Time Mode it exists, and the states'
+    /// calls need none of the outputs a read prepares (a right-hand side costs the arithmetic
+    /// of the derivatives alone).
+    #[inline]
     fn built(&mut self, function: &str) -> CallResult {
-        if self.state == State::InitializationMode {
+        if matches!(self.state, State::InitializationMode | State::Error) {
             self.prepare_read(function)?;
         }
         Ok(())
@@ -169,6 +171,7 @@ impl<M: Model> Instance<M> {
         let function = "fmi2GetDerivatives";
         self.me_call(function, allowed::DERIVATIVES)?;
         Self::count(function, "nx", out.len(), self.states.len())?;
+        self.built(function)?;
         self.now
             .model
             .derivatives(out)
