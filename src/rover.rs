@@ -4,7 +4,8 @@
 use crate::fmi2::serial::{Reader, Writer};
 use crate::fmi2::{EventUpdate, Mode, Model};
 use crate::model::{
-    Contact, Coupling, FrontMount, Outputs, Params, Rover, RoverState, Solver, VecU, VecX, NU, NX,
+    Contact, Coupling, FrontMount, Outputs, Params, QuietRun, Rover, RoverState, Solver, VecU,
+    VecX, NU, NX, QUIET_STEPS,
 };
 use crate::variables::Causality::{self, CalculatedParameter, Input, Local, Output, Parameter};
 use crate::variables::Initial::{Calculated, Exact};
@@ -950,6 +951,9 @@ impl Model for RoverFmu {
                 }
                 write_vec(&mut w, &s.u_cp);
                 w.u8(s.mask_end.unwrap_or(u8::MAX));
+                write_vec(&mut w, &s.quiet.xi);
+                w.f64(s.quiet.left);
+                w.i32(s.quiet.steps as i32);
                 write_params(out, r.params());
             }
             _ => w.u8(0),
@@ -985,6 +989,17 @@ impl Model for RoverFmu {
                 m if m <= crate::model::support::ALL => Some(m),
                 m => return Err(format!("invalid contact state {m} in the state")),
             };
+            let (xi_q, left, steps) = (read_vec(&mut r)?, r.f64()?, r.i32()?);
+            // A proof covers at most QUIET_MAX seconds and QUIET_STEPS steps.
+            let max = crate::model::contact::QUIET_MAX;
+            if !(left >= 0.0 && left <= max && (0..=QUIET_STEPS as i32).contains(&steps)) {
+                return Err("invalid quiet stretch in the state".into());
+            }
+            let quiet = QuietRun {
+                xi: xi_q,
+                left,
+                steps: steps as u32,
+            };
             let active = read_params(&mut r)?;
             let rover = Rover::from_state(
                 active,
@@ -995,6 +1010,7 @@ impl Model for RoverFmu {
                     ud_given,
                     u_cp,
                     mask_end,
+                    quiet,
                 },
             )
             .map_err(|e| format!("invalid parameters in the state: {e}"))?;
@@ -1196,5 +1212,31 @@ mod tests {
         n.update().unwrap();
         assert_eq!(m.out.to_vector(), n.out.to_vector());
         assert_eq!(m.rover.unwrap().params().k_r, 5000.0);
+    }
+
+    /// Unilateral contact inside a stretch proven free of switches: the saved state carries
+    /// what is left of it, so the restored rover takes the same steps.
+    #[test]
+    fn a_quiet_stretch_survives_serialization() {
+        let mut m = RoverFmu::new();
+        m.params.contact = Contact::Unilateral;
+        m.set_input(0, 0.01);
+        m.exit_initialization(0.0).unwrap();
+        for _ in 0..3 {
+            m.do_step(0.0, 0.001).unwrap();
+        }
+        let quiet = m.rover.as_ref().unwrap().dynamic_state().quiet;
+        assert!(quiet.steps > 0 && quiet.left > 0.0, "{quiet:?}");
+        let mut bytes = Vec::new();
+        m.serialize(&mut bytes);
+        let mut n = RoverFmu::deserialize(&bytes).unwrap();
+        assert_eq!(n.rover.as_ref().unwrap().dynamic_state().quiet, quiet);
+        for _ in 0..50 {
+            m.do_step(0.0, 0.001).unwrap();
+            n.do_step(0.0, 0.001).unwrap();
+        }
+        m.update().unwrap();
+        n.update().unwrap();
+        assert_eq!(m.out.to_vector(), n.out.to_vector());
     }
 }

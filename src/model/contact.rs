@@ -610,7 +610,7 @@ impl Quiet {
 
 /// The longest time proven quiet at once, in seconds, so that the rounding of the steps taken
 /// within it (against the exact solution the proof is about) stays far below its margins.
-const QUIET_MAX: f64 = 1.0;
+pub const QUIET_MAX: f64 = 1.0;
 
 /// Whether each switching function is positive.
 fn signs_of(g: &Switching) -> [[bool; 2]; NS] {

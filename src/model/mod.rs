@@ -102,20 +102,21 @@ pub struct Rover {
 }
 
 /// Unilateral contact: a stretch of motion on the ground proven free of switches
-/// ([`ContactModel::quiet_for`]) from a state and the inputs then, while nothing is set.
-#[derive(Clone, Copy, Debug, Default)]
-struct QuietRun {
-    // The state the last step in it left.
-    xi: VecX,
-    // The time left of it.
-    left: f64,
-    // The steps left of it: at most QUIET_STEPS in one, so that their rounding stays far
-    // below the proof's margins.
-    steps: u32,
+/// ([`ContactModel::quiet_for`]) from a state and the inputs then, while nothing is set. Part
+/// of the saved state, so that a restored rover takes the steps the saved one would have.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct QuietRun {
+    /// The state the last step in it left.
+    pub xi: VecX,
+    /// The time left of it.
+    pub left: f64,
+    /// The steps left of it: at most [`QUIET_STEPS`] in one, so that their rounding stays far
+    /// below the proof's margins.
+    pub steps: u32,
 }
 
 /// The most steps taken on one proof of a quiet stretch.
-const QUIET_STEPS: u32 = 1000;
+pub const QUIET_STEPS: u32 = 1000;
 
 impl Rover {
     /// A rover at its initial state with all inputs zero.
@@ -509,6 +510,8 @@ pub struct RoverState {
     pub u_cp: VecU,
     /// The contact state in force at the end of the last step, if no input was set since.
     pub mask_end: Option<u8>,
+    /// What is left of a stretch proven free of switches (unilateral contact).
+    pub quiet: QuietRun,
 }
 
 impl Rover {
@@ -521,14 +524,13 @@ impl Rover {
             ud_given: self.ud_given,
             u_cp: self.u_cp,
             mask_end: self.mask_end,
+            quiet: self.quiet,
         }
     }
 
     /// A rover with saved parameters and dynamic state; the discretisations are recomputed on
-    /// demand, so the continuation is bit for bit the one the saved rover would have made.
-    /// (Under unilateral contact a stretch proven free of switches is not saved: the next step
-    /// proves afresh, the same step where that succeeds, else the piecewise one, the same to
-    /// rounding.)
+    /// demand, so the continuation is bit for bit the one the saved rover would have made (a
+    /// stretch proven free of switches included).
     pub fn from_state(params: Params, s: RoverState) -> Result<Self, ParamError> {
         let mut r = Rover::new(params)?;
         r.xi = s.xi;
@@ -537,6 +539,7 @@ impl Rover {
         r.ud_given = s.ud_given;
         r.u_cp = s.u_cp;
         r.mask_end = s.mask_end;
+        r.quiet = s.quiet;
         r.ramp = any_slope(&s.ud);
         Ok(r)
     }
