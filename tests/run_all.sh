@@ -64,7 +64,7 @@ step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries o
 shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so)
 bash tests/portability/audit_libs.sh "${shipped[@]}"
 # The size guard, zipped: 330,000 bytes. The goal is 300,000; with model exchange, the ground
-# rates and the quiet-stretch step the FMU is 321,877 bytes (BENCHMARKS.md, "FMU size"), so this guard catches growth.
+# rates and the quiet-stretch step the FMU is 322,372 bytes (BENCHMARKS.md, "FMU size"), so this guard catches growth.
 fmu_bytes=$(stat -c %s "$fmu")
 echo "$fmu: $fmu_bytes bytes (goal: under 300,000)"
 if [ "$fmu_bytes" -ge 330000 ]; then
