@@ -45,16 +45,32 @@ struct Original<M: Fmu> {
     saved: *mut c_void,
 }
 
-/// Drives a fresh instance through scenario k; returns the machine state it ends in.
+/// Setup and Initialization Mode from t = 0 (with a stop time, if given).
+fn init<M: Fmu>(c: &Component<M>, stop: Option<f64>) {
+    assert_eq!(c.setup(0.0, stop), OK);
+    assert_eq!(c.enter(), OK);
+}
+
+/// Drives a fresh instance through scenario k; returns the machine state it ends in. The
+/// first two scenarios (before initialisation ends) are the same for both interfaces.
 fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
+    match k % SCENARIOS {
+        0 => {
+            set_parameters(c);
+            return S::Instantiated;
+        }
+        1 => {
+            assert_eq!(c.setup(0.5, None), OK);
+            assert_eq!(c.enter(), OK);
+            set_parameters(c);
+            return S::Init;
+        }
+        _ => {}
+    }
     if c.kind == Kind::ModelExchange {
         return drive_exchange(c, k);
     }
     let d = M::description();
-    let init = |c: &Component<M>, stop: Option<f64>| {
-        assert_eq!(c.setup(0.0, stop), OK);
-        assert_eq!(c.enter(), OK);
-    };
     let steps = |c: &Component<M>, n: usize| {
         for k in 0..n {
             assert_eq!(c.drive_inputs(k), OK);
@@ -62,16 +78,6 @@ fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
         }
     };
     match k % SCENARIOS {
-        0 => {
-            set_parameters(c);
-            S::Instantiated
-        }
-        1 => {
-            assert_eq!(c.setup(0.5, None), OK);
-            assert_eq!(c.enter(), OK);
-            set_parameters(c);
-            S::Init
-        }
         2 => {
             init(c, None);
             assert_eq!(c.exit(), OK);
@@ -134,10 +140,6 @@ fn set_parameters<M: Fmu>(c: &Component<M>) {
 /// Scenario k of a model-exchange instance.
 fn drive_exchange<M: Fmu>(c: &Component<M>, k: u8) -> S {
     let d = M::description();
-    let init = |c: &Component<M>, stop: Option<f64>| {
-        assert_eq!(c.setup(0.0, stop), OK);
-        assert_eq!(c.enter(), OK);
-    };
     // Out of initialisation through the event iteration into Continuous-Time Mode.
     let start = |c: &Component<M>| {
         assert_eq!(c.exit(), OK, "{}", c.last_message());
@@ -151,16 +153,6 @@ fn drive_exchange<M: Fmu>(c: &Component<M>, k: u8) -> S {
         }
     };
     match k % SCENARIOS {
-        0 => {
-            set_parameters(c);
-            S::Instantiated
-        }
-        1 => {
-            assert_eq!(c.setup(0.5, None), OK);
-            assert_eq!(c.enter(), OK);
-            set_parameters(c);
-            S::Init
-        }
         2 => {
             init(c, None);
             assert_eq!(c.exit(), OK);
