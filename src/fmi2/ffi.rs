@@ -1,17 +1,25 @@
-//! The C boundary: the FMI 2.0 types, one panic-and-pointer boundary that every export goes
-//! through, and the generic bodies of the exports that [`crate::export_fmi2!`] declares.
+//! The FMI 2.0 C boundary: its types, the bodies of the exports that only FMI 2.0 has, and
+//! [`crate::export_fmi2!`], which declares all 44 exports. What FMI 2.0 and 3.0 share (the panic
+//! and pointer boundary, FMU states, the model-exchange arrays) is [`crate::fmi::boundary`]'s,
+//! re-exported here.
 //!
-//! The only `unsafe` code of the crate is here: it turns the C arguments into checked slices
-//! and strings, then hands them to [`Instance`], which is safe Rust.
+//! Unsafe code lives only in these boundary modules: they turn the C arguments into checked
+//! slices and strings, then hand them to [`Instance`](crate::fmi::instance::Instance), which is
+//! safe Rust.
 
 #![allow(non_camel_case_types, clippy::missing_safety_doc)]
 
-use super::instance::{
-    error, CallResult, EventInfo, Failure, Instance, Kind, LogSink, Snapshot, State, Status,
+use crate::fmi::boundary::{self, call, slice, slice_mut, Instantiation, LogFn};
+pub use crate::fmi::boundary::{
+    enter_continuous_time_mode, enter_event_mode, exit_initialization_mode, free_fmu_state,
+    free_instance, get_continuous_states, get_derivatives, get_event_indicators, get_fmu_state,
+    get_nominals_of_continuous_states, reset, resource_path, serialize_fmu_state,
+    serialized_fmu_state_size, set_continuous_states, set_fmu_state, set_time, terminate,
+    deserialize_fmu_state, Handle,
 };
-use super::model::Model;
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use crate::fmi::instance::{error, Api, EventInfo, Kind};
+use crate::fmi::model::Model;
+use std::ffi::{c_char, c_int, c_void};
 
 /// fmi2Component.
 pub type fmi2Component = *mut c_void;
@@ -26,11 +34,8 @@ pub type fmi2String = *const c_char;
 /// fmi2ValueReference.
 pub type fmi2ValueReference = u32;
 
-/// The logger: printf-like. The FMU passes each message as the format with every '%' doubled
-/// and no further arguments, so a message is never read as a format, and a host that prints the
-/// format without formatting it still shows the message.
-pub type fmi2CallbackLogger =
-    unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+/// The logger (see [`boundary::Fmi2Logger`]).
+pub type fmi2CallbackLogger = boundary::Fmi2Logger;
 
 /// fmi2CallbackFunctions.
 #[repr(C)]
@@ -45,208 +50,6 @@ pub struct fmi2CallbackFunctions {
     pub step_finished: Option<unsafe extern "C" fn(*mut c_void, fmi2Status)>,
     /// Passed back to the logger.
     pub component_environment: *mut c_void,
-}
-
-/// Marks a live instance, so that a freed or foreign pointer is refused where it can be seen.
-const LIVE: u64 = 0x4d52_4650_4d55_0001;
-const DEAD: u64 = 0xdead_dead_dead_dead;
-
-/// What the C side holds: the instance and the FMU states it handed out.
-pub struct Handle<M: Model> {
-    magic: u64,
-    inst: Instance<M>,
-    // FMU states given out by this instance and not yet freed: a pointer is used only if it is
-    // one of them.
-    states: Vec<*mut Snapshot<M>>,
-}
-
-struct Logger {
-    f: fmi2CallbackLogger,
-    env: usize,
-    name: CString,
-}
-
-impl Logger {
-    fn log(&self, status: Status, category: &str, message: &str) {
-        let cat = CString::new(category).unwrap_or_default();
-        // Interior NULs cannot cross into C: show them.
-        let msg = CString::new(message.replace('\0', "\\0").replace('%', "%%")).unwrap_or_default();
-        // SAFETY: f is the environment's logger; every string is NUL-terminated and outlives
-        // the call; the format has no conversion (only "%%"), so it reads no further argument.
-        unsafe {
-            (self.f)(
-                self.env as *mut c_void,
-                self.name.as_ptr(),
-                status as c_int,
-                cat.as_ptr(),
-                msg.as_ptr(),
-            )
-        }
-    }
-}
-
-/// A C string argument: None for NULL; Err for invalid UTF-8.
-unsafe fn c_str<'a>(p: fmi2String) -> Option<Result<&'a str, std::str::Utf8Error>> {
-    if p.is_null() {
-        None
-    } else {
-        // SAFETY: the caller passes a NUL-terminated string (FMI contract).
-        Some(unsafe { CStr::from_ptr(p) }.to_str())
-    }
-}
-
-/// The refusal of an array argument (out of line: the usual call carries none of it).
-#[cold]
-#[inline(never)]
-fn bad_array(function: &str, what: &str, n: usize, null: bool) -> Failure {
-    if null {
-        error(format!("{function}: {what} is NULL with n = {n}"))
-    } else {
-        error(format!("{function}: n = {n} is not a valid array length"))
-    }
-}
-
-/// A checked input array: NULL is fine only when n = 0.
-unsafe fn slice<'a, T>(
-    p: *const T,
-    n: usize,
-    function: &str,
-    what: &str,
-) -> Result<&'a [T], Failure> {
-    if n == 0 {
-        return Ok(&[]);
-    }
-    if p.is_null() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(bad_array(function, what, n, p.is_null()));
-    }
-    // SAFETY: non-null, length checked; the FMI contract gives n readable elements.
-    Ok(unsafe { std::slice::from_raw_parts(p, n) })
-}
-
-/// A checked output array.
-unsafe fn slice_mut<'a, T>(
-    p: *mut T,
-    n: usize,
-    function: &str,
-    what: &str,
-) -> Result<&'a mut [T], Failure> {
-    if n == 0 {
-        return Ok(&mut []);
-    }
-    if p.is_null() || n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(bad_array(function, what, n, p.is_null()));
-    }
-    // SAFETY: non-null, length checked; the FMI contract gives n writable elements.
-    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
-}
-
-/// A test build can make any export panic, to show that no panic crosses the boundary: an
-/// instance named "panic:<function>" panics inside that function.
-#[cfg(feature = "panic-injection")]
-fn inject_panic(name: &str, function: &str) {
-    if name.strip_prefix("panic:") == Some(function) {
-        panic!("injected panic in {function}");
-    }
-}
-#[cfg(not(feature = "panic-injection"))]
-#[inline(always)]
-fn inject_panic(_: &str, _: &str) {}
-
-/// The one boundary of every export that takes an instance: checks the pointer, runs the body
-/// under catch_unwind, logs and records the result. A panic becomes fmi2Fatal.
-unsafe fn with_instance<M: Model>(
-    c: fmi2Component,
-    function: &'static str,
-    body: impl FnOnce(&mut Handle<M>) -> CallResult,
-) -> fmi2Status {
-    if c.is_null() {
-        return Status::Error as fmi2Status;
-    }
-    let h = c as *mut Handle<M>;
-    // SAFETY: c is what fmi2Instantiate returned (FMI contract); the magic catches a freed one
-    // as long as its memory was not reused.
-    let handle = unsafe { &mut *h };
-    if handle.magic != LIVE {
-        return Status::Error as fmi2Status;
-    }
-    if handle.inst.state == State::Fatal {
-        return Status::Fatal as fmi2Status;
-    }
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        inject_panic(handle.inst.name(), function);
-        handle.inst.trace_call(function);
-        body(handle)
-    }));
-    // SAFETY: as above; the closure's borrow has ended.
-    let handle = unsafe { &mut *h };
-    match result {
-        Ok(r) => handle.inst.finish(function, r) as fmi2Status,
-        Err(p) => {
-            let what = panic_message(&*p);
-            let f = Failure {
-                status: Status::Fatal,
-                message: format!("internal error (panic): {what}"),
-            };
-            // Logging itself must not unwind into C either.
-            let _ = catch_unwind(AssertUnwindSafe(|| handle.inst.finish(function, Err(f))));
-            handle.inst.state = State::Fatal;
-            Status::Fatal as fmi2Status
-        }
-    }
-}
-
-fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
-    p.downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| p.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".into())
-}
-
-/// Like [`with_instance`] for functions that return no status: a panic is swallowed.
-unsafe fn quietly<R>(default: R, body: impl FnOnce() -> R) -> R {
-    catch_unwind(AssertUnwindSafe(body)).unwrap_or(default)
-}
-
-/// Parses a resourceLocation URI into a path: file:///p, file:/p, file:////p, file://localhost/p,
-/// percent-encoded, with or without a trailing slash.
-pub fn resource_path(uri: &str) -> Result<String, String> {
-    let rest = uri
-        .strip_prefix("file:")
-        .ok_or_else(|| format!("resourceLocation '{uri}' is not a file: URI"))?;
-    // An authority may follow "//": empty (file:///p), localhost, or none (file:////p).
-    let rest = match rest.strip_prefix("//") {
-        Some(r) => r.strip_prefix("localhost").unwrap_or(r),
-        None => rest,
-    };
-    let b = rest.as_bytes();
-    let mut bytes = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'%' {
-            let hex = b
-                .get(i + 1..i + 3)
-                // Two hex digits exactly: from_str_radix alone would also take a sign ("%+1").
-                .filter(|h| h.iter().all(u8::is_ascii_hexdigit))
-                .and_then(|h| std::str::from_utf8(h).ok())
-                .and_then(|h| u8::from_str_radix(h, 16).ok())
-                .ok_or_else(|| format!("resourceLocation '{uri}' has an invalid percent escape"))?;
-            bytes.push(hex);
-            i += 3;
-        } else {
-            bytes.push(b[i]);
-            i += 1;
-        }
-    }
-    let mut path =
-        String::from_utf8(bytes).map_err(|_| format!("resourceLocation '{uri}' is not UTF-8"))?;
-    // Collapse the leading slashes of the four-slash form; keep one.
-    while path.starts_with("//") {
-        path.remove(0);
-    }
-    if path.is_empty() {
-        return Err(format!("resourceLocation '{uri}' has no path"));
-    }
-    Ok(path)
 }
 
 /// fmi2Instantiate.
@@ -267,127 +70,25 @@ pub unsafe fn instantiate<M: Model>(
     let Some(f) = functions.logger else {
         return std::ptr::null_mut();
     };
-    let env = functions.component_environment as usize;
-    let r = catch_unwind(AssertUnwindSafe(|| {
-        let name = match unsafe { c_str(instance_name) } {
-            Some(Ok(n)) if !n.is_empty() => n.to_string(),
-            other => {
-                let why = match other {
-                    None => "instanceName is NULL",
-                    Some(Err(_)) => "instanceName is not UTF-8",
-                    _ => "instanceName is empty",
-                };
-                let l = Logger {
-                    f,
-                    env,
-                    name: c"?".to_owned(),
-                };
-                l.log(
-                    Status::Error,
-                    "logStatusError",
-                    &format!("fmi2Instantiate: {why}"),
-                );
-                return None;
-            }
-        };
-        let logger = Logger {
-            f,
-            env,
-            name: CString::new(name.clone()).unwrap_or_default(),
-        };
-        inject_panic(&name, "fmi2Instantiate");
-        let fail = |msg: String| {
-            logger.log(
-                Status::Error,
-                "logStatusError",
-                &format!("fmi2Instantiate: {msg}"),
-            );
-            None
-        };
-        let Some(kind) = Kind::from_fmi(fmu_type) else {
-            return fail(format!(
-                "fmuType = {fmu_type} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
-            ));
-        };
-        match unsafe { c_str(guid) } {
-            Some(Ok(g)) if g == M::guid() => {}
-            Some(Ok(g)) => {
-                return fail(format!(
-                    "GUID '{g}' does not match this FMU's GUID {}",
-                    M::guid()
-                ))
-            }
-            Some(Err(_)) => return fail("fmuGUID is not UTF-8".into()),
-            None => return fail("fmuGUID is NULL".into()),
-        }
-        // The model needs no resources: a location is checked for form and otherwise unused.
-        let resources = match unsafe { c_str(resource_location) } {
-            Some(Ok(uri)) if !uri.is_empty() => match resource_path(uri) {
-                Ok(p) => format!("resources at {p}"),
-                Err(e) => format!("{e} (ignored: the model needs no resources)"),
-            },
-            _ => "no resourceLocation given (the model needs no resources)".into(),
-        };
-        let logger = std::sync::Arc::new(logger);
-        let sink_logger = logger.clone();
-        let sink: LogSink = Box::new(move |s, c, m| sink_logger.log(s, c, m));
-        let inst = Instance::<M>::new(name, kind, sink, logging_on != 0);
-        inst.trace(|| format!("fmi2Instantiate: {resources}"));
-        let handle = Box::new(Handle {
-            magic: LIVE,
-            inst,
-            states: Vec::new(),
-        });
-        Some(Box::into_raw(handle) as fmi2Component)
-    }));
-    match r {
-        Ok(c) => c.unwrap_or(std::ptr::null_mut()),
-        Err(p) => {
-            let what = panic_message(&*p);
-            let _ = catch_unwind(|| {
-                let l = Logger {
-                    f,
-                    env,
-                    name: c"?".into(),
-                };
-                l.log(
-                    Status::Error,
-                    "logStatusError",
-                    &format!("fmi2Instantiate: internal error (panic): {what}"),
-                );
-            });
-            std::ptr::null_mut()
-        }
-    }
-}
-
-/// fmi2FreeInstance: also frees the FMU states the master did not free.
-pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    let args = Instantiation {
+        api: Api::Fmi2,
+        function: "fmi2Instantiate",
+        log: LogFn::Fmi2(f),
+        env: functions.component_environment as usize,
+        name: instance_name,
+        token: guid,
+        resources: resource_location,
+        logging_on: logging_on != 0,
+    };
+    // SAFETY: the strings are the environment's (FMI contract), checked there.
     unsafe {
-        quietly((), || {
-            if c.is_null() {
-                return;
-            }
-            let h = c as *mut Handle<M>;
-            if (*h).magic != LIVE {
-                return;
-            }
-            (*h).magic = DEAD;
-            // SAFETY: created by Box::into_raw in instantiate; marked dead before it is dropped.
-            let handle = Box::from_raw(h);
-            for s in &handle.states {
-                drop(Box::from_raw(*s));
-            }
+        boundary::instantiate::<M>(args, |_| match Kind::from_fmi(fmu_type) {
+            Some(kind) => Ok((kind, Default::default())),
+            None => Err(format!(
+                "fmuType = {fmu_type} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+            )),
         })
     }
-}
-
-macro_rules! call {
-    ($m:ty, $c:expr, $name:literal, |$h:ident| $body:expr) => {{
-        let body = |$h: &mut Handle<$m>| $body;
-        // SAFETY: c is checked by with_instance; the body does its own pointer checks.
-        unsafe { with_instance::<$m>($c, $name, body) }
-    }};
 }
 
 /// fmi2SetDebugLogging.
@@ -397,21 +98,8 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     cats: *const fmi2String,
 ) -> fmi2Status {
-    call!(M, c, "fmi2SetDebugLogging", |h| {
-        let ptrs = unsafe { slice(cats, n, "fmi2SetDebugLogging", "categories") }?;
-        let mut names = Vec::with_capacity(n);
-        for (i, &p) in ptrs.iter().enumerate() {
-            match unsafe { c_str(p) } {
-                Some(Ok(s)) => names.push(s),
-                _ => {
-                    return Err(error(format!(
-                        "fmi2SetDebugLogging: categories[{i}] is NULL or not UTF-8"
-                    )))
-                }
-            }
-        }
-        h.inst.set_debug_logging(on != 0, &names)
-    })
+    // SAFETY: the environment's arguments (FMI contract), checked there.
+    unsafe { boundary::set_debug_logging::<M>(c, on != 0, n, cats) }
 }
 
 /// fmi2SetupExperiment.
@@ -433,23 +121,6 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
     call!(M, c, "fmi2EnterInitializationMode", |h| h
         .inst
         .enter_initialization_mode())
-}
-
-/// fmi2ExitInitializationMode.
-pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    call!(M, c, "fmi2ExitInitializationMode", |h| h
-        .inst
-        .exit_initialization_mode())
-}
-
-/// fmi2Terminate.
-pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
-    call!(M, c, "fmi2Terminate", |h| h.inst.terminate())
-}
-
-/// fmi2Reset.
-pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
-    call!(M, c, "fmi2Reset", |h| h.inst.reset())
 }
 
 macro_rules! getter {
@@ -535,149 +206,6 @@ pub unsafe fn set_string<M: Model>(
     })
 }
 
-/// Looks up an FMU state pointer among those this instance handed out.
-fn owned<M: Model>(
-    h: &Handle<M>,
-    s: fmi2FMUstate,
-    function: &str,
-) -> Result<*mut Snapshot<M>, Failure> {
-    let p = s as *mut Snapshot<M>;
-    if s.is_null() {
-        return Err(error(format!("{function}: FMUstate is NULL")));
-    }
-    if !h.states.contains(&p) {
-        return Err(error(format!(
-            "{function}: FMUstate {s:p} was not created by this instance or was freed"
-        )));
-    }
-    Ok(p)
-}
-
-/// fmi2GetFMUstate: a new state, or the given one overwritten.
-pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    call!(M, c, "fmi2GetFMUstate", |h| {
-        if state.is_null() {
-            return Err(error("fmi2GetFMUstate: FMUstate is NULL"));
-        }
-        let snap = h.inst.get_state()?;
-        // SAFETY: non-null pointer to the master's fmi2FMUstate variable.
-        let current = unsafe { *state };
-        if !current.is_null() && h.states.contains(&(current as *mut Snapshot<M>)) {
-            unsafe { *(current as *mut Snapshot<M>) = snap };
-        } else {
-            let p = Box::into_raw(Box::new(snap));
-            h.states.push(p);
-            unsafe { *state = p as fmi2FMUstate };
-        }
-        Ok(())
-    })
-}
-
-/// fmi2SetFMUstate.
-pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    call!(M, c, "fmi2SetFMUstate", |h| {
-        let p = owned(h, state, "fmi2SetFMUstate")?;
-        // SAFETY: p is a live state of this instance.
-        let snap = unsafe { &*p };
-        h.inst.set_state(snap)
-    })
-}
-
-/// fmi2FreeFMUstate.
-pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    call!(M, c, "fmi2FreeFMUstate", |h| {
-        h.inst
-            .require("fmi2FreeFMUstate", super::instance::allowed::ANY)?;
-        if state.is_null() {
-            return Err(error("fmi2FreeFMUstate: FMUstate is NULL"));
-        }
-        // SAFETY: non-null pointer to the master's variable.
-        let s = unsafe { *state };
-        if s.is_null() {
-            return Ok(()); // freeing nothing is harmless
-        }
-        let p = owned(h, s, "fmi2FreeFMUstate")?;
-        h.states.retain(|q| *q != p);
-        // SAFETY: p came from Box::into_raw and is no longer listed.
-        drop(unsafe { Box::from_raw(p) });
-        unsafe { *state = std::ptr::null_mut() };
-        Ok(())
-    })
-}
-
-/// fmi2SerializedFMUstateSize.
-pub unsafe fn serialized_fmu_state_size<M: Model>(
-    c: fmi2Component,
-    state: fmi2FMUstate,
-    size: *mut usize,
-) -> fmi2Status {
-    call!(M, c, "fmi2SerializedFMUstateSize", |h| {
-        h.inst
-            .require("fmi2SerializedFMUstateSize", super::instance::allowed::ANY)?;
-        let p = owned(h, state, "fmi2SerializedFMUstateSize")?;
-        if size.is_null() {
-            return Err(error("fmi2SerializedFMUstateSize: size is NULL"));
-        }
-        // SAFETY: p is live; size is non-null.
-        unsafe { *size = (*p).serialize().len() };
-        Ok(())
-    })
-}
-
-/// fmi2SerializeFMUstate: size must be what fmi2SerializedFMUstateSize said.
-pub unsafe fn serialize_fmu_state<M: Model>(
-    c: fmi2Component,
-    state: fmi2FMUstate,
-    buf: *mut u8,
-    size: usize,
-) -> fmi2Status {
-    call!(M, c, "fmi2SerializeFMUstate", |h| {
-        h.inst
-            .require("fmi2SerializeFMUstate", super::instance::allowed::ANY)?;
-        let p = owned(h, state, "fmi2SerializeFMUstate")?;
-        // SAFETY: p is live.
-        let bytes = unsafe { (*p).serialize() };
-        if size != bytes.len() {
-            return Err(error(format!(
-                "fmi2SerializeFMUstate: size = {size}, but the state takes {} bytes (fmi2SerializedFMUstateSize)",
-                bytes.len()
-            )));
-        }
-        let out = unsafe { slice_mut(buf, size, "fmi2SerializeFMUstate", "serializedState") }?;
-        out.copy_from_slice(&bytes);
-        Ok(())
-    })
-}
-
-/// fmi2DeSerializeFMUstate: a damaged, foreign or future buffer is refused and changes nothing.
-pub unsafe fn deserialize_fmu_state<M: Model>(
-    c: fmi2Component,
-    buf: *const u8,
-    size: usize,
-    state: *mut fmi2FMUstate,
-) -> fmi2Status {
-    call!(M, c, "fmi2DeSerializeFMUstate", |h| {
-        h.inst
-            .require("fmi2DeSerializeFMUstate", super::instance::allowed::ANY)?;
-        if state.is_null() {
-            return Err(error("fmi2DeSerializeFMUstate: FMUstate is NULL"));
-        }
-        let bytes = unsafe { slice(buf, size, "fmi2DeSerializeFMUstate", "serializedState") }?;
-        let snap = Snapshot::<M>::deserialize(bytes)
-            .map_err(|e| error(format!("fmi2DeSerializeFMUstate: {e}")))?;
-        h.inst.check_kind("fmi2DeSerializeFMUstate", &snap)?;
-        // SAFETY: non-null pointer to the master's variable.
-        let current = unsafe { *state };
-        if !current.is_null() && h.states.contains(&(current as *mut Snapshot<M>)) {
-            unsafe { *(current as *mut Snapshot<M>) = snap };
-        } else {
-            let p = Box::into_raw(Box::new(snap));
-            h.states.push(p);
-            unsafe { *state = p as fmi2FMUstate };
-        }
-        Ok(())
-    })
-}
 
 /// fmi2GetDirectionalDerivative.
 pub unsafe fn get_directional_derivative<M: Model>(
@@ -834,28 +362,6 @@ pub struct fmi2EventInfo {
     pub next_event_time: f64,
 }
 
-/// fmi2SetTime.
-pub unsafe fn set_time<M: Model>(c: fmi2Component, t: f64) -> fmi2Status {
-    call!(M, c, "fmi2SetTime", |h| h.inst.set_time(t))
-}
-
-/// fmi2SetContinuousStates.
-pub unsafe fn set_continuous_states<M: Model>(
-    c: fmi2Component,
-    x: *const f64,
-    nx: usize,
-) -> fmi2Status {
-    const F: &str = "fmi2SetContinuousStates";
-    call!(M, c, "fmi2SetContinuousStates", |h| {
-        let x = unsafe { slice(x, nx, F, "x[]") }?;
-        h.inst.set_continuous_states(x)
-    })
-}
-
-/// fmi2EnterEventMode.
-pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    call!(M, c, "fmi2EnterEventMode", |h| h.inst.enter_event_mode())
-}
 
 /// fmi2NewDiscreteStates.
 pub unsafe fn new_discrete_states<M: Model>(
@@ -879,12 +385,6 @@ pub unsafe fn new_discrete_states<M: Model>(
     })
 }
 
-/// fmi2EnterContinuousTimeMode.
-pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    call!(M, c, "fmi2EnterContinuousTimeMode", |h| h
-        .inst
-        .enter_continuous_time_mode())
-}
 
 /// fmi2CompletedIntegratorStep.
 pub unsafe fn completed_integrator_step<M: Model>(
@@ -909,41 +409,6 @@ pub unsafe fn completed_integrator_step<M: Model>(
     })
 }
 
-macro_rules! me_array {
-    ($fn:ident, $name:literal, $what:literal, $method:ident) => {
-        #[doc = concat!($name, ".")]
-        pub unsafe fn $fn<M: Model>(c: fmi2Component, out: *mut f64, n: usize) -> fmi2Status {
-            call!(M, c, $name, |h| {
-                let out = unsafe { slice_mut(out, n, $name, $what) }?;
-                h.inst.$method(out)
-            })
-        }
-    };
-}
-me_array!(
-    get_derivatives,
-    "fmi2GetDerivatives",
-    "derivatives[]",
-    get_derivatives
-);
-me_array!(
-    get_event_indicators,
-    "fmi2GetEventIndicators",
-    "eventIndicators[]",
-    get_event_indicators
-);
-me_array!(
-    get_continuous_states,
-    "fmi2GetContinuousStates",
-    "x[]",
-    get_continuous_states
-);
-me_array!(
-    get_nominals_of_continuous_states,
-    "fmi2GetNominalsOfContinuousStates",
-    "x_nominal[]",
-    get_nominals
-);
 
 /// Declares every FMI 2.0 export (common, co-simulation and model exchange: all 44) for one
 /// model type. Use it once per shared library.

@@ -3,7 +3,7 @@
 //! shares with co-simulation (values, FMU states, derivatives of outputs) are the instance's.
 
 use super::{allowed, error, CallResult, Failure, Instance, Kind, State};
-use crate::fmi2::model::Model;
+use crate::fmi::model::Model;
 use crate::num::Num;
 
 /// fmi2EventInfo, as the layer reports it.
@@ -64,9 +64,14 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// fmi2EnterEventMode.
+    /// fmi2EnterEventMode; in FMI 3.0 co-simulation with eventModeUsed also from Step Mode.
     pub fn enter_event_mode(&mut self) -> CallResult {
-        self.me_call("fmi2EnterEventMode", allowed::EVENT_OR_CONTINUOUS)?;
+        let function = "fmi2EnterEventMode";
+        if self.cs.event_mode_used {
+            self.require(function, allowed::STEP)?;
+        } else {
+            self.me_call(function, allowed::EVENT_OR_CONTINUOUS)?;
+        }
         self.enter(State::EventMode);
         Ok(())
     }
@@ -74,6 +79,12 @@ impl<M: Model> Instance<M> {
     /// fmi2NewDiscreteStates: the model's event update at the current time.
     pub fn new_discrete_states(&mut self) -> Result<EventInfo, Failure> {
         let function = "fmi2NewDiscreteStates";
+        if self.cs.event_mode_used {
+            // Co-simulation in Event Mode (FMI 3.0): the step already handled what happened
+            // inside it; nothing is left to update.
+            self.require(function, allowed::EVENT)?;
+            return Ok(EventInfo::default());
+        }
         self.me_call(function, allowed::EVENT)?;
         let u = self
             .now

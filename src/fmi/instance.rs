@@ -4,13 +4,85 @@
 //! checked slice or string.
 
 mod exchange;
+mod fmi3;
 pub use exchange::EventInfo;
+pub use fmi3::StepEnd;
 
 use super::model::{Mode, Model};
 use super::serial::{self, Reader, Writer};
 use crate::num::Num;
 use crate::variables::{Access, BaseType, Causality, Variability, Variable};
+use std::borrow::Cow;
 use std::fmt;
+
+/// The FMI version an instance speaks. The core writes its messages in FMI 2.0's names; an FMI
+/// 3.0 instance logs them in its own.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Api {
+    /// FMI 2.0.
+    Fmi2,
+    /// FMI 3.0.
+    Fmi3,
+}
+
+/// FMI 2.0 names whose FMI 3.0 counterpart is not the same name with the other prefix.
+const FMI3_NAMES: [(&str, &str); 16] = [
+    ("fmi2GetFMUstate", "fmi3GetFMUState"),
+    ("fmi2SetFMUstate", "fmi3SetFMUState"),
+    ("fmi2FreeFMUstate", "fmi3FreeFMUState"),
+    ("fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize"),
+    ("fmi2SerializeFMUstate", "fmi3SerializeFMUState"),
+    ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"),
+    ("fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives"),
+    ("fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates"),
+    ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
+    ("fmi2GetRealOutputDerivatives", "fmi3GetOutputDerivatives"),
+    ("fmi2ModelExchange", "fmi3InstantiateModelExchange"),
+    ("fmi2CoSimulation", "fmi3InstantiateCoSimulation"),
+    ("fmi2GetReal", "fmi3GetFloat64"),
+    ("fmi2SetReal", "fmi3SetFloat64"),
+    ("fmi2GetInteger", "fmi3GetInt64"),
+    ("fmi2SetInteger", "fmi3SetInt64"),
+];
+
+impl Api {
+    /// `text` (a function name or a message naming functions in FMI 2.0's names) in this
+    /// version's names: each whole name `fmi2...` is replaced by its FMI 3.0 counterpart.
+    pub fn translate(self, text: &str) -> Cow<'_, str> {
+        if self == Api::Fmi2 || !text.contains("fmi2") {
+            return Cow::Borrowed(text);
+        }
+        let mut out = String::with_capacity(text.len() + 16);
+        let mut rest = text;
+        while let Some(i) = rest.find("fmi2") {
+            out.push_str(&rest[..i]);
+            let word = &rest[i..];
+            let end = 4 + word[4..]
+                .find(|c: char| !c.is_ascii_alphanumeric())
+                .unwrap_or(word.len() - 4);
+            let name = &word[..end];
+            match FMI3_NAMES.iter().find(|(a, _)| *a == name) {
+                Some((_, b)) => out.push_str(b),
+                None => {
+                    out.push_str("fmi3");
+                    out.push_str(&name[4..]);
+                }
+            }
+            rest = &word[end..];
+        }
+        out.push_str(rest);
+        Cow::Owned(out)
+    }
+}
+
+/// What an FMI 3.0 co-simulation instance was instantiated with (FMI 2.0: both false).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CsOptions {
+    /// eventModeUsed: the importer handles events in Event Mode.
+    pub event_mode_used: bool,
+    /// earlyReturnAllowed: a step may end before its end time, at an event.
+    pub early_return_allowed: bool,
+}
 
 /// fmi2Status.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -305,9 +377,11 @@ impl<M: Model> Snapshot<M> {
         };
         let foreign = match kind {
             Kind::ModelExchange => State::StepComplete,
-            Kind::CoSimulation => State::EventMode,
+            Kind::CoSimulation => State::ContinuousTimeMode,
         };
-        if state == foreign || (kind == Kind::CoSimulation && state == State::ContinuousTimeMode) {
+        // (Co-simulation reaches Event Mode in FMI 3.0 with eventModeUsed: checked against the
+        // instance it is restored into.)
+        if state == foreign {
             return Err(format!("machine state {state} in a {kind:?} state"));
         }
         let time = r.f64()?;
@@ -370,6 +444,8 @@ pub struct Instance<M: Model> {
     states: Vec<(usize, usize)>,
     // Model exchange: the earliest time fmi2SetTime may set (the last event or completed step).
     earliest: f64,
+    api: Api,
+    cs: CsOptions,
 }
 
 fn type_slot(t: BaseType) -> usize {
@@ -413,6 +489,8 @@ impl<M: Model> Instance<M> {
             lookup,
             states,
             earliest: f64::NEG_INFINITY,
+            api: Api::Fmi2,
+            cs: CsOptions::default(),
         };
         inst.enter(State::Instantiated);
         inst
@@ -421,6 +499,18 @@ impl<M: Model> Instance<M> {
     /// The interface the instance was made for.
     pub fn kind(&self) -> Kind {
         self.kind
+    }
+
+    /// Sets the FMI version the instance speaks and its co-simulation options (at
+    /// instantiation).
+    pub fn configure(&mut self, api: Api, cs: CsOptions) {
+        self.api = api;
+        self.cs = cs;
+    }
+
+    /// The FMI version the instance speaks.
+    pub fn api(&self) -> Api {
+        self.api
     }
 
     /// Moves the machine to `state`, telling the model its mode.
@@ -455,7 +545,7 @@ impl<M: Model> Instance<M> {
         };
         let always = matches!(status, Status::Error | Status::Fatal);
         if always || (self.logging_on && self.categories[cat]) {
-            (self.log)(status, LOG_CATEGORIES[cat].0, message);
+            (self.log)(status, LOG_CATEGORIES[cat].0, &self.api.translate(message));
         }
     }
 
@@ -480,7 +570,11 @@ impl<M: Model> Instance<M> {
     #[cold]
     #[inline(never)]
     fn trace_now(&self, what: impl FnOnce() -> String) {
-        (self.log)(Status::Ok, LOG_CATEGORIES[CAT_CALLS].0, &what());
+        (self.log)(
+            Status::Ok,
+            LOG_CATEGORIES[CAT_CALLS].0,
+            &self.api.translate(&what()),
+        );
     }
 
     #[cold]
@@ -509,11 +603,13 @@ impl<M: Model> Instance<M> {
     #[cold]
     #[inline(never)]
     fn fail(&mut self, function: &str, f: Failure) -> Status {
-        // Most messages already say which function they come from.
-        if f.message.starts_with(function) {
-            self.log(f.status, &f.message);
+        // Most messages already say which function they come from (in either version's
+        // names: an FMI 3.0 export may run a body that names its FMI 2.0 counterpart).
+        let (message, function) = (self.api.translate(&f.message), self.api.translate(function));
+        if message.starts_with(&*function) {
+            self.log(f.status, &message);
         } else {
-            self.log(f.status, &format!("{function}: {}", f.message));
+            self.log(f.status, &format!("{function}: {message}"));
         }
         match f.status {
             Status::Error => self.state = State::Error,
@@ -646,6 +742,8 @@ impl<M: Model> Instance<M> {
         model.exit_initialization(self.now.time).map_err(error)?;
         self.now.model = model;
         match self.kind {
+            // FMI 3.0 co-simulation with eventModeUsed starts in Event Mode.
+            Kind::CoSimulation if self.cs.event_mode_used => self.enter(State::EventMode),
             Kind::CoSimulation => self.enter(State::StepComplete),
             Kind::ModelExchange => self.exit_to_event_mode()?,
         }
@@ -672,27 +770,40 @@ impl<M: Model> Instance<M> {
     fn index(&self, function: &str, t: BaseType, vr: u32) -> Result<usize, Failure> {
         match self.lookup[type_slot(t)].get(vr as usize) {
             Some(Some(i)) => Ok(*i as usize),
-            _ => Err(Self::bad_reference(function, t, vr)),
+            _ => Err(self.bad_reference(function, t, vr)),
         }
     }
 
     /// The message for a value reference that is not one of base type t.
     #[cold]
     #[inline(never)]
-    fn bad_reference(function: &str, t: BaseType, vr: u32) -> Failure {
+    fn bad_reference(&self, function: &str, t: BaseType, vr: u32) -> Failure {
         let other = M::variables().iter().find(|v| v.vr == vr);
+        // What the call reads or writes: FMI 3.0 names it in the function (fmi3GetInt8, ...).
+        let wanted = match self.api {
+            Api::Fmi2 => format!("{t:?}"),
+            Api::Fmi3 => function.get(7..).unwrap_or("").to_string(),
+        };
         error(match other {
             Some(v) => format!(
-                "{function}: value reference {vr} is {} '{}', not a {t:?}",
-                match v.base_type() {
-                    BaseType::Real => "the Real",
-                    BaseType::Integer => "the Integer",
-                    BaseType::Boolean => "the Boolean",
-                },
+                "{function}: value reference {vr} is the {} '{}', not a {wanted}",
+                self.type_name(v),
                 v.name
             ),
             None => format!("{function}: unknown value reference {vr}"),
         })
+    }
+
+    /// A variable's type as this FMI version declares it.
+    fn type_name(&self, v: &Variable<M>) -> &'static str {
+        match (self.api, v.base_type(), v.access.enumeration().is_some()) {
+            (Api::Fmi2, BaseType::Real, _) => "Real",
+            (Api::Fmi2, BaseType::Integer, _) => "Integer",
+            (_, BaseType::Boolean, _) => "Boolean",
+            (Api::Fmi3, BaseType::Real, _) => "Float64",
+            (Api::Fmi3, BaseType::Integer, true) => "Enumeration (Int64)",
+            (Api::Fmi3, BaseType::Integer, false) => "Int32",
+        }
     }
 
     fn prepare_read(&mut self, function: &str) -> CallResult {
@@ -704,6 +815,15 @@ impl<M: Model> Instance<M> {
             self.log(Status::Warning, &format!("{function}: {w}"));
         }
         Ok(())
+    }
+
+    /// Where values may be read: FMI 3.0 also reads the start values in Instantiated.
+    #[inline]
+    fn get_mask(&self) -> u8 {
+        match self.api {
+            Api::Fmi2 => allowed::GET,
+            Api::Fmi3 => allowed::GET | State::Instantiated as u8,
+        }
     }
 
     /// fmi2GetReal.
@@ -737,7 +857,7 @@ impl<M: Model> Instance<M> {
         t: BaseType,
         read: impl Fn(&Access<M>, &M) -> Option<T>,
     ) -> CallResult {
-        self.require(function, allowed::GET)?;
+        self.require(function, self.get_mask())?;
         if vrs.is_empty() {
             return Ok(());
         }
@@ -832,8 +952,13 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetReal: non-finite values are refused.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        self.set_real_named("fmi2SetReal", vrs, values)
+    }
+
+    /// Sets Reals (fmi2SetReal, fmi3SetFloat64).
+    fn set_real_named(&mut self, function: &str, vrs: &[u32], values: &[f64]) -> CallResult {
         self.set_checked(
-            "fmi2SetReal",
+            function,
             BaseType::Real,
             vrs,
             values,
@@ -852,34 +977,64 @@ impl<M: Model> Instance<M> {
     /// fmi2SetInteger (Integers and switches): a value that is none of a switch's items is
     /// refused with the items it may take.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+        self.set_integer_checked("fmi2SetInteger", vrs, values, i64::from)
+    }
+
+    /// Sets integers given as any integer type (`wide` widens them): a value outside the
+    /// variable's 32-bit range or none of a switch's items is refused.
+    fn set_integer_checked<T: Copy>(
+        &mut self,
+        function: &str,
+        vrs: &[u32],
+        values: &[T],
+        wide: impl Fn(T) -> i64,
+    ) -> CallResult {
         self.set_checked(
-            "fmi2SetInteger",
+            function,
             BaseType::Integer,
             vrs,
             values,
-            |v, x| match v.access.enumeration() {
-                Some(e) if !e.contains(x) => Err(format!(
-                    "{} = {x} is not one of {}",
-                    v.name,
-                    e.value_names()
-                )),
-                _ => Ok(()),
+            |v, x| {
+                let x = wide(x);
+                let Ok(n) = i32::try_from(x) else {
+                    return Err(format!("{} = {x} is out of the range of a 32-bit integer", v.name));
+                };
+                match v.access.enumeration() {
+                    Some(e) if !e.contains(n) => Err(format!(
+                        "{} = {x} is not one of {}",
+                        v.name,
+                        e.value_names()
+                    )),
+                    _ => Ok(()),
+                }
             },
             |a| a.integer().and_then(|(_, s)| s),
-            |x| x,
+            // Checked above to fit.
+            |x| wide(x) as i32,
         )
     }
 
     /// fmi2SetBoolean.
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+        self.set_boolean_checked("fmi2SetBoolean", vrs, values, |x| x != 0)
+    }
+
+    /// Sets Booleans given as any type (`truth` reads them).
+    fn set_boolean_checked<T: Copy>(
+        &mut self,
+        function: &str,
+        vrs: &[u32],
+        values: &[T],
+        truth: impl Fn(T) -> bool,
+    ) -> CallResult {
         self.set_checked(
-            "fmi2SetBoolean",
+            function,
             BaseType::Boolean,
             vrs,
             values,
             |_, _| Ok(()),
             |a| a.boolean().and_then(|(_, s)| s),
-            |x| x != 0,
+            truth,
         )
     }
 
@@ -988,6 +1143,33 @@ impl<M: Model> Instance<M> {
         dv_unknown: &mut [f64],
     ) -> CallResult {
         let function = "fmi2GetDirectionalDerivative";
+        self.jacobian_product(function, unknowns, knowns, dv_known, dv_unknown, false)
+    }
+
+    /// fmi3GetAdjointDerivative: sensitivity[j] = sum over i of seed[i] d(unknown i)/d(known j),
+    /// with the unknowns and knowns of [`Instance::get_directional_derivative`].
+    pub fn get_adjoint_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> CallResult {
+        let function = "fmi3GetAdjointDerivative";
+        self.jacobian_product(function, unknowns, knowns, seed, sensitivity, true)
+    }
+
+    /// The Jacobian of unknowns by knowns times the seed (directional: seed per known, result
+    /// per unknown) or the seed times it (adjoint: seed per unknown, result per known).
+    fn jacobian_product(
+        &mut self,
+        function: &str,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+        adjoint: bool,
+    ) -> CallResult {
         self.require(function, allowed::GET)?;
         let vars = M::variables();
         let mut ui = Vec::with_capacity(unknowns.len());
@@ -1014,7 +1196,7 @@ impl<M: Model> Instance<M> {
         }
         let init = self.state == State::InitializationMode;
         let mut ki = Vec::with_capacity(knowns.len());
-        for (&vr, &dv) in knowns.iter().zip(dv_known) {
+        for &vr in knowns {
             let i = self.index(function, BaseType::Real, vr)?;
             let state = self.kind == Kind::ModelExchange && self.states.iter().any(|s| s.0 == i);
             let ok = match vars[i].causality {
@@ -1037,28 +1219,41 @@ impl<M: Model> Instance<M> {
                     }
                 )));
             }
+            ki.push(i);
+        }
+        // The seed runs along the knowns (directional) or the unknowns (adjoint).
+        let seeded = if adjoint { &ui } else { &ki };
+        for (&i, &dv) in seeded.iter().zip(seed) {
             if !dv.is_finite() {
                 return Err(error(format!(
-                    "{function}: dvKnown for '{}' = {} is not finite",
+                    "{function}: {} for '{}' = {} is not finite",
+                    match self.api {
+                        Api::Fmi2 => "dvKnown",
+                        Api::Fmi3 => "seed",
+                    },
                     vars[i].name,
                     Num(dv)
                 )));
             }
-            ki.push(i);
         }
         self.prepare_read(function)?;
-        let mut result = vec![0.0; ui.len()];
-        for (r, &u) in result.iter_mut().zip(&ui) {
-            for (&k, &dv) in ki.iter().zip(dv_known) {
+        let mut result = vec![0.0; if adjoint { ki.len() } else { ui.len() }];
+        for (r, &u) in ui.iter().enumerate() {
+            for (c, &k) in ki.iter().enumerate() {
                 let d = if vars[k].causality == Causality::Parameter {
                     self.parameter_derivative(u, k)
                 } else {
                     self.now.model.partial_derivative(u, k)
                 };
-                *r += d.map_err(|e| error(format!("{function}: {e}")))? * dv;
+                let d = d.map_err(|e| error(format!("{function}: {e}")))?;
+                if adjoint {
+                    result[c] += seed[r] * d;
+                } else {
+                    result[r] += d * seed[c];
+                }
             }
         }
-        dv_unknown[..result.len()].copy_from_slice(&result);
+        out[..result.len()].copy_from_slice(&result);
         Ok(())
     }
 
@@ -1091,6 +1286,14 @@ impl<M: Model> Instance<M> {
 
     /// fmi2DoStep: lands exactly on currentCommunicationPoint + h.
     pub fn do_step(&mut self, current: f64, h: f64) -> CallResult {
+        self.step_to::<false>(current, h).map(|_| ())
+    }
+
+    /// fmi2DoStep's body. With `EARLY` (FMI 3.0, earlyReturnAllowed) the model may end the
+    /// step at an event inside it: the result says whether it did (the time is then the
+    /// event's).
+    #[inline(always)]
+    fn step_to<const EARLY: bool>(&mut self, current: f64, h: f64) -> Result<bool, Failure> {
         let function = "fmi2DoStep";
         self.require(function, allowed::STEP)?;
         // (A model-exchange instance never reaches StepComplete: the mask refuses it and says so.)
@@ -1108,14 +1311,26 @@ impl<M: Model> Instance<M> {
         }
         // Model::do_step leaves the model as it was when it refuses a step; a step size it
         // refuses (not finite and > 0) is reported as the argument it is.
-        if let Err(e) = self.now.model.do_step(current, h) {
-            return Err(self
-                .check_step(current, h)
-                .err()
-                .unwrap_or_else(|| step_failed(t, e)));
+        let r = if EARLY {
+            self.now.model.do_step_until_event(current, h)
+        } else {
+            self.now.model.do_step(current, h).map(|()| h)
+        };
+        match r {
+            Err(e) => {
+                return Err(self
+                    .check_step(current, h)
+                    .err()
+                    .unwrap_or_else(|| step_failed(t, e)))
+            }
+            Ok(reached) if EARLY && reached < h => {
+                self.now.time = current + reached;
+                return Ok(true);
+            }
+            Ok(_) => {}
         }
         self.now.time = end;
-        Ok(())
+        Ok(false)
     }
 
     /// fmi2DoStep's arguments, exactly: a few ulps of slack on the time and the stop time, as
@@ -1213,6 +1428,12 @@ impl<M: Model> Instance<M> {
             return Err(error(format!(
                 "{function}: the state was saved from a {:?} instance; this one is {:?}",
                 s.kind, self.kind
+            )));
+        }
+        if s.kind == Kind::CoSimulation && s.state == State::EventMode && !self.cs.event_mode_used
+        {
+            return Err(error(format!(
+                "{function}: the state was saved in Event Mode; this co-simulation instance does not use Event Mode (eventModeUsed)"
             )));
         }
         Ok(())

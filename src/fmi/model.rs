@@ -51,6 +51,14 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// Advances by h > 0 (the layer has checked h and the communication point). On `Err` the
     /// model must be left exactly as it was (the layer does not copy it: no allocation per step).
     fn do_step(&mut self, current_time: f64, h: f64) -> Result<(), String>;
+    /// Like [`Model::do_step`], but the step may end early at an event inside it (a contact
+    /// switch): returns how far it went (h when it ran to its end). For co-simulation
+    /// importers that allow an early return (FMI 3.0).
+    fn do_step_until_event(&mut self, current_time: f64, h: f64) -> Result<f64, String> {
+        self.do_step(current_time, h).map(|()| h)
+    }
+    /// The FMI 3.0 instantiation token (a hash of the FMI 3.0 description, computed once).
+    fn instantiation_token() -> &'static str;
     /// A warning the last successful step raised, for the logger (the step still succeeds).
     fn take_warning(&mut self) -> Option<String> {
         None
