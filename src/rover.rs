@@ -782,6 +782,22 @@ impl Model for RoverFmu {
         }
     }
 
+    fn do_step_until_event(&mut self, current_time: f64, h: f64) -> Result<f64, String> {
+        if self.pending {
+            // A tunable parameter set since the last step: the step applies it first, with
+            // nothing ending it early (the rare path).
+            return self.do_step(current_time, h).map(|()| h);
+        }
+        match self.rover.as_mut().map(|r| r.step_until_switch(h)) {
+            Some(Ok(reached)) => {
+                self.out_valid = false;
+                Ok(reached)
+            }
+            Some(Err(e)) => Err(refused(e)),
+            None => Err(refused("the model is not initialised")),
+        }
+    }
+
     #[inline]
     fn take_warning(&mut self) -> Option<String> {
         self.warning.take()

@@ -593,15 +593,19 @@ pub unsafe fn instantiate<M: Model>(
             Ok(k) => k,
             Err(e) => return fail(e),
         };
-        let (what, expected) = match a.api {
-            Api::Fmi2 => ("fmuGUID", M::guid()),
-            Api::Fmi3 => ("instantiationToken", M::instantiation_token()),
+        let (what, called, expected) = match a.api {
+            Api::Fmi2 => ("fmuGUID", "GUID", M::guid()),
+            Api::Fmi3 => (
+                "instantiationToken",
+                "instantiationToken",
+                M::instantiation_token(),
+            ),
         };
         match unsafe { c_str(a.token) } {
             Some(Ok(g)) if g == expected => {}
             Some(Ok(g)) => {
                 return fail(format!(
-                    "{what} '{g}' does not match this FMU's {what} {expected}"
+                    "{called} '{g}' does not match this FMU's {called} {expected}"
                 ))
             }
             Some(Err(_)) => return fail(format!("{what} is not UTF-8")),

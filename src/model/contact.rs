@@ -181,18 +181,21 @@ impl ContactModel {
     }
 
     /// Advances the physical state x by h with inputs u + ud t, switching supports on and off
-    /// as they meet and leave the ground. Returns the number of switches and the contact state
-    /// in force at the end of the step; on an error x is left as it was.
+    /// as they meet and leave the ground. Returns the number of switches, the contact state
+    /// in force at the end and the time reached: h, or with `stop_at_switch` the time of the
+    /// first switch (the exact solver locates it; euler's internal steps have no event
+    /// location and always reach h). On an error x is left as it was.
     pub fn advance(
         &self,
         cache: &mut Cache,
         x: &mut VecX,
         (u, ud): (&VecU, &VecU),
         h: f64,
-    ) -> Result<(u32, u8), StepError> {
+        stop_at_switch: bool,
+    ) -> Result<(u32, u8, f64), StepError> {
         let p = self.system(support::ALL).params();
         match p.solver {
-            Solver::Exact => self.advance_exact(cache, x, u, ud, h),
+            Solver::Exact => self.advance_exact(cache, x, u, ud, h, stop_at_switch),
             Solver::Euler => {
                 // Bounded work, as for the bilateral euler step.
                 let n = h / p.solver_step;
@@ -204,7 +207,7 @@ impl ContactModel {
                     return Err(StepError::NonFinite);
                 }
                 *x = y;
-                Ok((0, self.mask(x, &(u + ud * h), ud)))
+                Ok((0, self.mask(x, &(u + ud * h), ud), h))
             }
         }
     }
@@ -237,7 +240,8 @@ impl ContactModel {
         u0: &VecU,
         ud: &VecU,
         h: f64,
-    ) -> Result<(u32, u8), StepError> {
+        stop_at_switch: bool,
+    ) -> Result<(u32, u8, f64), StepError> {
         let n = (h / MAX_PIECE).ceil().max(1.0);
         let dt = h / n;
         let n = n as u64;
@@ -310,12 +314,16 @@ impl ContactModel {
                         if switches > MAX_SWITCHES {
                             return Err(StepError::Chattering);
                         }
+                        if stop_at_switch {
+                            *x = xc;
+                            return Ok((switches, mask_of(&signs) & !held_off, t));
+                        }
                     }
                 }
             }
         }
         *x = xc;
-        Ok((switches, mask_of(&signs) & !held_off))
+        Ok((switches, mask_of(&signs) & !held_off, h))
     }
 
     /// The first time in (0, before) at which switching function (s, f) leaves the side
@@ -850,7 +858,7 @@ mod tests {
                 let quiet = sys.physical(&xi, &(u + ud * h));
                 let mut y = x;
                 let (n, mask) = c
-                    .advance(&mut Cache::default(), &mut y, (&u, &ud), h)
+                    .advance(&mut Cache::default(), &mut y, (&u, &ud), h, false)
                     .unwrap();
                 assert_eq!((n, mask), (0, support::ALL));
                 let err = (quiet - y).amax() / y.amax();

@@ -417,12 +417,35 @@ impl Rover {
         true
     }
 
+    /// Like [`Rover::step`], but under unilateral contact the step ends at the first contact
+    /// switch inside it: returns the time reached (h when nothing switched, and always under
+    /// bilateral contact). The inputs follow their slopes to that time.
+    pub fn step_until_switch(&mut self, h: f64) -> Result<f64, StepError> {
+        if self.contact.is_none() || !(h > 0.0 && h <= f64::MAX) {
+            return self.step(h).map(|()| h);
+        }
+        let q = &self.quiet;
+        if self.mask_end == Some(support::ALL) && q.left >= h && q.steps > 0 && self.xi == q.xi {
+            let (left, steps) = (q.left, q.steps);
+            if self.quiet_step(h, left, steps) {
+                return Ok(h);
+            }
+        }
+        self.step_contact_until(h, true)
+    }
+
     /// A step under unilateral contact from its start: the impulse of any input step, then a
     /// quiet stretch if one is proven from here, else the piecewise exact (or euler) motion
     /// with its switches.
     #[cold]
     #[inline(never)]
     fn step_contact(&mut self, h: f64) -> Result<(), StepError> {
+        self.step_contact_until(h, false).map(|_| ())
+    }
+
+    /// [`Rover::step_contact`], ending at the first switch with `stop_at_switch`; returns the
+    /// time reached.
+    fn step_contact_until(&mut self, h: f64, stop_at_switch: bool) -> Result<f64, StepError> {
         let u_end = self.u + self.ud * h;
         if !all_finite(&u_end) {
             return Err(StepError::NonFinite);
@@ -431,20 +454,32 @@ impl Rover {
         if self.sys.params().solver == Solver::Exact && self.u == self.u_cp {
             let left = c.quiet_for(&self.xi, &self.u, &self.ud, self.ramp);
             if left >= h && self.quiet_step(h, left, QUIET_STEPS) {
-                return Ok(());
+                return Ok(h);
             }
         }
         self.quiet.steps = 0;
         let c = self.contact.as_deref().expect("unilateral");
         let mut x = self.settled(c);
-        let (switches, mask) = c.advance(&mut self.cache, &mut x, (&self.u, &self.ud), h)?;
+        let (switches, mask, reached) = c.advance(
+            &mut self.cache,
+            &mut x,
+            (&self.u, &self.ud),
+            h,
+            stop_at_switch,
+        )?;
+        // The inputs where the step ended (bit for bit u_end when it ran to h).
+        let u_end = if reached < h {
+            self.u + self.ud * reached
+        } else {
+            u_end
+        };
         self.switches += switches as u64;
         self.mask_end = Some(mask);
         self.u = u_end;
         self.u_cp = u_end;
         self.xi = self.sys.shifted(&x, &u_end);
         self.ud_given = [false; NU];
-        Ok(())
+        Ok(reached)
     }
 
     /// DYNAMO's scheme: forward Euler at solver_step, the last internal step shortened so the
