@@ -91,6 +91,16 @@ impl Call {
 }
 
 impl S {
+    /// The states a host can bring an instance of interface `k` to, in the order it reaches
+    /// them (Fatal needs a failure of the FMU itself).
+    pub fn of(k: Kind) -> &'static [S] {
+        use S::*;
+        match k {
+            Kind::CoSimulation => &[Instantiated, Init, Step, Terminated, Error],
+            Kind::ModelExchange => &[Instantiated, Init, Event, Continuous, Terminated, Error],
+        }
+    }
+
     /// Whether the state allows the call in an instance of interface `k`.
     pub fn allows(self, k: Kind, c: Call) -> bool {
         c.interface().is_none_or(|i| i == k) && self.in_table(c)
@@ -250,13 +260,17 @@ pub struct Var {
 
 impl Var {
     /// Whether a set of this variable is allowed in state `s` (FMI 2.0, sections 4.2.4 and
-    /// 3.2.3: inputs whenever sets are; tunable parameters too, but not in Continuous-Time
-    /// Mode; fixed parameters before the end of initialisation; outputs, calculated
-    /// parameters, states and derivatives never).
+    /// 3.2.3: inputs whenever sets are, but in Continuous-Time Mode only the continuous Real
+    /// ones, as discrete variables change at events only (no fmi2SetInteger/Boolean/String
+    /// there); tunable parameters in every state that allows sets but Continuous-Time Mode;
+    /// fixed parameters before the end of initialisation; outputs, calculated parameters,
+    /// states and derivatives never).
     pub fn settable_in(&self, s: S) -> bool {
         s.in_table(Call::Set)
             && match self.causality.as_str() {
-                "input" => true,
+                "input" => {
+                    s != S::Continuous || (self.ty == Ty::Real && self.variability == "continuous")
+                }
                 "parameter" if self.variability == "tunable" => s != S::Continuous,
                 "parameter" => matches!(s, S::Instantiated | S::Init),
                 _ => false,
