@@ -21,6 +21,8 @@
 
 #[path = "../../tests/common/host.rs"]
 mod host;
+#[path = "../../tests/common/host3.rs"]
+mod host3;
 #[path = "../../tests/common/thesis.rs"]
 mod thesis;
 mod tools;
@@ -51,6 +53,8 @@ fn run() -> Result<(), String> {
         .unwrap_or_else(|| root.join("target"));
     let rover_xml = root.join("modelDescription/modelDescription.xml");
     let terrain_xml = root.join("modelDescription/Terrain/modelDescription.xml");
+    let rover3_xml = root.join("modelDescription/fmi3/modelDescription.xml");
+    let terrain3_xml = root.join("modelDescription/fmi3/Terrain/modelDescription.xml");
     let variables_md = root.join("docs/variables.md");
     if args.iter().any(|a| a == "--check") {
         check(&rover_xml, &description::model_description::<RoverFmu>())?;
@@ -63,14 +67,14 @@ fn run() -> Result<(), String> {
     let cargo = !args.iter().any(|a| a == "--no-cargo");
     let zigbuild = if cargo { Some(tools::install()?) } else { None };
     let epoch = source_date_epoch(&root)?;
-    // Each model's library is built in a target directory of its own (the exported model is a
-    // feature of the one crate).
+    // Each library is built in a target directory of its own (the exported model and the FMI
+    // version are features of the one crate).
     let rover_lib = build_library(
         &root,
         &target,
         zigbuild.as_ref(),
         None,
-        ("MARSROVER_GUID", RoverFmu::guid()),
+        &[("MARSROVER_GUID", RoverFmu::guid())],
     )?;
     let terrain_target = target.join("terrain");
     let terrain_lib = build_library(
@@ -78,10 +82,34 @@ fn run() -> Result<(), String> {
         &terrain_target,
         zigbuild.as_ref(),
         Some("terrain-fmu"),
-        ("TERRAIN_GUID", TerrainFmu::guid()),
+        &[("TERRAIN_GUID", TerrainFmu::guid())],
     )?;
-    let rover_dir = package::<RoverFmu>(&target, &rover_lib, &rover_xml, epoch)?;
-    package::<TerrainFmu>(&target, &terrain_lib, &terrain_xml, epoch)?;
+    let rover_deps = description::Dependencies::encode::<RoverFmu>();
+    let rover3_lib = build_library(
+        &root,
+        &target.join("fmi3"),
+        zigbuild.as_ref(),
+        Some("fmi3"),
+        &[
+            ("MARSROVER_TOKEN", RoverFmu::instantiation_token()),
+            ("MARSROVER_DEPENDENCIES", &rover_deps),
+        ],
+    )?;
+    let terrain_deps = description::Dependencies::encode::<TerrainFmu>();
+    let terrain3_lib = build_library(
+        &root,
+        &target.join("terrain-fmi3"),
+        zigbuild.as_ref(),
+        Some("terrain-fmu,fmi3"),
+        &[
+            ("TERRAIN_TOKEN", TerrainFmu::instantiation_token()),
+            ("TERRAIN_DEPENDENCIES", &terrain_deps),
+        ],
+    )?;
+    let rover_dir = package::<RoverFmu>(&target, &rover_lib, &rover_xml, epoch, Version::Fmi2)?;
+    package::<TerrainFmu>(&target, &terrain_lib, &terrain_xml, epoch, Version::Fmi2)?;
+    package::<RoverFmu>(&target, &rover3_lib, &rover3_xml, epoch, Version::Fmi3)?;
+    package::<TerrainFmu>(&target, &terrain3_lib, &terrain3_xml, epoch, Version::Fmi3)?;
     write(&variables_md, description::variables_markdown().as_bytes())?;
     println!("wrote {}", variables_md.display());
     if args.iter().any(|a| a == "--demo") {
@@ -130,8 +158,8 @@ fn build_library(
     root: &Path,
     target: &Path,
     zigbuild: Option<&tools::ZigBuild>,
-    feature: Option<&str>,
-    guid: (&str, &str),
+    features: Option<&str>,
+    env: &[(&str, &str)],
 ) -> Result<PathBuf, String> {
     if let Some(zb) = zigbuild {
         let mut cmd = zb.command();
@@ -139,8 +167,8 @@ fn build_library(
             .args(["--target", TARGET])
             .current_dir(root)
             .env("CARGO_TARGET_DIR", target)
-            .env(guid.0, guid.1);
-        if let Some(f) = feature {
+            .envs(env.iter().copied());
+        if let Some(f) = features {
             cmd.args(["--features", f]);
         }
         let status = cmd
@@ -149,7 +177,7 @@ fn build_library(
         if !status.success() {
             return Err(format!(
                 "cargo zigbuild of the library ({}) failed",
-                feature.unwrap_or("rover")
+                features.unwrap_or("rover")
             ));
         }
     }
@@ -157,21 +185,43 @@ fn build_library(
     Ok(target.join("x86_64-unknown-linux-gnu/release/libmars_rover.so"))
 }
 
-/// Writes the checked-in description (undated), the unpacked FMU and the archive of model M (its
-/// description dated `epoch`); checks that the library accepts the description's GUID.
+/// The FMI version of an archive.
+#[derive(Clone, Copy, PartialEq)]
+enum Version {
+    Fmi2,
+    Fmi3,
+}
+
+/// Writes the checked-in description (undated), the unpacked FMU and the archive of model M in
+/// FMI version `v` (its description dated `epoch`); checks that the library accepts the
+/// description's GUID or instantiation token.
 fn package<M: Model>(
     target: &Path,
     lib: &Path,
     checked_in: &Path,
     epoch: Option<i64>,
+    v: Version,
 ) -> Result<PathBuf, String> {
     let id = M::info().model_name;
-    write(checked_in, description::model_description::<M>().as_bytes())?;
-    let xml = description::model_description_dated::<M>(epoch);
+    let (plain, xml, name, platform) = match v {
+        Version::Fmi2 => (
+            description::model_description::<M>(),
+            description::model_description_dated::<M>(epoch),
+            id.to_string(),
+            "linux64",
+        ),
+        Version::Fmi3 => (
+            description::fmi3::model_description::<M>(),
+            description::fmi3::model_description_dated::<M>(epoch),
+            format!("{id}-fmi3"),
+            "x86_64-linux",
+        ),
+    };
+    write(checked_in, plain.as_bytes())?;
     let so = std::fs::read(lib).map_err(|e| format!("{}: {e}", lib.display()))?;
     let doc = description::documentation_html::<M>();
-    let dir = target.join("fmu").join(id);
-    let so_name = format!("binaries/linux64/{id}.so");
+    let dir = target.join("fmu").join(&name);
+    let so_name = format!("binaries/{platform}/{id}.so");
     let files: [(&str, &[u8]); 3] = [
         ("modelDescription.xml", xml.as_bytes()),
         (&so_name, &so),
@@ -183,22 +233,41 @@ fn package<M: Model>(
     for (name, data) in files {
         write(&dir.join(name), data)?;
     }
-    let fmu = host::Fmu::load(&dir)?;
-    fmu.instantiate("fmu_build", false).map_err(|log| {
-        format!(
-            "the built {id} library refuses the description's GUID: {:?}",
-            log.lock().unwrap()
-        )
-    })?;
-    drop(fmu);
-    let archive = target.join("fmu").join(format!("{id}.fmu"));
+    match v {
+        Version::Fmi2 => {
+            let fmu = host::Fmu::load(&dir)?;
+            fmu.instantiate("fmu_build", false).map_err(|log| {
+                format!(
+                    "the built {id} library refuses the description's GUID: {:?}",
+                    log.lock().unwrap()
+                )
+            })?;
+        }
+        Version::Fmi3 => {
+            let fmu = host3::Fmu3::load(&dir)?;
+            fmu.cs("fmu_build", false, false).map_err(|log| {
+                format!(
+                    "the built {id} FMI 3.0 library refuses the description's instantiationToken: {:?}",
+                    log.lock().unwrap()
+                )
+            })?;
+        }
+    }
+    let archive = target.join("fmu").join(format!("{name}.fmu"));
     let bytes = zip_files(&files)?;
     write(&archive, &bytes)?;
     println!(
-        "wrote {} ({} variables, GUID {})",
+        "wrote {} ({} variables, {} {})",
         checked_in.display(),
         M::variables().len(),
-        M::guid()
+        match v {
+            Version::Fmi2 => "GUID",
+            Version::Fmi3 => "instantiationToken",
+        },
+        match v {
+            Version::Fmi2 => M::guid(),
+            Version::Fmi3 => M::instantiation_token(),
+        }
     );
     println!(
         "wrote {}/ (modelDescription.xml, {so_name}, documentation/index.html)",

@@ -446,6 +446,8 @@ pub struct Instance<M: Model> {
     earliest: f64,
     api: Api,
     cs: CsOptions,
+    // FMI 3.0's independent variable `time` (not a table variable).
+    time_vr: u32,
 }
 
 fn type_slot(t: BaseType) -> usize {
@@ -491,6 +493,7 @@ impl<M: Model> Instance<M> {
             earliest: f64::NEG_INFINITY,
             api: Api::Fmi2,
             cs: CsOptions::default(),
+            time_vr: fmi3::time_reference::<M>(),
         };
         inst.enter(State::Instantiated);
         inst

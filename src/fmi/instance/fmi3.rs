@@ -6,6 +6,12 @@
 use super::{allowed, error, Api, BaseType, CallResult, Failure, Instance, Kind, State};
 use crate::fmi::model::Model;
 
+/// The value reference of FMI 3.0's independent variable `time`: the one after the table's
+/// highest (as the FMI 3.0 description declares it).
+pub fn time_reference<M: Model>() -> u32 {
+    M::variables().iter().map(|v| v.vr + 1).max().unwrap_or(0)
+}
+
 /// What fmi3DoStep reports besides its status.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepEnd {
@@ -59,16 +65,43 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// fmi3GetFloat64.
+    /// fmi3GetFloat64; the independent variable `time` (which FMI 3.0 declares and the table
+    /// does not hold) reads the instance's time.
     pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
-        self.get(vrs, out, "fmi3GetFloat64", BaseType::Real, |a, m| {
-            a.real().map(|(g, _)| g(m))
-        })
+        let function = "fmi3GetFloat64";
+        let time = self.time_vr;
+        if !vrs.contains(&time) {
+            return self.get(vrs, out, function, BaseType::Real, |a, m| {
+                a.real().map(|(g, _)| g(m))
+            });
+        }
+        self.require(function, self.get_mask())?;
+        for &vr in vrs.iter().filter(|&&vr| vr != time) {
+            self.index(function, BaseType::Real, vr)?;
+        }
+        for (k, &vr) in vrs.iter().enumerate() {
+            if vr == time {
+                out[k] = self.now.time;
+            } else {
+                self.get(&[vr], &mut out[k..k + 1], function, BaseType::Real, |a, m| {
+                    a.real().map(|(g, _)| g(m))
+                })?;
+            }
+        }
+        Ok(())
     }
 
-    /// fmi3SetFloat64.
+    /// fmi3SetFloat64: `time` cannot be set (FMI 3.0: the importer sets it with fmi3SetTime or
+    /// by stepping).
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
-        self.set_real_named("fmi3SetFloat64", vrs, values)
+        let function = "fmi3SetFloat64";
+        if vrs.contains(&self.time_vr) {
+            self.require(function, allowed::SET)?;
+            return Err(error(format!(
+                "{function}: 'time' is the independent variable and cannot be set (fmi3SetTime or fmi3DoStep advance it)"
+            )));
+        }
+        self.set_real_named(function, vrs, values)
     }
 
     /// Refuses an integer call for a variable of the other integer type: the switches are
