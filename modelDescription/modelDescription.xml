@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{d8613b12-4479-f039-2727-7a0a5b32fc2e}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="6">
+<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{8cfa2352-ff54-bed8-e1c9-0107dd008481}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="6">
   <ModelExchange modelIdentifier="MarsRover" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="MarsRover" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -306,6 +306,24 @@
     <ScalarVariable name="der(s_y_a)" valueReference="75" description="Rate of the state s_y_a" causality="local" variability="continuous" initial="calculated">
       <Real derivative="69" unit="m/s"/>
     </ScalarVariable>
+    <ScalarVariable name="switch_spring_rl" valueReference="76" description="Event indicator (unilateral contact): the rear-left wheel's spring load, its static share less its spring rate times its compression from static; the wheel is on the ground while this and switch_load_rl are both positive (constant 1 when bilateral)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="switch_load_rl" valueReference="77" description="Event indicator (unilateral contact): the rear-left wheel's total load, spring and damper; the wheel is on the ground while this and switch_spring_rl are both positive (constant 1 when bilateral)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="switch_spring_rr" valueReference="78" description="Event indicator (unilateral contact): the rear-right wheel's spring load, its static share less its spring rate times its compression from static; the wheel is on the ground while this and switch_load_rr are both positive (constant 1 when bilateral)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="switch_load_rr" valueReference="79" description="Event indicator (unilateral contact): the rear-right wheel's total load, spring and damper; the wheel is on the ground while this and switch_spring_rr are both positive (constant 1 when bilateral)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="switch_spring_f" valueReference="80" description="Event indicator (unilateral contact): the front pair's spring load (both front wheels, through the axle pin), its static share less its spring rate times its compression from static; the pair is on the ground while this and switch_load_f are both positive (constant 1 when bilateral)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="switch_load_f" valueReference="81" description="Event indicator (unilateral contact): the front pair's total load, spring and damper; the pair is on the ground while this and switch_spring_f are both positive (constant 1 when bilateral)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -370,9 +388,9 @@
       <Unknown index="59" dependencies="1 4 5 6 7 9 10 12 20 21 22 23 24 25 26 62" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="60" dependencies="1 4 5 6 7 9 10 12 20 21 22 23 24 25 27 63" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="61" dependencies="1 4 5 9 11 13 14 15 16 20 22 23 25 28 29 64 65" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="66" dependencies="1 12 13 15 16 23 26 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent constant dependent dependent dependent dependent"/>
-      <Unknown index="67" dependencies="2 6 7 12 24 26 27" dependenciesKind="dependent dependent dependent dependent constant dependent dependent"/>
-      <Unknown index="68" dependencies="3 4 5 12 13 15 16 25 26 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent constant dependent dependent dependent dependent"/>
+      <Unknown index="66" dependencies="1 12 13 15 16 20 21 22 23 26 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="67" dependencies="2 6 7 12 20 21 24 26 27" dependenciesKind="dependent dependent dependent dependent dependent dependent constant dependent dependent"/>
+      <Unknown index="68" dependencies="3 4 5 12 13 15 16 20 21 22 25 26 27 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="69" dependencies="5 11 13 14 15 16 20 22 28 29" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="70" dependencies="23" dependenciesKind="constant"/>
       <Unknown index="71" dependencies="24" dependenciesKind="constant"/>
@@ -380,7 +398,7 @@
       <Unknown index="73" dependencies="1 4 5 6 7 10 11 12 13 14 15 16 20 21 22 23 24 25 26 27 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="74" dependencies="1 2 4 6 7 8 9 10 12 17 20 21 22 23 24 25 26 27 31" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="75" dependencies="1 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 20 21 22 23 24 25 26 27 28 29 32" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="76" dependencies="5 13 15 16 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="76" dependencies="5 13 15 16 20 22 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -11,100 +11,128 @@ use crate::fmi2::{Mode, Model};
 use crate::variables::{Access, BaseType, Causality, Initial, Variability, Variable};
 use serde::Serialize;
 
+mod dependencies;
+pub mod fmi3;
+pub use dependencies::{Dependencies, DependencyKind};
+
+/// A ModelStructure unknown (its table index) with the knowns it depends on (table indices).
+pub(crate) type Unknown = (usize, Vec<(usize, DependencyKind)>);
+
+/// The root element, shared by both versions: the attributes they have in common, with the
+/// version's own interface elements, variables and structure. The children stand in the order
+/// both schemas give them.
 #[derive(Serialize)]
 #[serde(rename = "fmiModelDescription")]
-struct Fmd {
+pub(crate) struct Fmd<V, S> {
     #[serde(rename = "@fmiVersion")]
-    fmi_version: &'static str,
+    pub fmi_version: &'static str,
     #[serde(rename = "@modelName")]
-    model_name: &'static str,
-    #[serde(rename = "@guid")]
-    guid: String,
+    pub model_name: &'static str,
+    /// FMI 2.0.
+    #[serde(rename = "@guid", skip_serializing_if = "Option::is_none")]
+    pub guid: Option<String>,
+    /// FMI 3.0.
+    #[serde(
+        rename = "@instantiationToken",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub token: Option<String>,
     #[serde(rename = "@description")]
-    description: &'static str,
+    pub description: &'static str,
     #[serde(rename = "@author")]
-    author: &'static str,
+    pub author: &'static str,
     #[serde(rename = "@version")]
-    version: &'static str,
+    pub version: &'static str,
     #[serde(rename = "@copyright")]
-    copyright: &'static str,
+    pub copyright: &'static str,
     #[serde(rename = "@license")]
-    license: &'static str,
+    pub license: &'static str,
     #[serde(rename = "@generationTool")]
-    generation_tool: String,
+    pub generation_tool: String,
     #[serde(
         rename = "@generationDateAndTime",
         skip_serializing_if = "Option::is_none"
     )]
-    generation_date_and_time: Option<String>,
+    pub generation_date_and_time: Option<String>,
     #[serde(rename = "@variableNamingConvention")]
-    naming: &'static str,
-    #[serde(rename = "@numberOfEventIndicators")]
-    event_indicators: usize,
+    pub naming: &'static str,
+    /// FMI 2.0 (FMI 3.0 lists the event indicators in its ModelStructure).
+    #[serde(
+        rename = "@numberOfEventIndicators",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub event_indicators: Option<usize>,
     #[serde(rename = "ModelExchange")]
-    model_exchange: MeX,
+    pub model_exchange: Attributes,
     #[serde(rename = "CoSimulation")]
-    co_simulation: CoSim,
+    pub co_simulation: Attributes,
     #[serde(rename = "UnitDefinitions")]
-    units: UnitDefs,
+    pub units: UnitDefs,
+    #[serde(rename = "TypeDefinitions", skip_serializing_if = "Option::is_none")]
+    pub type_definitions: Option<TypeDefs>,
     #[serde(rename = "LogCategories")]
-    log_categories: LogCats,
+    pub log_categories: LogCats,
     #[serde(rename = "DefaultExperiment")]
-    default_experiment: DefaultExperiment,
+    pub default_experiment: DefaultExperiment,
     #[serde(rename = "ModelVariables")]
-    variables: ModelVariables,
+    pub variables: V,
     #[serde(rename = "ModelStructure")]
-    structure: ModelStructure,
+    pub structure: S,
+}
+
+/// An element with attributes only, given as (name, value): the interface elements, whose
+/// capability flags differ between the versions.
+pub(crate) struct Attributes(pub Vec<(&'static str, String)>);
+
+impl Serialize for Attributes {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("Attributes", self.0.len())?;
+        for (name, value) in &self.0 {
+            st.serialize_field(name, value)?;
+        }
+        st.end()
+    }
+}
+
+impl Attributes {
+    /// `modelIdentifier` and then the flags, each `(attribute, value)`.
+    pub(crate) fn interface(id: &str, flags: &[(&'static str, &dyn ToString)]) -> Self {
+        let mut a = vec![("@modelIdentifier", id.to_string())];
+        a.extend(flags.iter().map(|(n, v)| (*n, v.to_string())));
+        Attributes(a)
+    }
+}
+
+/// TypeDefinitions (FMI 3.0: the switches' EnumerationTypes).
+#[derive(Serialize)]
+pub(crate) struct TypeDefs {
+    #[serde(rename = "EnumerationType")]
+    pub enumerations: Vec<EnumerationTypeX>,
+}
+
+/// An EnumerationType with its Items.
+#[derive(Serialize)]
+pub(crate) struct EnumerationTypeX {
+    #[serde(rename = "@name")]
+    pub name: &'static str,
+    #[serde(rename = "Item")]
+    pub items: Vec<ItemX>,
+}
+
+/// An Item of an EnumerationType.
+#[derive(Serialize)]
+pub(crate) struct ItemX {
+    #[serde(rename = "@name")]
+    pub name: &'static str,
+    #[serde(rename = "@value")]
+    pub value: i32,
+    #[serde(rename = "@description")]
+    pub description: &'static str,
 }
 
 #[derive(Serialize)]
-struct MeX {
-    #[serde(rename = "@modelIdentifier")]
-    model_identifier: &'static str,
-    #[serde(rename = "@needsExecutionTool")]
-    needs_execution_tool: bool,
-    #[serde(rename = "@completedIntegratorStepNotNeeded")]
-    completed_step_not_needed: bool,
-    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
-    once_per_process: bool,
-    #[serde(rename = "@canNotUseMemoryManagementFunctions")]
-    no_memory_management: bool,
-    #[serde(rename = "@canGetAndSetFMUstate")]
-    get_set_state: bool,
-    #[serde(rename = "@canSerializeFMUstate")]
-    serialize_state: bool,
-    #[serde(rename = "@providesDirectionalDerivative")]
-    directional_derivative: bool,
-}
-
-#[derive(Serialize)]
-struct CoSim {
-    #[serde(rename = "@modelIdentifier")]
-    model_identifier: &'static str,
-    #[serde(rename = "@needsExecutionTool")]
-    needs_execution_tool: bool,
-    #[serde(rename = "@canHandleVariableCommunicationStepSize")]
-    variable_step: bool,
-    #[serde(rename = "@canInterpolateInputs")]
-    interpolate_inputs: bool,
-    #[serde(rename = "@maxOutputDerivativeOrder")]
-    max_output_derivative_order: u32,
-    #[serde(rename = "@canRunAsynchronuously")]
-    asynchronous: bool,
-    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
-    once_per_process: bool,
-    #[serde(rename = "@canNotUseMemoryManagementFunctions")]
-    no_memory_management: bool,
-    #[serde(rename = "@canGetAndSetFMUstate")]
-    get_set_state: bool,
-    #[serde(rename = "@canSerializeFMUstate")]
-    serialize_state: bool,
-    #[serde(rename = "@providesDirectionalDerivative")]
-    directional_derivative: bool,
-}
-
-#[derive(Serialize)]
-struct UnitDefs {
+pub(crate) struct UnitDefs {
     #[serde(rename = "Unit")]
     units: Vec<UnitX>,
 }
@@ -154,7 +182,7 @@ fn is_zero(x: &f64) -> bool {
 }
 
 #[derive(Serialize)]
-struct LogCats {
+pub(crate) struct LogCats {
     #[serde(rename = "Category")]
     categories: Vec<CategoryX>,
 }
@@ -168,7 +196,7 @@ struct CategoryX {
 }
 
 #[derive(Serialize)]
-struct DefaultExperiment {
+pub(crate) struct DefaultExperiment {
     #[serde(rename = "@startTime")]
     start: f64,
     #[serde(rename = "@stopTime")]
@@ -255,17 +283,47 @@ impl UnknownList {
     }
 }
 
-#[derive(Serialize)]
-struct UnknownX {
-    #[serde(rename = "@index")]
-    index: usize,
-    #[serde(rename = "@dependencies")]
-    dependencies: String,
-    #[serde(rename = "@dependenciesKind")]
-    kinds: String,
+/// One unknown of a ModelStructure list: FMI 2.0 names it by its index in ModelVariables
+/// (`index`), FMI 3.0 by its value reference (`valueReference`).
+pub(crate) struct UnknownX {
+    pub key: &'static str,
+    pub id: usize,
+    pub dependencies: String,
+    pub kinds: String,
 }
 
-fn causality_name(c: Causality) -> &'static str {
+impl Serialize for UnknownX {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("Unknown", 3)?;
+        st.serialize_field(self.key, &self.id)?;
+        st.serialize_field("@dependencies", &self.dependencies)?;
+        st.serialize_field("@dependenciesKind", &self.kinds)?;
+        st.end()
+    }
+}
+
+impl UnknownX {
+    /// The unknown `id` (after `key`) with its dependencies, each known named by `known`.
+    pub(crate) fn new(
+        key: &'static str,
+        id: usize,
+        deps: &[(usize, DependencyKind)],
+        known: impl Fn(usize) -> usize,
+    ) -> Self {
+        let join = |f: &dyn Fn(&(usize, DependencyKind)) -> String| {
+            deps.iter().map(f).collect::<Vec<_>>().join(" ")
+        };
+        UnknownX {
+            key,
+            id,
+            dependencies: join(&|(k, _)| known(*k).to_string()),
+            kinds: join(&|(_, kind)| kind.name().to_string()),
+        }
+    }
+}
+
+pub(crate) fn causality_name(c: Causality) -> &'static str {
     match c {
         Causality::Parameter => "parameter",
         Causality::CalculatedParameter => "calculatedParameter",
@@ -275,7 +333,7 @@ fn causality_name(c: Causality) -> &'static str {
     }
 }
 
-fn variability_name(v: Variability) -> &'static str {
+pub(crate) fn variability_name(v: Variability) -> &'static str {
     match v {
         Variability::Fixed => "fixed",
         Variability::Tunable => "tunable",
@@ -284,34 +342,10 @@ fn variability_name(v: Variability) -> &'static str {
     }
 }
 
-fn initial_name(i: Initial) -> &'static str {
+pub(crate) fn initial_name(i: Initial) -> &'static str {
     match i {
         Initial::Exact => "exact",
         Initial::Calculated => "calculated",
-    }
-}
-
-/// How an unknown depends on a known (FMI 2.0 dependenciesKind), ordered by generality.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum DepKind {
-    /// c v with c a constant.
-    Constant,
-    /// p v with p depending on fixed parameters.
-    Fixed,
-    /// p v with p depending on tunable parameters.
-    Tunable,
-    /// No particular structure.
-    Dependent,
-}
-
-impl DepKind {
-    fn name(self) -> &'static str {
-        match self {
-            DepKind::Constant => "constant",
-            DepKind::Fixed => "fixed",
-            DepKind::Tunable => "tunable",
-            DepKind::Dependent => "dependent",
-        }
     }
 }
 
@@ -440,13 +474,13 @@ fn same(a: f64, b: f64) -> bool {
 }
 
 /// The 1-based index of the state whose derivative is the variable `name`, if it is one.
-fn derivative_of<M: Model>(name: &str) -> Option<usize> {
+pub(crate) fn derivative_of<M: Model>(name: &str) -> Option<usize> {
     let (state, _) = M::states().iter().find(|s| s.1 == name)?;
     Some(M::variables().iter().position(|v| v.name == *state)? + 1)
 }
 
 /// The table index of continuous state j.
-fn state_index<M: Model>(j: usize) -> usize {
+pub(crate) fn state_index<M: Model>(j: usize) -> usize {
     let name = M::states()[j].0;
     M::variables()
         .iter()
@@ -491,7 +525,7 @@ enum Known {
 }
 
 /// The Outputs' dependencies on the inputs and continuous states, with their kinds.
-fn output_dependencies<M: Model>() -> Vec<(usize, Vec<(usize, DepKind)>)> {
+pub(crate) fn output_dependencies<M: Model>() -> Vec<Unknown> {
     let vars = M::variables();
     // An output that is a state is a known itself: it depends on nothing.
     let states: Vec<usize> = (0..M::states().len()).map(state_index::<M>).collect();
@@ -505,7 +539,7 @@ fn output_dependencies<M: Model>() -> Vec<(usize, Vec<(usize, DepKind)>)> {
 }
 
 /// The Derivatives' dependencies on the inputs and continuous states, with their kinds.
-fn derivative_dependencies<M: Model>() -> Vec<(usize, Vec<(usize, DepKind)>)> {
+pub(crate) fn derivative_dependencies<M: Model>() -> Vec<Unknown> {
     let vars = M::variables();
     let derivatives: Vec<usize> = M::states()
         .iter()
@@ -518,10 +552,57 @@ fn derivative_dependencies<M: Model>() -> Vec<(usize, Vec<(usize, DepKind)>)> {
     unknown_dependencies::<M>(&derivatives)
 }
 
+/// The table indices of the event indicators, in the order of the event-indicator vector.
+pub(crate) fn event_indicator_indices<M: Model>() -> Vec<usize> {
+    M::event_indicator_variables()
+        .iter()
+        .map(|name| {
+            M::variables()
+                .iter()
+                .position(|v| v.name == *name)
+                .expect("an event indicator of the table")
+        })
+        .collect()
+}
+
+/// The event indicators' dependencies on the inputs and continuous states, with their kinds.
+pub(crate) fn event_indicator_dependencies<M: Model>() -> Vec<Unknown> {
+    unknown_dependencies::<M>(&event_indicator_indices::<M>())
+}
+
+/// `m` initialised at time 0 and in Continuous-Time Mode, its values current.
+fn continuous_time<M: Model>(mut m: M) -> M {
+    m.set_mode(Mode::Event);
+    m.exit_initialization(0.0)
+        .unwrap_or_else(|e| panic!("dependency probe refused: {e}"));
+    m.set_mode(Mode::ContinuousTime);
+    updated(m)
+}
+
+/// Which of `unknowns` depend on the time itself (FMI 3.0's independent variable, a known
+/// there), in Continuous-Time Mode with the states and inputs held.
+pub(crate) fn time_dependent<M: Model>(unknowns: &[usize]) -> Vec<bool> {
+    let vars = M::variables();
+    let mut depends = vec![false; unknowns.len()];
+    for probe in M::dependency_probes() {
+        let base = continuous_time(probe_base::<M>(&probe, |_| None));
+        for t in [0.25, 0.5, 1.0] {
+            let mut m = base.clone();
+            m.set_time(t);
+            let m = updated(m);
+            for (d, &u) in depends.iter_mut().zip(unknowns) {
+                let (a, b) = (read(&base, &vars[u]), read(&m, &vars[u]));
+                *d |= (a - b).abs() > 1e-10 * a.abs().max(b.abs());
+            }
+        }
+    }
+    depends
+}
+
 /// The dependencies of `unknowns` on the inputs and continuous states in Continuous-Time Mode
 /// (where an input is a continuous signal with the states held, the same map as an input set at
 /// a co-simulation communication point), with their kinds.
-fn unknown_dependencies<M: Model>(unknowns: &[usize]) -> Vec<(usize, Vec<(usize, DepKind)>)> {
+fn unknown_dependencies<M: Model>(unknowns: &[usize]) -> Vec<Unknown> {
     let vars = M::variables();
     let outputs = unknowns;
     let mut knowns: Vec<(usize, Known)> = (0..vars.len())
@@ -531,14 +612,7 @@ fn unknown_dependencies<M: Model>(unknowns: &[usize]) -> Vec<(usize, Vec<(usize,
     knowns.extend((0..M::states().len()).map(|j| (state_index::<M>(j), Known::State(j))));
     knowns.sort_by_key(|k| k.0);
     let inputs: Vec<usize> = knowns.iter().map(|k| k.0).collect();
-    let init = |m: M| {
-        let mut m = m;
-        m.set_mode(Mode::Event);
-        m.exit_initialization(0.0)
-            .unwrap_or_else(|e| panic!("dependency probe refused: {e}"));
-        m.set_mode(Mode::ContinuousTime);
-        updated(m)
-    };
+    let init = continuous_time::<M>;
     let sens = |base: &M, o: usize, b: usize, deltas: &[f64]| match knowns[b].1 {
         Known::Input(k) => sensitivity(base, &vars[o], &vars[k], deltas, &updated),
         Known::State(j) => state_sensitivity(base, &vars[o], j, deltas),
@@ -551,7 +625,7 @@ fn unknown_dependencies<M: Model>(unknowns: &[usize]) -> Vec<(usize, Vec<(usize,
                 .then(|| perturbed(v, read(&M::new(), v), 1.0))
         }
     };
-    let mut deps: Vec<Vec<Option<DepKind>>> = vec![vec![None; inputs.len()]; outputs.len()];
+    let mut deps: Vec<Vec<Option<DependencyKind>>> = vec![vec![None; inputs.len()]; outputs.len()];
     let mut slopes: Vec<Vec<Option<f64>>> = vec![vec![None; inputs.len()]; outputs.len()];
     let deltas = [1.0, 2.0, -1.0];
     for probe in M::dependency_probes() {
@@ -565,17 +639,17 @@ fn unknown_dependencies<M: Model>(unknowns: &[usize]) -> Vec<(usize, Vec<(usize,
                     continue;
                 }
                 let kind = if !s.linear {
-                    DepKind::Dependent
+                    DependencyKind::Dependent
                 } else if !same(s.slope, sens(&tuned, o, b, &deltas).slope) {
-                    DepKind::Tunable
+                    DependencyKind::Tunable
                 } else if !same(s.slope, sens(&fixed, o, b, &deltas).slope) {
-                    DepKind::Fixed
+                    DependencyKind::Fixed
                 } else {
-                    DepKind::Constant
+                    DependencyKind::Constant
                 };
                 // A slope that differs between structural variants depends on a fixed parameter.
                 let kind = match slopes[a][b] {
-                    Some(prev) if !same(prev, s.slope) => kind.max(DepKind::Fixed),
+                    Some(prev) if !same(prev, s.slope) => kind.max(DependencyKind::Fixed),
                     _ => kind,
                 };
                 slopes[a][b] = Some(s.slope);
@@ -600,20 +674,25 @@ fn unknown_dependencies<M: Model>(unknowns: &[usize]) -> Vec<(usize, Vec<(usize,
 }
 
 /// The InitialUnknowns' dependencies on the knowns of initialisation (inputs and parameters).
-fn initial_dependencies<M: Model>() -> Vec<(usize, Vec<(usize, DepKind)>)> {
+pub(crate) fn initial_dependencies<M: Model>() -> Vec<Unknown> {
     let vars = M::variables();
+    // Calculated outputs, calculated parameters, and the states and state derivatives that are
+    // calculated: not the other locals (the event indicators), which both versions leave out.
+    let state_or_derivative =
+        |name: &str| M::states().iter().any(|(s, d)| *s == name || *d == name);
     let unknowns: Vec<usize> = (0..vars.len())
         .filter(|&i| {
             let v = &vars[i];
             v.causality == Causality::CalculatedParameter
-                || (matches!(v.causality, Causality::Output | Causality::Local)
-                    && v.initial == Initial::Calculated)
+                || (v.initial == Initial::Calculated
+                    && (v.causality == Causality::Output
+                        || (v.causality == Causality::Local && state_or_derivative(v.name))))
         })
         .collect();
     let knowns: Vec<usize> = (0..vars.len())
         .filter(|&i| matches!(vars[i].causality, Causality::Input | Causality::Parameter))
         .collect();
-    let mut deps: Vec<Vec<Option<DepKind>>> = vec![vec![None; knowns.len()]; unknowns.len()];
+    let mut deps: Vec<Vec<Option<DependencyKind>>> = vec![vec![None; knowns.len()]; unknowns.len()];
     let deltas = [0.5, 1.0];
     for probe in M::dependency_probes() {
         let base = updated(probe_base::<M>(&probe, |_| None));
@@ -638,9 +717,9 @@ fn initial_dependencies<M: Model>() -> Vec<(usize, Vec<(usize, DepKind)>)> {
                     t.linear && same(s.slope, t.slope)
                 };
                 let kind = if constant {
-                    DepKind::Constant
+                    DependencyKind::Constant
                 } else {
-                    DepKind::Dependent
+                    DependencyKind::Dependent
                 };
                 deps[a][b] = Some(deps[a][b].map_or(kind, |d| d.max(kind)));
             }
@@ -664,9 +743,7 @@ fn initial_dependencies<M: Model>() -> Vec<(usize, Vec<(usize, DepKind)>)> {
 
 /// Gives each derived Boolean the union of the dependencies of the variables it is derived
 /// from, as "dependent".
-fn derived<M: Model>(
-    mut deps: Vec<(usize, Vec<(usize, DepKind)>)>,
-) -> Vec<(usize, Vec<(usize, DepKind)>)> {
+pub(crate) fn derived<M: Model>(mut deps: Vec<Unknown>) -> Vec<Unknown> {
     let vars = M::variables();
     let lookup = deps.clone();
     for (u, d) in deps.iter_mut() {
@@ -681,28 +758,19 @@ fn derived<M: Model>(
             .collect();
         ks.sort_unstable();
         ks.dedup();
-        *d = ks.into_iter().map(|k| (k, DepKind::Dependent)).collect();
+        *d = ks
+            .into_iter()
+            .map(|k| (k, DependencyKind::Dependent))
+            .collect();
     }
     deps
 }
 
-fn unknown_list(deps: Vec<(usize, Vec<(usize, DepKind)>)>) -> UnknownList {
+fn unknown_list(deps: Vec<Unknown>) -> UnknownList {
     UnknownList {
         unknowns: deps
             .into_iter()
-            .map(|(i, d)| UnknownX {
-                index: i + 1,
-                dependencies: d
-                    .iter()
-                    .map(|(k, _)| (k + 1).to_string())
-                    .collect::<Vec<_>>()
-                    .join(" "),
-                kinds: d
-                    .iter()
-                    .map(|(_, kind)| kind.name())
-                    .collect::<Vec<_>>()
-                    .join(" "),
-            })
+            .map(|(i, d)| UnknownX::new("@index", i + 1, &d, |k| k + 1))
             .collect(),
     }
 }
@@ -749,7 +817,6 @@ pub fn date_time_utc(epoch: i64) -> String {
 }
 
 fn description_xml<M: Model>(guid: &str, date: Option<String>) -> String {
-    let info = M::info();
     let start = M::new();
     let variables = M::variables()
         .iter()
@@ -795,11 +862,67 @@ fn description_xml<M: Model>(guid: &str, date: Option<String>) -> String {
             sv
         })
         .collect();
+    let name = M::info().model_name;
+    let mut fmd = root::<M, _, _>(
+        "2.0",
+        date,
+        Attributes::interface(
+            name,
+            &[
+                ("@needsExecutionTool", &false),
+                ("@completedIntegratorStepNotNeeded", &true),
+                ("@canBeInstantiatedOnlyOncePerProcess", &false),
+                ("@canNotUseMemoryManagementFunctions", &true),
+                ("@canGetAndSetFMUstate", &true),
+                ("@canSerializeFMUstate", &true),
+                ("@providesDirectionalDerivative", &true),
+            ],
+        ),
+        Attributes::interface(
+            name,
+            &[
+                ("@needsExecutionTool", &false),
+                ("@canHandleVariableCommunicationStepSize", &true),
+                ("@canInterpolateInputs", &true),
+                ("@maxOutputDerivativeOrder", &1),
+                ("@canRunAsynchronuously", &false),
+                ("@canBeInstantiatedOnlyOncePerProcess", &false),
+                ("@canNotUseMemoryManagementFunctions", &true),
+                ("@canGetAndSetFMUstate", &true),
+                ("@canSerializeFMUstate", &true),
+                ("@providesDirectionalDerivative", &true),
+            ],
+        ),
+        ModelVariables { variables },
+        ModelStructure {
+            outputs: unknown_list(derived::<M>(output_dependencies::<M>())),
+            derivatives: unknown_list(derivative_dependencies::<M>()),
+            initial_unknowns: unknown_list(derived::<M>(initial_dependencies::<M>())),
+        },
+    );
+    fmd.guid = Some(guid.to_string());
+    fmd.event_indicators = Some(M::event_indicator_count());
+    to_xml(&fmd)
+}
+
+/// The root element with what both versions share (model facts, units, log categories,
+/// default experiment); the caller sets its identifier (GUID or instantiation token) and what
+/// else is its version's own.
+pub(crate) fn root<M: Model, V, S>(
+    fmi_version: &'static str,
+    date: Option<String>,
+    model_exchange: Attributes,
+    co_simulation: Attributes,
+    variables: V,
+    structure: S,
+) -> Fmd<V, S> {
+    let info = M::info();
     let nz = |x: i32| (x != 0).then_some(x);
-    let fmd = Fmd {
-        fmi_version: "2.0",
+    Fmd {
+        fmi_version,
         model_name: info.model_name,
-        guid: guid.to_string(),
+        guid: None,
+        token: None,
         description: info.description,
         author: info.author,
         version: info.version,
@@ -812,30 +935,9 @@ fn description_xml<M: Model>(guid: &str, date: Option<String>) -> String {
         ),
         generation_date_and_time: date,
         naming: "flat",
-        event_indicators: M::event_indicator_count(),
-        model_exchange: MeX {
-            model_identifier: info.model_name,
-            needs_execution_tool: false,
-            completed_step_not_needed: true,
-            once_per_process: false,
-            no_memory_management: true,
-            get_set_state: true,
-            serialize_state: true,
-            directional_derivative: true,
-        },
-        co_simulation: CoSim {
-            model_identifier: info.model_name,
-            needs_execution_tool: false,
-            variable_step: true,
-            interpolate_inputs: true,
-            max_output_derivative_order: 1,
-            asynchronous: false,
-            once_per_process: false,
-            no_memory_management: true,
-            get_set_state: true,
-            serialize_state: true,
-            directional_derivative: true,
-        },
+        event_indicators: None,
+        model_exchange,
+        co_simulation,
         units: UnitDefs {
             units: info
                 .units
@@ -864,6 +966,7 @@ fn description_xml<M: Model>(guid: &str, date: Option<String>) -> String {
                 })
                 .collect(),
         },
+        type_definitions: None,
         log_categories: LogCats {
             categories: LOG_CATEGORIES
                 .iter()
@@ -875,13 +978,13 @@ fn description_xml<M: Model>(guid: &str, date: Option<String>) -> String {
             stop: info.default_experiment.1,
             step: info.default_experiment.2,
         },
-        variables: ModelVariables { variables },
-        structure: ModelStructure {
-            outputs: unknown_list(derived::<M>(output_dependencies::<M>())),
-            derivatives: unknown_list(derivative_dependencies::<M>()),
-            initial_unknowns: unknown_list(derived::<M>(initial_dependencies::<M>())),
-        },
-    };
+        variables,
+        structure,
+    }
+}
+
+/// The XML text of a description, indented by two spaces.
+pub(crate) fn to_xml(fmd: &impl Serialize) -> String {
     let mut xml = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let mut ser = quick_xml::se::Serializer::new(&mut xml);
     ser.indent(' ', 2);
@@ -898,11 +1001,20 @@ pub fn cached_guid<M: Model>(
     cell: &'static std::sync::OnceLock<[u8; 38]>,
     embedded: Option<&'static str>,
 ) -> &'static str {
+    cached_hash(cell, embedded, guid::<M>)
+}
+
+/// [`cached_guid`] for any identifier of the GUID's format, computed by `compute`.
+pub(crate) fn cached_hash(
+    cell: &'static std::sync::OnceLock<[u8; 38]>,
+    embedded: Option<&'static str>,
+    compute: fn() -> String,
+) -> &'static str {
     if let Some(g) = embedded {
         return g;
     }
     let bytes = cell.get_or_init(|| {
-        guid::<M>()
+        compute()
             .as_bytes()
             .try_into()
             .expect("a GUID has 38 characters")
@@ -910,9 +1022,11 @@ pub fn cached_guid<M: Model>(
     std::str::from_utf8(bytes).expect("ASCII")
 }
 
-/// The GUID: a hash of the description written with a placeholder in its place.
-pub fn guid<M: Model>() -> String {
-    let content = model_description_with_guid::<M>("{00000000-0000-0000-0000-000000000000}");
+/// The placeholder a description is hashed with in place of its own identifier.
+pub(crate) const PLACEHOLDER: &str = "{00000000-0000-0000-0000-000000000000}";
+
+/// A hash of `content` in the GUID's format, `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`.
+pub(crate) fn content_hash(content: &str) -> String {
     let a = fnv1a64(content.as_bytes());
     let b = fnv1a64(format!("{content}#").as_bytes());
     format!(
@@ -923,6 +1037,11 @@ pub fn guid<M: Model>() -> String {
         b >> 48,
         b & 0xffff_ffff_ffff
     )
+}
+
+/// The GUID: a hash of the description written with a placeholder in its place.
+pub fn guid<M: Model>() -> String {
+    content_hash(&model_description_with_guid::<M>(PLACEHOLDER))
 }
 
 /// modelDescription.xml.

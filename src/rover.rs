@@ -183,6 +183,12 @@ impl RoverFmu {
         self.rover.as_ref().map_or(0.0, |r| r.me_derivatives()[i])
     }
 
+    /// Model exchange: event indicator i, the switching function the contact law watches (N);
+    /// 1 (no event) before the rover is built.
+    fn event_indicator(&self, i: usize) -> f64 {
+        self.rover.as_ref().map_or(1.0, |r| r.event_indicators()[i])
+    }
+
     fn modal_f(&self, i: usize) -> f64 {
         self.rover.as_ref().map_or(0.0, |r| r.modal().f[i])
     }
@@ -547,7 +553,19 @@ const ZD0: usize = OUT0 + 19 + 6 + 4;
 const N_ZD: usize = 4;
 /// Table index of the first model-exchange state and derivative variable.
 const ME0: usize = ZD0 + N_ZD;
-const N_VARS: usize = ME0 + 4 + NX;
+/// Table index of the first event indicator (model exchange's switching functions).
+const EV0: usize = ME0 + 4 + NX;
+const N_VARS: usize = EV0 + crate::model::exchange::NZ;
+
+/// The event indicators' variables, in the order of the event-indicator vector.
+static EVENT_INDICATORS: [&str; crate::model::exchange::NZ] = [
+    VARS[EV0].name,
+    VARS[EV0 + 1].name,
+    VARS[EV0 + 2].name,
+    VARS[EV0 + 3].name,
+    VARS[EV0 + 4].name,
+    VARS[EV0 + 5].name,
+];
 
 static VARS: [Variable<RoverFmu>; N_VARS] = [
     param!(0, "m_r", Fixed, "kg", Some("slug"), m_r, "Sprung (rolling) mass"),
@@ -637,6 +655,12 @@ static VARS: [Variable<RoverFmu>; N_VARS] = [
     local!(73, "der(s_theta_x_dot)", "rad/s2", me_derivative, 4, "Rate of the state s_theta_x_dot"),
     local!(74, "der(s_theta_z_dot)", "rad/s2", me_derivative, 5, "Rate of the state s_theta_z_dot"),
     local!(75, "der(s_y_a)", "m/s", me_derivative, 6, "Rate of the state s_y_a"),
+    local!(76, "switch_spring_rl", "N", event_indicator, 0, "Event indicator (unilateral contact): the rear-left wheel's spring load, its static share less its spring rate times its compression from static; the wheel is on the ground while this and switch_load_rl are both positive (constant 1 when bilateral)"),
+    local!(77, "switch_load_rl", "N", event_indicator, 1, "Event indicator (unilateral contact): the rear-left wheel's total load, spring and damper; the wheel is on the ground while this and switch_spring_rl are both positive (constant 1 when bilateral)"),
+    local!(78, "switch_spring_rr", "N", event_indicator, 2, "Event indicator (unilateral contact): the rear-right wheel's spring load, its static share less its spring rate times its compression from static; the wheel is on the ground while this and switch_load_rr are both positive (constant 1 when bilateral)"),
+    local!(79, "switch_load_rr", "N", event_indicator, 3, "Event indicator (unilateral contact): the rear-right wheel's total load, spring and damper; the wheel is on the ground while this and switch_spring_rr are both positive (constant 1 when bilateral)"),
+    local!(80, "switch_spring_f", "N", event_indicator, 4, "Event indicator (unilateral contact): the front pair's spring load (both front wheels, through the axle pin), its static share less its spring rate times its compression from static; the pair is on the ground while this and switch_load_f are both positive (constant 1 when bilateral)"),
+    local!(81, "switch_load_f", "N", event_indicator, 5, "Event indicator (unilateral contact): the front pair's total load, spring and damper; the pair is on the ground while this and switch_spring_f are both positive (constant 1 when bilateral)"),
 ];
 
 /// The wheel input whose slope the ground rate at table index `var` is, if it is one.
@@ -718,12 +742,28 @@ impl Model for RoverFmu {
         crate::description::cached_guid::<Self>(&GUID, option_env!("MARSROVER_GUID"))
     }
 
+    fn instantiation_token() -> &'static str {
+        static TOKEN: OnceLock<[u8; 38]> = OnceLock::new();
+        crate::description::fmi3::cached_token::<Self>(&TOKEN, option_env!("MARSROVER_TOKEN"))
+    }
+
+    fn dependencies() -> &'static crate::description::Dependencies {
+        static DEPENDENCIES: OnceLock<crate::description::Dependencies> = OnceLock::new();
+        crate::description::Dependencies::cached::<Self>(
+            &DEPENDENCIES,
+            option_env!("MARSROVER_DEPENDENCIES"),
+        )
+    }
+
     fn dependency_probes() -> Vec<Vec<(&'static str, f64)>> {
         vec![
             vec![],
             vec![("coupling", 2.0)],
             vec![("front_mount", 2.0)],
             vec![("coupling", 2.0), ("front_mount", 2.0)],
+            // Unilateral contact: the event indicators are its switching functions.
+            vec![("contact", 2.0)],
+            vec![("contact", 2.0), ("front_mount", 2.0)],
         ]
     }
 
@@ -866,6 +906,10 @@ impl Model for RoverFmu {
 
     fn event_indicator_count() -> usize {
         crate::model::exchange::NZ
+    }
+
+    fn event_indicator_variables() -> &'static [&'static str] {
+        &EVENT_INDICATORS
     }
 
     fn set_mode(&mut self, mode: Mode) {

@@ -730,6 +730,19 @@ impl Model for TerrainFmu {
         crate::description::cached_guid::<Self>(&GUID, option_env!("TERRAIN_GUID"))
     }
 
+    fn instantiation_token() -> &'static str {
+        static TOKEN: OnceLock<[u8; 38]> = OnceLock::new();
+        crate::description::fmi3::cached_token::<Self>(&TOKEN, option_env!("TERRAIN_TOKEN"))
+    }
+
+    fn dependencies() -> &'static crate::description::Dependencies {
+        static DEPENDENCIES: OnceLock<crate::description::Dependencies> = OnceLock::new();
+        crate::description::Dependencies::cached::<Self>(
+            &DEPENDENCIES,
+            option_env!("TERRAIN_DEPENDENCIES"),
+        )
+    }
+
     fn dependency_probes() -> Vec<Vec<(&'static str, f64)>> {
         // Each profile, with both axles on the feature, so that nothing hides behind a zero.
         (1..=5)
@@ -823,6 +836,10 @@ impl Model for TerrainFmu {
 
     fn event_indicator_count() -> usize {
         0
+    }
+
+    fn event_indicator_variables() -> &'static [&'static str] {
+        &[]
     }
 
     fn set_mode(&mut self, mode: Mode) {

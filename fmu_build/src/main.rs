@@ -1,8 +1,8 @@
 //! Builds MarsRover.fmu and Terrain.fmu: compiles each FMU's shared library in release mode, writes
 //! modelDescription.xml and documentation/index.html from the variable table (and the checked-in
-//! copies: modelDescription/ and docs/variables.md), checks that the
-//! library accepts the description's GUID, and zips the archive deterministically (the same
-//! sources give the same bytes).
+//! copies: modelDescription/, with the FMI 3.0 descriptions in modelDescription/fmi3/, and
+//! docs/variables.md), checks that the library accepts the description's GUID, and zips the
+//! archive deterministically (the same sources give the same bytes).
 //!
 //! The libraries are linked by zig against glibc 2.17 (target `x86_64-unknown-linux-gnu.2.17`,
 //! through cargo-zigbuild), so they load on every x86_64 Linux with glibc 2.17 or later. Both
@@ -16,7 +16,7 @@
 //! ```text
 //! cargo run --release -p fmu_build              # build target/fmu/MarsRover.fmu
 //! cargo run --release -p fmu_build -- --demo    # ... and run the thesis experiment through it
-//! cargo run --release -p fmu_build -- --check   # fail if modelDescription/ or docs/variables.md is stale
+//! cargo run --release -p fmu_build -- --check   # fail if modelDescription/ (FMI 2.0 and fmi3/) or docs/variables.md is stale
 //! ```
 
 #[path = "../../tests/common/host.rs"]
@@ -52,12 +52,26 @@ fn run() -> Result<(), String> {
     let rover_xml = root.join("modelDescription/modelDescription.xml");
     let terrain_xml = root.join("modelDescription/Terrain/modelDescription.xml");
     let variables_md = root.join("docs/variables.md");
+    // The FMI 3.0 descriptions (checked in, undated), from the same tables.
+    let fmi3_xml = [
+        (
+            root.join("modelDescription/fmi3/modelDescription.xml"),
+            description::fmi3::model_description::<RoverFmu> as fn() -> String,
+        ),
+        (
+            root.join("modelDescription/fmi3/Terrain/modelDescription.xml"),
+            description::fmi3::model_description::<TerrainFmu>,
+        ),
+    ];
     if args.iter().any(|a| a == "--check") {
         check(&rover_xml, &description::model_description::<RoverFmu>())?;
         check(
             &terrain_xml,
             &description::model_description::<TerrainFmu>(),
         )?;
+        for (path, xml) in &fmi3_xml {
+            check(path, &xml())?;
+        }
         return check(&variables_md, &description::variables_markdown());
     }
     let cargo = !args.iter().any(|a| a == "--no-cargo");
@@ -84,6 +98,10 @@ fn run() -> Result<(), String> {
     package::<TerrainFmu>(&target, &terrain_lib, &terrain_xml, epoch)?;
     write(&variables_md, description::variables_markdown().as_bytes())?;
     println!("wrote {}", variables_md.display());
+    for (path, xml) in &fmi3_xml {
+        write(path, xml().as_bytes())?;
+        println!("wrote {}", path.display());
+    }
     if args.iter().any(|a| a == "--demo") {
         thesis::demo(&rover_dir)?;
     }

@@ -38,6 +38,12 @@ pub trait Model: Clone + Send + Sized + 'static {
     fn parameter_rules() -> Vec<(&'static str, String)>;
     /// The GUID of the model description (derived from its content, computed once).
     fn guid() -> &'static str;
+    /// The instantiationToken of the FMI 3.0 description (derived from its content, like the
+    /// GUID, computed once).
+    fn instantiation_token() -> &'static str;
+    /// The measured dependencies of the FMI 3.0 ModelStructure's unknowns, by value reference
+    /// (fmi3GetVariableDependencies), computed once.
+    fn dependencies() -> &'static crate::description::Dependencies;
     /// Start-value assignments (by variable name) that cover the model's structural variants,
     /// for the dependency analysis of the description; the first is usually empty (defaults).
     fn dependency_probes() -> Vec<Vec<(&'static str, f64)>>;
@@ -73,6 +79,9 @@ pub trait Model: Clone + Send + Sized + 'static {
     fn states() -> &'static [(&'static str, &'static str)];
     /// Model exchange: the number of event indicators (the same for every variant).
     fn event_indicator_count() -> usize;
+    /// The table's variables (names) that are the event indicators, in the order of
+    /// [`Model::event_indicators`] (FMI 3.0 lists them in its ModelStructure).
+    fn event_indicator_variables() -> &'static [&'static str];
     /// Tells the model the interface and mode it is in (see [`Mode`]).
     fn set_mode(&mut self, mode: Mode);
     /// Model exchange: the time of what is read next (time-varying models; the layer has
