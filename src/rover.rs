@@ -1084,6 +1084,8 @@ mod tests {
         assert_eq!(VARS[OUT0].name, "y");
         assert_eq!(VARS[OUT0 + 9].name, "y_a");
         assert_eq!(VARS[OUT0 + 17].name, "N_fr");
+        assert_eq!(VARS[EV0].name, "switch_spring_rl");
+        assert_eq!(VARS[N_VARS - 1].name, "switch_load_f");
         for i in 0..N_ZD {
             // zdot_rl..zdot_fr beside z_rl..z_fr, same unit over time.
             assert_eq!(
@@ -1099,6 +1101,46 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), VARS.len());
+    }
+
+    #[test]
+    fn event_indicator_variables_read_the_switching_functions() {
+        assert_eq!(EVENT_INDICATORS.len(), RoverFmu::event_indicator_count());
+        for contact in [Contact::Bilateral, Contact::Unilateral] {
+            let mut m = RoverFmu::new();
+            m.params.contact = contact;
+            // Displaced and at rest (every wheel still on the ground): no damper force, so each
+            // support's spring load and total load are its wheel loads, which the outputs
+            // compute apart.
+            set(&mut m, "y_0", 0.002);
+            set(&mut m, "theta_z_0", 0.001);
+            m.exit_initialization(0.0).unwrap();
+            let mut z = [0.0; crate::model::exchange::NZ];
+            m.event_indicators(&mut z).unwrap();
+            for (name, want) in EVENT_INDICATORS.iter().zip(z) {
+                assert_eq!(get(&mut m, name).to_bits(), want.to_bits(), "{name}");
+            }
+            assert!(m.out.contact.iter().all(|&c| c));
+            let loads = [
+                get(&mut m, "N_rl"),
+                get(&mut m, "N_rr"),
+                get(&mut m, "N_fl") + get(&mut m, "N_fr"),
+            ];
+            for (s, load) in loads.into_iter().enumerate() {
+                for k in 0..2 {
+                    let want = if contact == Contact::Bilateral {
+                        1.0
+                    } else {
+                        load
+                    };
+                    let g = z[2 * s + k];
+                    assert!(
+                        (g - want).abs() <= 1e-9 * want.abs(),
+                        "{contact:?} {s} {k}: {g} {want}"
+                    );
+                }
+            }
+        }
     }
 
     /// Sets a Real through its table row, as fmi2SetReal does.
