@@ -1,9 +1,12 @@
-//! The checked-in modelDescription.xml is the one the variable table generates, and the
-//! description is well formed in the ways the standard's schema and tools rely on.
+//! The checked-in modelDescription.xml (FMI 2.0 and FMI 3.0) is the one the variable table
+//! generates, and the descriptions are well formed in the ways the standards' schemas and tools
+//! rely on.
 
-use mars_rover::description::{documentation_html, model_description};
+use mars_rover::description::{documentation_html, fmi3, model_description};
 use mars_rover::fmi2::Model;
 use mars_rover::rover::RoverFmu;
+use mars_rover::terrain::TerrainFmu;
+use mars_rover::variables::{Access, Causality};
 
 #[test]
 fn checked_in_model_description_is_current() {
@@ -147,4 +150,228 @@ fn the_dated_description_differs_only_by_its_date() {
         model_description_dated::<RoverFmu>(None),
         model_description::<RoverFmu>()
     );
+}
+
+/// The checked-in FMI 3.0 description of M at `rel` is the one the table generates.
+fn fmi3_checked_in_is_current<M: Model>(rel: &str) {
+    let path = format!("{}/{rel}", env!("CARGO_MANIFEST_DIR"));
+    let checked_in = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    assert!(
+        checked_in == fmi3::model_description::<M>(),
+        "{rel} is stale: run `cargo run --release -p fmu_build`"
+    );
+}
+
+#[test]
+fn checked_in_fmi3_descriptions_are_current() {
+    fmi3_checked_in_is_current::<RoverFmu>("modelDescription/fmi3/modelDescription.xml");
+    fmi3_checked_in_is_current::<TerrainFmu>("modelDescription/fmi3/Terrain/modelDescription.xml");
+}
+
+/// The element of the variable `name` in an FMI 3.0 description.
+fn element<'a>(xml: &'a str, name: &str) -> &'a str {
+    let at = xml
+        .find(&format!(" name=\"{name}\" "))
+        .unwrap_or_else(|| panic!("{name} is not declared"));
+    let start = xml[..at].rfind('<').unwrap();
+    &xml[start..at + xml[at..].find("/>").unwrap()]
+}
+
+/// Every variable of the table is declared with its FMI 3.0 type, value reference, unit and
+/// start value; every switch's type declares its items; the independent variable is one more.
+fn every_variable_has_its_fmi3_type<M: Model>() {
+    let xml = fmi3::model_description::<M>();
+    let m = M::new();
+    for v in M::variables() {
+        let e = element(&xml, v.name);
+        let (tag, start) = match v.access {
+            Access::Real(g, _) => ("Float64", g(&m).to_string()),
+            Access::Integer(g, _) => ("Int32", g(&m).to_string()),
+            Access::Boolean(g, _) => ("Boolean", g(&m).to_string()),
+            Access::Enumeration(ty, g, _) => {
+                assert!(e.contains(&format!(" declaredType=\"{}\"", ty.name)), "{e}");
+                let at = xml
+                    .find(&format!("<EnumerationType name=\"{}\">", ty.name))
+                    .unwrap_or_else(|| panic!("no EnumerationType {}", ty.name));
+                let decl = &xml[at..at + xml[at..].find("</EnumerationType>").unwrap()];
+                assert_eq!(
+                    decl.matches("<Item ").count(),
+                    ty.items.len(),
+                    "{}",
+                    ty.name
+                );
+                for i in ty.items {
+                    let item = format!("<Item name=\"{}\" value=\"{}\"", i.name, i.value);
+                    assert!(decl.contains(&item), "{}: {item}", ty.name);
+                }
+                ("Enumeration", g(&m).to_string())
+            }
+        };
+        assert!(e.starts_with(&format!("<{tag} name=\"{}\"", v.name)), "{e}");
+        assert!(e.contains(&format!(" valueReference=\"{}\"", v.vr)), "{e}");
+        match v.unit {
+            Some(u) => assert!(e.contains(&format!(" unit=\"{u}\"")), "{e}"),
+            None => assert!(!e.contains(" unit="), "{e}"),
+        }
+        assert_eq!(
+            e.contains(&format!(" start=\"{start}\"")),
+            v.has_start(),
+            "{e}"
+        );
+        assert!(e.contains(" initial="), "{e}");
+    }
+    let time = element(&xml, "time");
+    let vr = fmi3::time_value_reference::<M>();
+    assert!(time.starts_with(&format!(
+        "<Float64 name=\"time\" valueReference=\"{vr}\" description=\"Simulation time\" \
+         causality=\"independent\" variability=\"continuous\""
+    )));
+    assert!(!time.contains("initial") && !time.contains("start"));
+    assert_eq!(xml.matches("causality=\"independent\"").count(), 1);
+    assert_eq!(
+        xml.matches("<Float64 ").count()
+            + xml.matches("<Int32 ").count()
+            + xml.matches("<Boolean ").count()
+            + xml.matches("<Enumeration ").count(),
+        M::variables().len() + 1
+    );
+}
+
+#[test]
+fn every_table_variable_has_its_fmi3_type() {
+    every_variable_has_its_fmi3_type::<RoverFmu>();
+    every_variable_has_its_fmi3_type::<TerrainFmu>();
+}
+
+#[test]
+fn the_token_is_not_the_guid_and_follows_the_content() {
+    for (token, guid, xml, xml2) in [
+        (
+            fmi3::token::<RoverFmu>(),
+            RoverFmu::guid(),
+            fmi3::model_description::<RoverFmu>(),
+            model_description::<RoverFmu>(),
+        ),
+        (
+            fmi3::token::<TerrainFmu>(),
+            TerrainFmu::guid(),
+            fmi3::model_description::<TerrainFmu>(),
+            model_description::<TerrainFmu>(),
+        ),
+    ] {
+        assert_ne!(token, guid);
+        // The GUID's format: {8-4-4-4-12 hex digits}.
+        let groups: Vec<usize> = token
+            .trim_matches(['{', '}'])
+            .split('-')
+            .map(|g| {
+                assert!(g.chars().all(|c| c.is_ascii_hexdigit()), "{token}");
+                g.len()
+            })
+            .collect();
+        assert_eq!(groups, [8, 4, 4, 4, 12], "{token}");
+        assert!(xml.contains(&format!(" instantiationToken=\"{token}\" ")));
+        assert!(!xml.contains(" guid=") && !xml2.contains(&token));
+    }
+    assert_eq!(fmi3::token::<RoverFmu>(), RoverFmu::instantiation_token());
+    assert_eq!(
+        fmi3::token::<TerrainFmu>(),
+        TerrainFmu::instantiation_token()
+    );
+    // Other content, another token.
+    assert_ne!(fmi3::token::<RoverFmu>(), fmi3::token::<TerrainFmu>());
+}
+
+#[test]
+fn the_dated_fmi3_description_differs_only_by_its_date() {
+    let plain = fmi3::model_description::<TerrainFmu>();
+    let dated = fmi3::model_description_dated::<TerrainFmu>(Some(1_234_567_890));
+    let attr = " generationDateAndTime=\"2009-02-13T23:31:30Z\"";
+    assert_eq!(dated.matches(attr).count(), 1);
+    assert_eq!(dated.replacen(attr, "", 1), plain);
+    assert_eq!(fmi3::model_description_dated::<TerrainFmu>(None), plain);
+}
+
+/// The value references the ModelStructure's elements `tag` list, in order.
+fn structure_list(xml: &str, tag: &str) -> Vec<u32> {
+    xml.split(&format!("<{tag} valueReference=\""))
+        .skip(1)
+        .map(|e| e[..e.find('"').unwrap()].parse().unwrap())
+        .collect()
+}
+
+/// Output lists exactly the outputs in table order; ContinuousStateDerivative the state
+/// derivatives in state-vector order, each the derivative of its state; EventIndicator the
+/// event indicators in the order of the event-indicator vector.
+fn structure_lists_exactly<M: Model>() {
+    let xml = fmi3::model_description::<M>();
+    let vars = M::variables();
+    let vr = |name: &str| vars.iter().find(|v| v.name == name).unwrap().vr;
+    let outputs: Vec<u32> = vars
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .map(|v| v.vr)
+        .collect();
+    assert_eq!(structure_list(&xml, "Output"), outputs);
+    let derivatives: Vec<u32> = M::states().iter().map(|(_, d)| vr(d)).collect();
+    assert_eq!(
+        structure_list(&xml, "ContinuousStateDerivative"),
+        derivatives
+    );
+    for (state, derivative) in M::states() {
+        let e = element(&xml, derivative);
+        assert!(e.contains(&format!(" derivative=\"{}\"", vr(state))), "{e}");
+    }
+    let indicators: Vec<u32> = M::event_indicator_variables()
+        .iter()
+        .map(|n| vr(n))
+        .collect();
+    assert_eq!(indicators.len(), M::event_indicator_count());
+    assert_eq!(structure_list(&xml, "EventIndicator"), indicators);
+    // Event indicators are never InitialUnknowns.
+    for i in indicators {
+        assert!(!structure_list(&xml, "InitialUnknown").contains(&i));
+    }
+}
+
+#[test]
+fn fmi3_structure_lists_exactly_the_outputs_derivatives_and_event_indicators() {
+    structure_lists_exactly::<RoverFmu>();
+    structure_lists_exactly::<TerrainFmu>();
+    assert_eq!(RoverFmu::event_indicator_variables().len(), 6);
+}
+
+#[test]
+fn fmi3_capabilities_follow_the_design() {
+    let flags = |xml: &str, element: &str| -> String {
+        let at = xml.find(&format!("<{element} ")).unwrap();
+        xml[at..at + xml[at..].find('>').unwrap()].to_string()
+    };
+    for (xml, early) in [
+        (fmi3::model_description::<RoverFmu>(), "true"),
+        (fmi3::model_description::<TerrainFmu>(), "false"),
+    ] {
+        let cs = flags(&xml, "CoSimulation");
+        let me = flags(&xml, "ModelExchange");
+        for f in [
+            "canGetAndSetFMUState=\"true\"",
+            "canSerializeFMUState=\"true\"",
+            "providesDirectionalDerivatives=\"true\"",
+            "providesAdjointDerivatives=\"true\"",
+        ] {
+            assert!(cs.contains(f) && me.contains(f), "{f}");
+        }
+        for f in [
+            "canHandleVariableCommunicationStepSize=\"true\"",
+            "maxOutputDerivativeOrder=\"1\"",
+            "hasEventMode=\"true\"",
+            "providesIntermediateUpdate=\"false\"",
+            "canReturnEarlyAfterIntermediateUpdate=\"false\"",
+        ] {
+            assert!(cs.contains(f), "{f}");
+        }
+        assert!(cs.contains(&format!("mightReturnEarlyFromDoStep=\"{early}\"")));
+        assert!(me.contains("needsCompletedIntegratorStep=\"false\""));
+        assert!(xml.contains("fmiVersion=\"3.0\""));
+    }
 }
