@@ -737,11 +737,6 @@ impl Model for RoverFmu {
         &VARS
     }
 
-    fn instantiation_token() -> &'static str {
-        static TOKEN: OnceLock<[u8; 38]> = OnceLock::new();
-        crate::description::cached_guid::<Self>(&TOKEN, option_env!("MARSROVER_TOKEN"))
-    }
-
     fn guid() -> &'static str {
         static GUID: OnceLock<[u8; 38]> = OnceLock::new();
         crate::description::cached_guid::<Self>(&GUID, option_env!("MARSROVER_GUID"))

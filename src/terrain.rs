@@ -725,11 +725,6 @@ impl Model for TerrainFmu {
         &VARS
     }
 
-    fn instantiation_token() -> &'static str {
-        static TOKEN: OnceLock<[u8; 38]> = OnceLock::new();
-        crate::description::cached_guid::<Self>(&TOKEN, option_env!("TERRAIN_TOKEN"))
-    }
-
     fn guid() -> &'static str {
         static GUID: OnceLock<[u8; 38]> = OnceLock::new();
         crate::description::cached_guid::<Self>(&GUID, option_env!("TERRAIN_GUID"))

@@ -63,8 +63,6 @@ pub trait Model: Clone + Send + Sized + 'static {
     fn do_step_until_event(&mut self, current_time: f64, h: f64) -> Result<f64, String> {
         self.do_step(current_time, h).map(|()| h)
     }
-    /// The FMI 3.0 instantiation token (a hash of the FMI 3.0 description, computed once).
-    fn instantiation_token() -> &'static str;
     /// A warning the last successful step raised, for the logger (the step still succeeds).
     fn take_warning(&mut self) -> Option<String> {
         None

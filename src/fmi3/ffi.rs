@@ -332,7 +332,7 @@ pub unsafe fn get_number_of_variable_dependencies<M: Model>(
     const F: &str = "fmi3GetNumberOfVariableDependencies";
     call!(M, c, "fmi3GetNumberOfVariableDependencies", |h| {
         h.inst.any_variable(F, vr)?;
-        let deps = deps_shim::<M>(vr);
+        let deps = M::dependencies().of(vr).unwrap_or(&[]);
         // SAFETY: checked for NULL; the importer's variable.
         let n = unsafe { n.as_mut() }.ok_or_else(|| error(format!("{F}: nDependencies is NULL")))?;
         *n = deps.len();
@@ -353,7 +353,7 @@ pub unsafe fn get_variable_dependencies<M: Model>(
     const F: &str = "fmi3GetVariableDependencies";
     call!(M, c, "fmi3GetVariableDependencies", |h| {
         h.inst.any_variable(F, dependent)?;
-        let deps = deps_shim::<M>(dependent);
+        let deps = M::dependencies().of(dependent).unwrap_or(&[]);
         if n != deps.len() {
             return Err(error(format!(
                 "{F}: nDependencies = {n}, but value reference {dependent} has {} (fmi3GetNumberOfVariableDependencies)",
@@ -368,7 +368,7 @@ pub unsafe fn get_variable_dependencies<M: Model>(
             e[j] = 0;
             iv[j] = vr;
             ei[j] = 0;
-            k[j] = kind;
+            k[j] = kind.code() as c_int;
         }
         Ok(())
     })
@@ -1088,7 +1088,3 @@ macro_rules! fmi3_accessors {
     };
 }
 
-// TEMPORARY until the dependency table lands.
-fn deps_shim<M: Model>(_vr: u32) -> &'static [(u32, c_int)] {
-    &[]
-}
