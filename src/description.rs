@@ -997,6 +997,9 @@ pub(crate) fn to_xml(fmd: &impl Serialize) -> String {
 /// shipped library carries no description generator: with a constant `embedded` the rest is
 /// dead code), or else computed once from the description. Kept in a fixed array, so no heap
 /// block is left behind when a host unloads the library.
+// Always inlined, as are the functions below: with `embedded` a constant the computing branch
+// is dead code and the shipped library carries no description generator.
+#[inline(always)]
 pub fn cached_guid<M: Model>(
     cell: &'static std::sync::OnceLock<[u8; 38]>,
     embedded: Option<&'static str>,
@@ -1005,6 +1008,7 @@ pub fn cached_guid<M: Model>(
 }
 
 /// [`cached_guid`] for any identifier of the GUID's format, computed by `compute`.
+#[inline(always)]
 pub(crate) fn cached_hash(
     cell: &'static std::sync::OnceLock<[u8; 38]>,
     embedded: Option<&'static str>,

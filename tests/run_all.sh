@@ -34,14 +34,17 @@ step "Release build: library, FMU, examples"
 cargo build --release --workspace --examples
 cargo run --release -p fmu_build
 fmu=target/fmu/MarsRover.fmu
-sum1=$(sha256sum "$fmu" | cut -d' ' -f1)
+archives=(target/fmu/MarsRover.fmu target/fmu/Terrain.fmu target/fmu/MarsRover-fmi3.fmu target/fmu/Terrain-fmi3.fmu)
+sum1=$(sha256sum "${archives[@]}")
 cargo run --release -q -p fmu_build -- --no-cargo > /dev/null
-sum2=$(sha256sum "$fmu" | cut -d' ' -f1)
+sum2=$(sha256sum "${archives[@]}")
 if [ "$sum1" != "$sum2" ]; then
-  echo "rebuilding the FMU changed its bytes ($sum1 -> $sum2)" >&2
+  echo "rebuilding the FMUs changed their bytes:" >&2
+  diff <(echo "$sum1") <(echo "$sum2") >&2
   exit 1
 fi
-echo "rebuilt FMU is byte-identical: sha256 $sum1"
+echo "rebuilt FMUs are byte-identical (sha256):"
+echo "$sum1"
 if ! git diff --quiet -- modelDescription/ docs/variables.md 2>/dev/null; then
   echo "modelDescription/ or docs/variables.md changed when rebuilt: commit the generated files" >&2
   git --no-pager diff --stat -- modelDescription/ docs/variables.md >&2
@@ -50,7 +53,8 @@ fi
 # The packed descriptions are the checked-in ones dated with the HEAD commit's time.
 if [ -z "${SOURCE_DATE_EPOCH:-}" ] && git rev-parse -q --verify HEAD > /dev/null 2>&1; then
   want=$(date -u -d "@$(git log -1 --format=%ct)" +%Y-%m-%dT%H:%M:%SZ)
-  for m in MarsRover:modelDescription Terrain:modelDescription/Terrain; do
+  for m in MarsRover:modelDescription Terrain:modelDescription/Terrain \
+      MarsRover-fmi3:modelDescription/fmi3 Terrain-fmi3:modelDescription/fmi3/Terrain; do
     packed=target/fmu/${m%%:*}/modelDescription.xml
     if ! diff <(sed "s/ generationDateAndTime=\"$want\"//" "$packed") "${m#*:}/modelDescription.xml" > /dev/null; then
       echo "$packed is not ${m#*:}/modelDescription.xml dated $want" >&2
@@ -61,16 +65,20 @@ if [ -z "${SOURCE_DATE_EPOCH:-}" ] && git rev-parse -q --verify HEAD > /dev/null
 fi
 
 step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries only)"
-shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so)
+shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so
+  target/fmu/MarsRover-fmi3/binaries/x86_64-linux/MarsRover.so target/fmu/Terrain-fmi3/binaries/x86_64-linux/Terrain.so)
 bash tests/portability/audit_libs.sh "${shipped[@]}"
 # The size guard, zipped: 330,000 bytes. The goal is 300,000; with model exchange, the ground
-# rates and the quiet-stretch step the FMU is 322,372 bytes (BENCHMARKS.md, "FMU size"), so this guard catches growth.
-fmu_bytes=$(stat -c %s "$fmu")
-echo "$fmu: $fmu_bytes bytes (goal: under 300,000)"
-if [ "$fmu_bytes" -ge 330000 ]; then
-  echo "$fmu is $fmu_bytes bytes: over the 330,000-byte guard" >&2
-  exit 1
-fi
+# rates and the quiet-stretch step the FMU is about 322 kB (BENCHMARKS.md, "FMU size"), so this
+# guard catches growth.
+for a in "${archives[@]}"; do
+  bytes=$(stat -c %s "$a")
+  echo "$a: $bytes bytes (goal: under 300,000)"
+  if [ "$bytes" -ge 330000 ]; then
+    echo "$a is $bytes bytes: over the 330,000-byte guard" >&2
+    exit 1
+  fi
+done
 
 step "Debian 11 (glibc 2.31): the FMUs loaded and run with its own python3 in a chroot"
 bash tests/portability/debian11_load.sh target/fmu/MarsRover target/fmu/Terrain

@@ -81,8 +81,8 @@ fn run() -> Result<(), String> {
     let cargo = !args.iter().any(|a| a == "--no-cargo");
     let zigbuild = if cargo { Some(tools::install()?) } else { None };
     let epoch = source_date_epoch(&root)?;
-    // Each library is built in a target directory of its own (the exported model and the FMI
-    // version are features of the one crate).
+    // The exported model and the FMI version are features of the one crate: four builds of
+    // it (the dependencies are built once).
     let rover_lib = build_library(
         &root,
         &target,
@@ -90,10 +90,9 @@ fn run() -> Result<(), String> {
         None,
         &[("MARSROVER_GUID", RoverFmu::guid())],
     )?;
-    let terrain_target = target.join("terrain");
     let terrain_lib = build_library(
         &root,
-        &terrain_target,
+        &target,
         zigbuild.as_ref(),
         Some("terrain-fmu"),
         &[("TERRAIN_GUID", TerrainFmu::guid())],
@@ -101,7 +100,7 @@ fn run() -> Result<(), String> {
     let rover_deps = description::Dependencies::encode::<RoverFmu>();
     let rover3_lib = build_library(
         &root,
-        &target.join("fmi3"),
+        &target,
         zigbuild.as_ref(),
         Some("fmi3"),
         &[
@@ -112,7 +111,7 @@ fn run() -> Result<(), String> {
     let terrain_deps = description::Dependencies::encode::<TerrainFmu>();
     let terrain3_lib = build_library(
         &root,
-        &target.join("terrain-fmi3"),
+        &target,
         zigbuild.as_ref(),
         Some("terrain-fmu,fmi3"),
         &[
@@ -199,8 +198,18 @@ fn build_library(
             ));
         }
     }
-    // cargo names the output directory after the triple without its glibc suffix.
-    Ok(target.join("x86_64-unknown-linux-gnu/release/libmars_rover.so"))
+    // cargo names the output directory after the triple without its glibc suffix. Every
+    // flavour is built in the one target directory (the dependencies once), so each library is
+    // copied out before the next build overwrites it.
+    let built = target.join("x86_64-unknown-linux-gnu/release/libmars_rover.so");
+    let kept = target.join(format!(
+        "x86_64-unknown-linux-gnu/release/libmars_rover-{}.so",
+        features.unwrap_or("rover").replace(',', "-")
+    ));
+    if zigbuild.is_some() {
+        std::fs::copy(&built, &kept).map_err(|e| format!("{}: {e}", built.display()))?;
+    }
+    Ok(kept)
 }
 
 /// The FMI version of an archive.

@@ -165,17 +165,19 @@ impl Dependencies {
     }
 
     /// Model M's table: the one fmu_build embedded (`embedded`), or else measured once.
+    // Always inlined, and the branch taken outside the initialiser: with `embedded` a
+    // constant, the measuring branch is dead code and the shipped library carries no probing.
+    #[inline(always)]
     pub fn cached<M: Model>(
         cell: &'static std::sync::OnceLock<Dependencies>,
         embedded: Option<&'static str>,
     ) -> &'static Dependencies {
-        cell.get_or_init(|| {
-            let text = match embedded {
-                Some(t) => std::borrow::Cow::Borrowed(t),
-                None => std::borrow::Cow::Owned(Self::encode::<M>()),
-            };
-            Self::parse(&text).expect("the measured dependency table parses")
-        })
+        match embedded {
+            Some(t) => cell.get_or_init(|| Self::parse(t).expect("the embedded table parses")),
+            None => cell.get_or_init(|| {
+                Self::parse(&Self::encode::<M>()).expect("the measured dependency table parses")
+            }),
+        }
     }
 }
 

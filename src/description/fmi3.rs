@@ -264,6 +264,7 @@ pub fn token<M: Model>() -> String {
 
 /// The instantiation token of model M for its `instantiation_token()`: the one fmu_build
 /// embedded at compile time, or else computed once (see [`super::cached_guid`]).
+#[inline(always)]
 pub fn cached_token<M: Model>(
     cell: &'static std::sync::OnceLock<[u8; 38]>,
     embedded: Option<&'static str>,

@@ -409,7 +409,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
             return Err(error("fmi2SerializedFMUstateSize: size is NULL"));
         }
         // SAFETY: p is live; size is non-null.
-        unsafe { *size = (*p).serialize().len() };
+        unsafe { *size = (*p).serialize(h.inst.api()).len() };
         Ok(())
     })
 }
@@ -426,7 +426,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
             .require("fmi2SerializeFMUstate", super::instance::allowed::ANY)?;
         let p = owned(h, state, "fmi2SerializeFMUstate")?;
         // SAFETY: p is live.
-        let bytes = unsafe { (*p).serialize() };
+        let bytes = unsafe { (*p).serialize(h.inst.api()) };
         if size != bytes.len() {
             return Err(error(format!(
                 "fmi2SerializeFMUstate: size = {size}, but the state takes {} bytes (fmi2SerializedFMUstateSize)",
@@ -453,7 +453,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
             return Err(error("fmi2DeSerializeFMUstate: FMUstate is NULL"));
         }
         let bytes = unsafe { slice(buf, size, "fmi2DeSerializeFMUstate", "serializedState") }?;
-        let snap = Snapshot::<M>::deserialize(bytes)
+        let snap = Snapshot::<M>::deserialize(bytes, h.inst.api())
             .map_err(|e| error(format!("fmi2DeSerializeFMUstate: {e}")))?;
         h.inst.check_kind("fmi2DeSerializeFMUstate", &snap)?;
         // SAFETY: non-null pointer to the master's variable.

@@ -356,17 +356,28 @@ impl<M: Model> Snapshot<M> {
         w.bytes_with(|out| self.model.serialize(out));
     }
 
-    /// The framed bytes of fmi2SerializeFMUstate, in one allocation.
-    pub fn serialize(&self) -> Vec<u8> {
+    /// The identity a state of FMI version `api` is framed with: the GUID (FMI 2.0) or the
+    /// instantiation token (FMI 3.0), so that neither FMU takes the other's states.
+    fn identity(api: Api) -> &'static str {
+        match api {
+            Api::Fmi2 => M::guid(),
+            Api::Fmi3 => M::instantiation_token(),
+        }
+    }
+
+    /// The framed bytes of fmi2SerializeFMUstate (fmi3SerializeFMUState for `api` FMI 3.0),
+    /// in one allocation.
+    pub fn serialize(&self, api: Api) -> Vec<u8> {
         // Room for this model's payload (803 bytes framed for the rover): one allocation.
-        serial::frame_with(M::info().model_name, M::guid(), 1024, |out| {
+        serial::frame_with(M::info().model_name, Self::identity(api), 1024, |out| {
             self.write_payload(out)
         })
     }
 
-    /// Parses and validates fmi2DeSerializeFMUstate's bytes.
-    pub fn deserialize(buf: &[u8]) -> Result<Self, String> {
-        let payload = serial::unframe(M::info().model_name, M::guid(), buf)?;
+    /// Parses and validates fmi2DeSerializeFMUstate's bytes (fmi3DeserializeFMUState's for
+    /// `api` FMI 3.0).
+    pub fn deserialize(buf: &[u8], api: Api) -> Result<Self, String> {
+        let payload = serial::unframe(M::info().model_name, Self::identity(api), buf)?;
         let mut r = Reader::new(payload);
         let state = r.u8()?;
         let state = State::from_u8(state).ok_or(format!("invalid machine state {state}"))?;

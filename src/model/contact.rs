@@ -305,6 +305,7 @@ impl ContactModel {
                     Some((tau, i, xt)) => {
                         xc = xt;
                         t += tau;
+                        let before = mask_of(&signs) & !held_off;
                         signs[i / 2][i % 2] = !signs[i / 2][i % 2];
                         count[i] += 1;
                         if count[i] > SLIDING && mask_of(&signs) & BITS[i / 2] == 0 {
@@ -314,9 +315,12 @@ impl ContactModel {
                         if switches > MAX_SWITCHES {
                             return Err(StepError::Chattering);
                         }
-                        if stop_at_switch {
+                        // An early stop is for a change of the contact state (a crossing of
+                        // one of a support's two functions may leave it as it was).
+                        let after = mask_of(&signs) & !held_off;
+                        if stop_at_switch && after != before {
                             *x = xc;
-                            return Ok((switches, mask_of(&signs) & !held_off, t));
+                            return Ok((switches, after, t));
                         }
                     }
                 }
