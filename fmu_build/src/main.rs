@@ -83,42 +83,26 @@ fn run() -> Result<(), String> {
     let epoch = source_date_epoch(&root)?;
     // The exported model and the FMI version are features of the one crate: four builds of
     // it (the dependencies are built once).
-    let rover_lib = build_library(
-        &root,
-        &target,
-        zigbuild.as_ref(),
-        None,
-        &[("MARSROVER_GUID", RoverFmu::guid())],
-    )?;
-    let terrain_lib = build_library(
-        &root,
-        &target,
-        zigbuild.as_ref(),
-        Some("terrain-fmu"),
-        &[("TERRAIN_GUID", TerrainFmu::guid())],
-    )?;
+    // Every build of a model gets all of its identities (GUID, instantiation token) and its
+    // dependency table, so that no library carries the code that computes them.
     let rover_deps = description::Dependencies::encode::<RoverFmu>();
-    let rover3_lib = build_library(
-        &root,
-        &target,
-        zigbuild.as_ref(),
-        Some("fmi3"),
-        &[
-            ("MARSROVER_TOKEN", RoverFmu::instantiation_token()),
-            ("MARSROVER_DEPENDENCIES", &rover_deps),
-        ],
-    )?;
+    let rover_env = [
+        ("MARSROVER_GUID", RoverFmu::guid()),
+        ("MARSROVER_TOKEN", RoverFmu::instantiation_token()),
+        ("MARSROVER_DEPENDENCIES", &rover_deps),
+    ];
     let terrain_deps = description::Dependencies::encode::<TerrainFmu>();
-    let terrain3_lib = build_library(
-        &root,
-        &target,
-        zigbuild.as_ref(),
-        Some("terrain-fmu,fmi3"),
-        &[
-            ("TERRAIN_TOKEN", TerrainFmu::instantiation_token()),
-            ("TERRAIN_DEPENDENCIES", &terrain_deps),
-        ],
-    )?;
+    let terrain_env = [
+        ("TERRAIN_GUID", TerrainFmu::guid()),
+        ("TERRAIN_TOKEN", TerrainFmu::instantiation_token()),
+        ("TERRAIN_DEPENDENCIES", &terrain_deps),
+    ];
+    let zb = zigbuild.as_ref();
+    let rover_lib = build_library(&root, &target, zb, None, &rover_env)?;
+    let terrain_lib = build_library(&root, &target, zb, Some("terrain-fmu"), &terrain_env)?;
+    let rover3_lib = build_library(&root, &target, zb, Some("fmi3"), &rover_env)?;
+    let terrain3_lib =
+        build_library(&root, &target, zb, Some("terrain-fmu,fmi3"), &terrain_env)?;
     let rover_dir = package::<RoverFmu>(&target, &rover_lib, &rover_xml, epoch, Version::Fmi2)?;
     package::<TerrainFmu>(&target, &terrain_lib, &terrain_xml, epoch, Version::Fmi2)?;
     package::<RoverFmu>(&target, &rover3_lib, &rover3_xml, epoch, Version::Fmi3)?;
