@@ -184,15 +184,15 @@ fn is_zero(x: &f64) -> bool {
 #[derive(Serialize)]
 pub(crate) struct LogCats {
     #[serde(rename = "Category")]
-    categories: Vec<CategoryX>,
+    pub categories: Vec<CategoryX>,
 }
 
 #[derive(Serialize)]
-struct CategoryX {
+pub(crate) struct CategoryX {
     #[serde(rename = "@name")]
     name: &'static str,
     #[serde(rename = "@description")]
-    description: &'static str,
+    pub description: String,
 }
 
 #[derive(Serialize)]
@@ -970,7 +970,10 @@ pub(crate) fn root<M: Model, V, S>(
         log_categories: LogCats {
             categories: LOG_CATEGORIES
                 .iter()
-                .map(|&(name, description)| CategoryX { name, description })
+                .map(|&(name, description)| CategoryX {
+                    name,
+                    description: description.to_string(),
+                })
                 .collect(),
         },
         default_experiment: DefaultExperiment {

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="MarsRover" instantiationToken="{3390197c-76f3-6a2a-9145-577e1f9d2d4b}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="MarsRover" instantiationToken="{b78a6253-8e37-82b3-17a7-a3faa852dab0}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="MarsRover" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="MarsRover" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="1" hasEventMode="true" mightReturnEarlyFromDoStep="true" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false"/>
   <UnitDefinitions>
@@ -87,11 +87,11 @@
     </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
-    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
-    <Category name="logStatusDiscard" description="Calls that return fmi2Discard"/>
-    <Category name="logStatusError" description="Calls that return fmi2Error (always logged)"/>
-    <Category name="logStatusFatal" description="Calls that return fmi2Fatal (always logged)"/>
-    <Category name="logCalls" description="Every FMI call by name; fmi2DoStep with its communication point and step size"/>
+    <Category name="logStatusWarning" description="Calls that return fmi3Warning"/>
+    <Category name="logStatusDiscard" description="Calls that return fmi3Discard"/>
+    <Category name="logStatusError" description="Calls that return fmi3Error (always logged)"/>
+    <Category name="logStatusFatal" description="Calls that return fmi3Fatal (always logged)"/>
+    <Category name="logCalls" description="Every FMI call by name; fmi3DoStep with its communication point and step size"/>
     <Category name="logAll" description="All of the above"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="2" stepSize="0.001"/>

@@ -240,6 +240,10 @@ fn description_xml<M: Model>(token: &str, date: Option<String>) -> String {
             event_indicators: unknowns(&s.event_indicators),
         },
     );
+    // The layers share their log categories; their texts name the FMI 2.0 status codes.
+    for c in &mut fmd.log_categories.categories {
+        c.description = c.description.replace("fmi2", "fmi3");
+    }
     fmd.token = Some(token.to_string());
     fmd.type_definitions = type_definitions::<M>();
     to_xml(&fmd)

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Terrain" instantiationToken="{0fa2f03d-f115-5185-a72f-df40a739bd12}" description="Ground displacement under the four wheels of a vehicle moving at constant speed (step, bump, washboard, ISO 8608 random road)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="Terrain fmu_build 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="Terrain" instantiationToken="{b8044d1e-d08c-ee7a-3c3d-645c5f79013b}" description="Ground displacement under the four wheels of a vehicle moving at constant speed (step, bump, washboard, ISO 8608 random road)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="Terrain fmu_build 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="Terrain" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="Terrain" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="1" hasEventMode="true" mightReturnEarlyFromDoStep="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false"/>
   <UnitDefinitions>
@@ -39,11 +39,11 @@
     </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
-    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
-    <Category name="logStatusDiscard" description="Calls that return fmi2Discard"/>
-    <Category name="logStatusError" description="Calls that return fmi2Error (always logged)"/>
-    <Category name="logStatusFatal" description="Calls that return fmi2Fatal (always logged)"/>
-    <Category name="logCalls" description="Every FMI call by name; fmi2DoStep with its communication point and step size"/>
+    <Category name="logStatusWarning" description="Calls that return fmi3Warning"/>
+    <Category name="logStatusDiscard" description="Calls that return fmi3Discard"/>
+    <Category name="logStatusError" description="Calls that return fmi3Error (always logged)"/>
+    <Category name="logStatusFatal" description="Calls that return fmi3Fatal (always logged)"/>
+    <Category name="logCalls" description="Every FMI call by name; fmi3DoStep with its communication point and step size"/>
     <Category name="logAll" description="All of the above"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="2" stepSize="0.001"/>
