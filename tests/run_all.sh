@@ -104,6 +104,8 @@ cargo run --release -q --example bench -- --quick
 
 step "Python tests"
 MARS_ROVER_FMU="$root/$fmu" MARS_ROVER_TERRAIN_FMU="$root/target/fmu/Terrain.fmu" \
+  MARS_ROVER_FMU3="$root/target/fmu/MarsRover-fmi3.fmu" \
+  MARS_ROVER_TERRAIN_FMU3="$root/target/fmu/Terrain-fmi3.fmu" \
   .venv/bin/python -m pytest -q -p no:cacheprovider tests/python
 
 # Coverage-guided fuzzing and AddressSanitizer need the nightly toolchain. Without it these two
