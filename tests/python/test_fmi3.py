@@ -457,8 +457,12 @@ def _mars_bump_case():
     return {"contact": 2, "g": MARS_G, "coupling": 2}, times, values, slopes
 
 
-SAME_CASES = {"steps_variable_compliant_full": _steps_case, "ramp_zdot_vs_derivatives": _ramp_case,
-              "unilateral_mars_drop": _mars_drop_case, "unilateral_mars_bump_ramps": _mars_bump_case}
+SAME_CASES = {
+    "steps_variable_compliant_full": _steps_case,
+    "ramp_zdot_vs_derivatives": _ramp_case,
+    "unilateral_mars_drop": _mars_drop_case,
+    "unilateral_mars_bump_ramps": _mars_bump_case,
+}
 
 
 @pytest.mark.parametrize("name", list(SAME_CASES))
