@@ -527,6 +527,23 @@ def test_enumerations_set_by_simulate_fmu_take_effect(fmu3_dir):
 # ----------------------------------------------------------------------------------------------
 # 6. early return at a contact switch
 # ----------------------------------------------------------------------------------------------
+def _drop_reference(law):
+    """The drop from 5 cm at 1 ms communication points (for the peaks) through 1 s."""
+    times = ref.communication_times(1.0, 0.001)
+    return ref.simulate_contact(ref.default_params(g=MARS_G), times,
+                                np.zeros((len(times), 7)), q0=(0.05, 0.0, 0.0), contact=law)
+
+
+def _states_against(s, run, label):
+    got = dict(zip(REAL_OUTPUTS, s.get()))
+    errs = {n: abs(got[n] - run.before[n][-1]) / float(np.max(np.abs(run.before[n])))
+            for n in STATES}
+    print(label, {k: f"{v:.1e}" for k, v in errs.items()})
+    assert max(errs.values()) <= CONTACT_TOL, (
+        f"{label}: states at 1 s off the reference by {errs} of their peaks: y = {got['y']!r} m "
+        f"(reference {run.before['y'][-1]!r} m)")
+
+
 EARLY_TOL = 1e-9  # s: the switch time against the reference's event location
 
 
@@ -560,20 +577,51 @@ def test_early_return_at_each_contact_switch(slaves, fmu3_dir):
         s.fmu.enterStepMode()
         returns.append((last, tuple(s.get_bools(FLAGS))))
         assert len(returns) <= 4 * len(history), "early returns without progress"
-    got_t = np.array([t for t, _ in returns])
+    # the returns at which the contact state changed, against the reference's switches
+    previous, changes = (False, False, False), []
+    for t, on in returns:
+        if on != previous:
+            changes.append((t, on))
+        previous = on
+    got_t = np.array([t for t, _ in changes])
     want_t = np.array([t for t, _ in history])
-    print(f"early returns: {len(returns)}, reference switches: {len(history)}; first at "
-          f"{got_t[0]!r} s (reference {want_t[0]!r} s)")
-    assert len(returns) == len(history), (
-        f"{len(returns)} early returns at {got_t}, the reference has {len(history)} switches "
-        f"at {want_t}:\n{run.describe()}")
+    print(f"early returns: {len(returns)}, of which {len(changes)} change the contact state; "
+          f"reference switches: {len(history)}")
+    assert len(changes) == len(history), (
+        f"contact changes at {got_t}, the reference's switches at {want_t}:\n{run.describe()}")
     dt = np.abs(got_t - want_t)
     print(f"max |t_return - t_switch| = {dt.max():.1e} s")
     assert dt.max() <= EARLY_TOL, f"switch times off by up to {dt.max():.2e} s: {dt}"
-    for (t, on), (_, want_on) in zip(returns, history):
+    for (t, on), (_, want_on) in zip(changes, history):
         assert on == want_on, f"contact state after the return at {t}: {on}, reference {want_on}"
-    got = dict(zip(REAL_OUTPUTS, s.get()))
-    want = run.outputs_at([t_end])
-    errs = {n: abs(got[n] - want[n][0]) / float(np.max(np.abs(run.after[n])) or 1.0)
-            for n in STATES}
-    assert max(errs.values()) <= CONTACT_TOL, errs
+    _states_against(s, _drop_reference("unilateral"), "unilateral drop, early returns")
+    # an early return only where the contact state changes: the first at the first switch
+    idle = [t for t, _ in returns if t not in set(got_t)]
+    assert not idle, (f"{len(idle)} early returns without a change of the contact state, at "
+                      f"t = {idle} (the first return at {returns[0][0]!r} s, the first switch "
+                      f"at {want_t[0]!r} s)")
+
+
+
+def test_no_early_return_without_a_contact_switch(slaves, fmu3_dir):
+    """Bilateral (no contact switches) with earlyReturnAllowed: the 1 s step is never cut
+    short, and ends on the reference."""
+    s = slaves(Slave3, fmu3_dir, event_mode=True, early_return=True)
+    s.initialize(params={"contact": 1, "g": MARS_G, "y_0": 0.05})
+    event, early, last = s.do_step(1.0)
+    assert not early and not event and s.t == 1.0, (event, early, last)
+    _states_against(s, _drop_reference("bilateral"), "bilateral drop, one 1 s step")
+
+
+@pytest.mark.parametrize("version", ["fmi2", "fmi3"])
+def test_one_long_step_through_many_contact_switches(slaves, fmu_dir, fmu3_dir, version):
+    """The unilateral drop over one 1 s communication step without early return: the step
+    runs through the reference's 17 contact switches (the supports bounce several times) and
+    ends on the reference, as 0.5 s steps do."""
+    run = _drop_reference("unilateral")
+    assert len(run.switches) == 17, run.describe()
+    s = (slaves(Slave3, fmu3_dir, event_mode=True) if version == "fmi3"
+         else slaves(Slave2, fmu_dir))
+    s.initialize(params={"contact": 2, "g": MARS_G, "y_0": 0.05})
+    s.step_to(1.0)
+    _states_against(s, run, f"{version}: unilateral drop, one 1 s step")
