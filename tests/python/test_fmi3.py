@@ -625,3 +625,10 @@ def test_one_long_step_through_many_contact_switches(slaves, fmu_dir, fmu3_dir, 
     s.initialize(params={"contact": 2, "g": MARS_G, "y_0": 0.05})
     s.step_to(1.0)
     _states_against(s, run, f"{version}: unilateral drop, one 1 s step")
+
+
+def test_me_unilateral_contact_events_match_the_reference(fmu3_dir):
+    """FMU3Model under fmpy's CVode with the contact law's state events (the six event
+    indicators, FMI 3.0 variables): the FMI 2.0 test of test_model_exchange.py on the FMI 3.0
+    archive, at its tolerance (1e-6 of the peak, flags equal away from the switches)."""
+    me2.test_unilateral_contact_events_match_the_reference(fmu3_dir)
