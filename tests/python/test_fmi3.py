@@ -8,7 +8,8 @@ What is checked:
     full coupling, at 1e-9 of each output's peak as the FMI 2.0 tests (test_fmu_fmpy.py);
   * model exchange (simulate_fmu with fmpy's CVode on FMU3Model) against the same reference at
     1e-6 of the peak as the FMI 2.0 tests (test_model_exchange.py: CVode's error at a relative
-    tolerance of 1e-10, not the model's);
+    tolerance of 1e-10, not the model's), an input step as a time event, the contact law's
+    state events;
   * the FMI 2.0 and FMI 3.0 FMUs give the same co-simulation to 1e-12 of each output's peak
     (one core behind both; in practice bit for bit), a ramp given in FMI 2.0 with
     fmi2SetRealInputDerivatives and in FMI 3.0 through the ground rates zdot_* (FMI 3.0 has no
@@ -16,7 +17,9 @@ What is checked:
   * the switches are FMI 3.0 Enumerations set with fmi3SetInt64 (by simulate_fmu's
     start_values) and take effect;
   * early return: with eventModeUsed and earlyReturnAllowed a unilateral drop stepped 1 s at a
-    time returns at each contact switch, at the reference's switch time.
+    time returns at each contact switch (and nowhere else), at the reference's switch time;
+    bilateral, a step is never cut short; without early return one 1 s step runs through all
+    the switches and ends on the reference.
 
 Tolerances are requirements; do not loosen them to make a run pass.
 """
@@ -544,7 +547,9 @@ def _states_against(s, run, label):
         f"(reference {run.before['y'][-1]!r} m)")
 
 
-EARLY_TOL = 1e-9  # s: the switch time against the reference's event location
+# s: the switch time against the reference's event location (solve_ivp, rtol 1e-12), as
+# test_contact_vs_scipy.py's; the FMU locates switches to 1e-13 s, reached to about 1.5e-13 s.
+EARLY_TOL = 1e-9
 
 
 def test_early_return_at_each_contact_switch(slaves, fmu3_dir):
