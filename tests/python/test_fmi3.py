@@ -49,6 +49,7 @@ from test_fmu_fmpy import (  # noqa: E402
     SCENARIOS,
     STATES,
     THESIS_IC,
+    _fix_fmpy_derivative_buffer,
     _step_table,
     as_dict,
     assert_matches,
@@ -489,6 +490,41 @@ def test_fmi2_and_fmi3_give_the_same_cosimulation(slaves, fmu_dir, fmu3_dir, nam
     if params.get("contact") == 2:
         # the run is unilateral: some support leaves the ground
         assert not np.all(two["before"]["contact_f"] & two["before"]["contact_rl"]), name
+
+
+def test_fmpy_input_derivatives_in_fmi2_equal_zdot_in_fmi3(fmu_dir, fmu3_dir, slaves,
+                                                          monkeypatch):
+    """Ramps given as an fmpy input table: FMI 2.0 through simulate_fmu(set_input_derivatives=
+    True) (fmi2SetRealInputDerivatives with the slope of fmpy's interpolation), FMI 3.0 through
+    an FMU3Slave loop setting at each communication point fmpy's own interpolation
+    (fmpy.simulation.Input.interpolate) as z_* and its slope as zdot_*: the same run to 1e-12
+    of each output's peak. Knots off the communication points make a kink inside a step."""
+    from fmpy.simulation import Input
+
+    _fix_fmpy_derivative_buffer(monkeypatch)
+    names = ["z_rl", "z_fl"]
+    table = np.array([(0.0, 0.0, 0.0), (0.3, 0.003, -0.002), (0.8037, 0.008, 0.004),
+                      (2.0, 0.008, 0.001)],
+                     dtype=[("time", np.float64)] + [(n, np.float64) for n in names])
+    case = dict(THESIS_IC, coupling=2)
+    res = simulate_fmu(fmu_dir, start_values=case, stop_time=2.0, output_interval=0.01,
+                       input=table, output=REAL_OUTPUTS, set_input_derivatives=True)
+    two = as_dict(res)
+    times = two["time"]
+    knots = np.stack([table[n] for n in names])
+    values, slopes = np.zeros((len(times), 7)), np.zeros((len(times), 7))
+    for k, tk in enumerate(times):
+        v, d = Input.interpolate(time=tk, t=table["time"], table=knots, after_event=True)
+        for j, n in enumerate(names):
+            values[k, ref.INPUTS.index(n)] = v[j]
+            slopes[k, ref.INPUTS.index(n)] = d[j]
+    assert np.ptp(slopes[:, ref.I_ZFL]) > 0.01, "the slopes change over the run"
+    three = drive(slaves(Slave3, fmu3_dir), case, times, values, slopes, booleans=False)
+    errs = normalized_errors(three["before"], two, REAL_OUTPUTS)
+    print(f"fmpy input derivatives (FMI 2.0) vs zdot_* (FMI 3.0): max |diff| / peak = "
+          f"{max(errs.values()):.1e}")
+    bad = {k: f"{v:.2e}" for k, v in errs.items() if not v <= SAME_TOL}
+    assert not bad, f"FMI 3.0 (zdot_*) vs FMI 2.0 (input derivatives) above {SAME_TOL:g}: {bad}"
 
 
 # ----------------------------------------------------------------------------------------------
