@@ -310,6 +310,12 @@ def test_the_fmi3_variables_are_the_fmi2_ones(fmu_dir, fmu3_dir, terrain_fmu_pat
 # ----------------------------------------------------------------------------------------------
 # 2. co-simulation against the scipy reference
 # ----------------------------------------------------------------------------------------------
+def _print_worst(got, refo, label):
+    errs = normalized_errors(got, refo, REAL_OUTPUTS)
+    worst = max(errs, key=errs.get)
+    print(f"{label}: max |fmu - ref| / peak = {errs[worst]:.1e} ({worst})")
+
+
 @pytest.mark.parametrize("h", [0.01, 0.0137])
 def test_cs_thesis_release_matches_scipy(fmu3_dir, h):
     res = simulate_fmu(fmu3_dir, start_values=dict(THESIS_IC), output_interval=h,
@@ -318,6 +324,7 @@ def test_cs_thesis_release_matches_scipy(fmu3_dir, h):
     t = got["time"]
     assert t[0] == 0.0 and t[-1] == pytest.approx(2.0, abs=1e-12), "DefaultExperiment 0..2 s"
     refo = reference_run(THESIS_IC, t)
+    _print_worst(got, refo, f"FMI 3.0 CS thesis release, h={h}")
     assert_matches(got, refo, REAL_OUTPUTS, CS_TOL, f"FMI 3.0 thesis release, h={h}")
 
 
@@ -339,6 +346,7 @@ def test_cs_input_steps_match_scipy(fmu3_dir, name):
     t = got["time"]
     values = [ref.input_vector(**{n: value(n, tk, True) for n in steps}) for tk in t]
     refo = reference_run(case, t, held_pieces(t, values), side="before")
+    _print_worst(got, refo, f"FMI 3.0 CS {name}")
     assert_matches(got, refo, REAL_OUTPUTS, CS_TOL, f"FMI 3.0 {name}")
 
 
@@ -369,6 +377,7 @@ def test_cs_first_order_hold_through_zdot_matches_scipy(slaves, fmu3_dir, case):
     pieces = ref.sampled_input(times, values, slopes)
     for side in ("before", "after"):
         refo = reference_run(case, times, pieces, side=side)
+        _print_worst(got[side], refo, f"FMI 3.0 CS zdot road, {side}")
         assert_matches(got[side], refo, REAL_OUTPUTS, CS_TOL, f"FMI 3.0 zdot road, {side}")
 
 
@@ -551,6 +560,8 @@ def test_enumerations_set_by_simulate_fmu_take_effect(fmu3_dir):
 
     want = ref.simulate_contact(ref.default_params(g=MARS_G, coupling="full"), times, zero,
                                 q0=q0).before
+    errs = normalized_errors(got, want, STATES)
+    print(f"coupling = 2, contact = 2: max |fmu - ref| / peak = {max(errs.values()):.1e}")
     assert_matches(got, want, STATES, CONTACT_TOL, "FMI 3.0 coupling = 2, contact = 2")
     for f in FLAGS:
         assert np.array_equal(got[f], want[f]), f
@@ -560,6 +571,7 @@ def test_enumerations_set_by_simulate_fmu_take_effect(fmu3_dir):
                                      q0=q0, contact="bilateral").before
     for other, label in ((thesis, "thesis coupling"), (bilateral, "bilateral")):
         diff = max(normalized_errors(got, other, ["theta_x", "theta_z"]).values())
+        print(f"  the {label} run differs by {diff:.1e} of the peak")
         assert diff > 1e-3, f"the run is also the {label} one ({diff:.1e})"
 
 
