@@ -1163,8 +1163,9 @@ pub fn interface_markdown<M: Model>() -> String {
     let info = M::info();
     let rules = M::parameter_rules();
     let mut out = format!(
-        "## {name}\n\n{desc}.\n\nFMI 2.0 co-simulation, modelIdentifier `{name}`, default experiment \
-{} s to {} s, step {} s.\n\n",
+        "## {name}\n\n{desc}.\n\nFMI 2.0 and FMI 3.0, co-simulation and model exchange, modelIdentifier \
+`{name}`, default experiment {} s to {} s, step {} s. The switches are Integers in FMI 2.0 and \
+Enumerations (the same values) in FMI 3.0.\n\n",
         info.default_experiment.0,
         info.default_experiment.1,
         info.default_experiment.2,
@@ -1412,11 +1413,13 @@ pub fn documentation_html<M: Model>() -> String {
 <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto;line-height:1.4}}\
 table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:0.2em 0.5em;vertical-align:top}}\
 pre{{background:#f4f4f4;padding:0.5em}}</style>\n</head>\n<body>\n\
-<p>FMI 2.0 co-simulation, model version {version}, GUID <code>{guid}</code>, license {license}.</p>\n\
+<p>FMI 2.0 and FMI 3.0, co-simulation and model exchange, model version {version}, GUID (FMI 2.0) \
+<code>{guid}</code>, instantiationToken (FMI 3.0) <code>{token}</code>, license {license}.</p>\n\
 {doc}\n<h1>Variables</h1>\n{body}</body>\n</html>\n",
         name = esc(info.model_name),
         version = esc(info.version),
         guid = esc(M::guid()),
+        token = esc(M::instantiation_token()),
         license = esc(info.license),
         doc = markdown_to_html(info.documentation),
     )

@@ -826,6 +826,11 @@ impl Model for TerrainFmu {
         }
     }
 
+    /// The road is a function of time alone: its time partials are the outputs' derivatives.
+    fn time_partial(&mut self, unknown: usize) -> Result<f64, String> {
+        self.output_derivative(unknown)
+    }
+
     fn partial_derivative(&mut self, _unknown: usize, _known: usize) -> Result<f64, String> {
         Err("the terrain has no inputs".into())
     }

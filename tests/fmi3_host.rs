@@ -15,7 +15,8 @@ use host3::{default_dir3, Fmu3, Inst3, DISCARD, ERROR, OK};
 use std::ffi::c_void;
 
 fn rover3() -> Fmu3 {
-    Fmu3::load(&default_dir3("MarsRover")).expect("the built FMU (cargo run --release -p fmu_build)")
+    Fmu3::load(&default_dir3("MarsRover"))
+        .expect("the built FMU (cargo run --release -p fmu_build)")
 }
 
 fn terrain3() -> Fmu3 {
@@ -27,32 +28,94 @@ fn rover2() -> host::Fmu {
 }
 
 const OUT: [&str; 9] = [
-    "y", "theta_x", "theta_z", "y_dot", "y_ddot", "theta_z_ddot", "F_rl", "N_fr", "y_a",
+    "y",
+    "theta_x",
+    "theta_z",
+    "y_dot",
+    "y_ddot",
+    "theta_z_ddot",
+    "F_rl",
+    "N_fr",
+    "y_a",
 ];
 
 /// Every function of the FMI 3.0 headers (fmi3FunctionTypes.h), exported by both libraries.
 const ALL: [&str; 75] = [
-    "fmi3GetVersion", "fmi3SetDebugLogging", "fmi3InstantiateModelExchange",
-    "fmi3InstantiateCoSimulation", "fmi3InstantiateScheduledExecution", "fmi3FreeInstance",
-    "fmi3EnterInitializationMode", "fmi3ExitInitializationMode", "fmi3EnterEventMode",
-    "fmi3Terminate", "fmi3Reset", "fmi3GetFloat32", "fmi3GetFloat64", "fmi3GetInt8",
-    "fmi3GetUInt8", "fmi3GetInt16", "fmi3GetUInt16", "fmi3GetInt32", "fmi3GetUInt32",
-    "fmi3GetInt64", "fmi3GetUInt64", "fmi3GetBoolean", "fmi3GetString", "fmi3GetBinary",
-    "fmi3GetClock", "fmi3SetFloat32", "fmi3SetFloat64", "fmi3SetInt8", "fmi3SetUInt8",
-    "fmi3SetInt16", "fmi3SetUInt16", "fmi3SetInt32", "fmi3SetUInt32", "fmi3SetInt64",
-    "fmi3SetUInt64", "fmi3SetBoolean", "fmi3SetString", "fmi3SetBinary", "fmi3SetClock",
-    "fmi3GetNumberOfVariableDependencies", "fmi3GetVariableDependencies", "fmi3GetFMUState",
-    "fmi3SetFMUState", "fmi3FreeFMUState", "fmi3SerializedFMUStateSize",
-    "fmi3SerializeFMUState", "fmi3DeserializeFMUState", "fmi3GetDirectionalDerivative",
-    "fmi3GetAdjointDerivative", "fmi3EnterConfigurationMode", "fmi3ExitConfigurationMode",
-    "fmi3GetIntervalDecimal", "fmi3GetIntervalFraction", "fmi3GetShiftDecimal",
-    "fmi3GetShiftFraction", "fmi3SetIntervalDecimal", "fmi3SetIntervalFraction",
-    "fmi3SetShiftDecimal", "fmi3SetShiftFraction", "fmi3EvaluateDiscreteStates",
-    "fmi3UpdateDiscreteStates", "fmi3EnterContinuousTimeMode", "fmi3CompletedIntegratorStep",
-    "fmi3SetTime", "fmi3SetContinuousStates", "fmi3GetContinuousStateDerivatives",
-    "fmi3GetEventIndicators", "fmi3GetContinuousStates", "fmi3GetNominalsOfContinuousStates",
-    "fmi3GetNumberOfEventIndicators", "fmi3GetNumberOfContinuousStates", "fmi3EnterStepMode",
-    "fmi3GetOutputDerivatives", "fmi3DoStep", "fmi3ActivateModelPartition",
+    "fmi3GetVersion",
+    "fmi3SetDebugLogging",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3FreeInstance",
+    "fmi3EnterInitializationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3EnterEventMode",
+    "fmi3Terminate",
+    "fmi3Reset",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt8",
+    "fmi3GetUInt8",
+    "fmi3GetInt16",
+    "fmi3GetUInt16",
+    "fmi3GetInt32",
+    "fmi3GetUInt32",
+    "fmi3GetInt64",
+    "fmi3GetUInt64",
+    "fmi3GetBoolean",
+    "fmi3GetString",
+    "fmi3GetBinary",
+    "fmi3GetClock",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt8",
+    "fmi3SetUInt8",
+    "fmi3SetInt16",
+    "fmi3SetUInt16",
+    "fmi3SetInt32",
+    "fmi3SetUInt32",
+    "fmi3SetInt64",
+    "fmi3SetUInt64",
+    "fmi3SetBoolean",
+    "fmi3SetString",
+    "fmi3SetBinary",
+    "fmi3SetClock",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetVariableDependencies",
+    "fmi3GetFMUState",
+    "fmi3SetFMUState",
+    "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState",
+    "fmi3DeserializeFMUState",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    "fmi3EnterConfigurationMode",
+    "fmi3ExitConfigurationMode",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3CompletedIntegratorStep",
+    "fmi3SetTime",
+    "fmi3SetContinuousStates",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetEventIndicators",
+    "fmi3GetContinuousStates",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3EnterStepMode",
+    "fmi3GetOutputDerivatives",
+    "fmi3DoStep",
+    "fmi3ActivateModelPartition",
 ];
 
 #[test]
@@ -97,7 +160,10 @@ fn run_both(params: &[(&str, f64)], switches: &[(&str, i32)]) -> (Vec<Vec<f64>>,
             let z = 0.1 * (t - 0.1f64).max(0.0);
             assert_eq!(a.set_real(&["z_fl", "z_fr"], &[z, z]), OK);
             assert_eq!(a.set_input_derivatives(&["z_fl", "z_fr"], &[0.1, 0.1]), OK);
-            assert_eq!(b.set(&[("z_fl", z), ("z_fr", z), ("zdot_fl", 0.1), ("zdot_fr", 0.1)]), OK);
+            assert_eq!(
+                b.set(&[("z_fl", z), ("z_fr", z), ("zdot_fl", 0.1), ("zdot_fr", 0.1)]),
+                OK
+            );
         }
         if k == 200 {
             assert_eq!(a.set_input_derivatives(&["z_fl", "z_fr"], &[0.0, 0.0]), OK);
@@ -137,11 +203,19 @@ fn enumerations_are_int64_and_other_types_are_refused_naming_the_variable() {
     let (s, v) = i.get_enum(&["front_mount", "coupling", "solver", "contact"]);
     assert_eq!((s, v), (OK, vec![1, 1, 1, 1]));
     assert_eq!(i.set_enum(&[("contact", 3)]), ERROR);
-    assert!(i.last_error().contains("contact = 3 is not one of"), "{}", i.last_error());
+    assert!(
+        i.last_error().contains("contact = 3 is not one of"),
+        "{}",
+        i.last_error()
+    );
     // Refused calls change nothing (the instance is in the Error state: restore by reset).
     assert_eq!(i.unary("fmi3Reset"), OK);
     assert_eq!(i.set_enum(&[("contact", i64::MAX)]), ERROR);
-    assert!(i.last_error().contains("out of the range"), "{}", i.last_error());
+    assert!(
+        i.last_error().contains("out of the range"),
+        "{}",
+        i.last_error()
+    );
     assert_eq!(i.unary("fmi3Reset"), OK);
     assert_eq!(i.get_enum(&["contact"]), (OK, vec![1]));
     // An Enumeration through Int32 and a Float64 through Int64: refused, naming the type.
@@ -149,9 +223,13 @@ fn enumerations_are_int64_and_other_types_are_refused_naming_the_variable() {
     let g32: GetI32 = f.sym("fmi3GetInt32");
     let mut out = [0i32; 1];
     let vr = [f.vr("contact")];
-    assert_eq!(unsafe { g32(i.c, vr.as_ptr(), 1, out.as_mut_ptr(), 1) }, ERROR);
+    assert_eq!(
+        unsafe { g32(i.c, vr.as_ptr(), 1, out.as_mut_ptr(), 1) },
+        ERROR
+    );
     assert!(
-        i.last_error().contains("is the Enumeration (Int64) 'contact', not an Int32"),
+        i.last_error()
+            .contains("is the Enumeration (Int64) 'contact', not an Int32"),
         "{}",
         i.last_error()
     );
@@ -168,7 +246,8 @@ fn enumerations_are_int64_and_other_types_are_refused_naming_the_variable() {
     assert_eq!(unsafe { g(i.c, vr.as_ptr(), 1, x.as_mut_ptr(), 1) }, ERROR);
     assert!(
         i.last_error().contains("fmi3GetFloat32: value reference")
-            && i.last_error().contains("is the Float64 'k_r', not a Float32"),
+            && i.last_error()
+                .contains("is the Float64 'k_r', not a Float32"),
         "{}",
         i.last_error()
     );
@@ -184,10 +263,18 @@ fn enumerations_are_int64_and_other_types_are_refused_naming_the_variable() {
     let ti = t.cs("seed", false, false).unwrap();
     let vr = [t.vr("seed")];
     let mut seed = [0i32];
-    assert_eq!(unsafe { t.sym::<GetI32>("fmi3GetInt32")(ti.c, vr.as_ptr(), 1, seed.as_mut_ptr(), 1) }, OK);
+    assert_eq!(
+        unsafe { t.sym::<GetI32>("fmi3GetInt32")(ti.c, vr.as_ptr(), 1, seed.as_mut_ptr(), 1) },
+        OK
+    );
     let (s, _) = ti.get_enum(&["seed"]);
     assert_eq!(s, ERROR);
-    assert!(ti.last_error().contains("is the Int32 'seed', not an Int64"), "{}", ti.last_error());
+    assert!(
+        ti.last_error()
+            .contains("is the Int32 'seed', not an Int64"),
+        "{}",
+        ti.last_error()
+    );
 }
 
 /// Mars, unilateral: the rover dropped from 5 cm above its static equilibrium leaves the
@@ -224,7 +311,11 @@ fn an_early_return_ends_the_step_at_the_contact_switch() {
             assert_eq!(i.unary("fmi3EnterEventMode"), OK);
             let (s, _, _, _) = i.step(last, 0.1);
             assert_eq!(s, ERROR);
-            assert!(i.last_error().contains("not allowed in state EventMode"), "{}", i.last_error());
+            assert!(
+                i.last_error().contains("not allowed in state EventMode"),
+                "{}",
+                i.last_error()
+            );
             return check_switches(&f, &switches);
         }
         t = last;
@@ -269,8 +360,14 @@ fn model_exchange_equals_fmi2_and_the_counts_are_the_descriptions() {
     type Count = unsafe extern "C" fn(*mut c_void, *mut usize) -> i32;
     let mut nx = 0;
     let mut nz = 0;
-    assert_eq!(unsafe { f3.sym::<Count>("fmi3GetNumberOfContinuousStates")(b.c, &mut nx) }, OK);
-    assert_eq!(unsafe { f3.sym::<Count>("fmi3GetNumberOfEventIndicators")(b.c, &mut nz) }, OK);
+    assert_eq!(
+        unsafe { f3.sym::<Count>("fmi3GetNumberOfContinuousStates")(b.c, &mut nx) },
+        OK
+    );
+    assert_eq!(
+        unsafe { f3.sym::<Count>("fmi3GetNumberOfEventIndicators")(b.c, &mut nz) },
+        OK
+    );
     assert_eq!(nx, f3.xml.matches("<ContinuousStateDerivative").count());
     assert_eq!(nz, f3.xml.matches("<EventIndicator").count());
     assert_eq!((nx, nz), (7, 6));
@@ -298,7 +395,11 @@ fn model_exchange_equals_fmi2_and_the_counts_are_the_descriptions() {
     // A wrong count is refused naming it.
     let (s, _) = b.array("fmi3GetContinuousStates", nx + 1);
     assert_eq!(s, ERROR);
-    assert!(b.last_error().contains("fmi3GetContinuousStates: nx = 8"), "{}", b.last_error());
+    assert!(
+        b.last_error().contains("fmi3GetContinuousStates: nx = 8"),
+        "{}",
+        b.last_error()
+    );
 }
 
 #[test]
@@ -308,10 +409,24 @@ fn adjoint_derivatives_are_the_transposed_directional_ones() {
     assert_eq!(i.init(0.0), OK);
     assert_eq!(i.set(&[("z_rl", 0.01)]), OK);
     assert_eq!(i.step(0.0, 0.05).0, OK);
-    let unknowns: Vec<u32> = ["y_ddot", "F_rl", "N_fr", "theta_x_ddot"].iter().map(|n| f.vr(n)).collect();
-    let knowns: Vec<u32> = ["z_rl", "z_fr", "F_y", "zdot_fl"].iter().map(|n| f.vr(n)).collect();
+    let unknowns: Vec<u32> = ["y_ddot", "F_rl", "N_fr", "theta_x_ddot"]
+        .iter()
+        .map(|n| f.vr(n))
+        .collect();
+    let knowns: Vec<u32> = ["z_rl", "z_fr", "F_y", "zdot_fl"]
+        .iter()
+        .map(|n| f.vr(n))
+        .collect();
     type Jac = unsafe extern "C" fn(
-        *mut c_void, *const u32, usize, *const u32, usize, *const f64, usize, *mut f64, usize,
+        *mut c_void,
+        *const u32,
+        usize,
+        *const u32,
+        usize,
+        *const f64,
+        usize,
+        *mut f64,
+        usize,
     ) -> i32;
     let dir: Jac = f.sym("fmi3GetDirectionalDerivative");
     let adj: Jac = f.sym("fmi3GetAdjointDerivative");
@@ -322,20 +437,43 @@ fn adjoint_derivatives_are_the_transposed_directional_ones() {
         seed[c] = 1.0;
         let mut out = vec![0.0; nu];
         let s = unsafe {
-            dir(i.c, unknowns.as_ptr(), nu, knowns.as_ptr(), nk, seed.as_ptr(), nk, out.as_mut_ptr(), nu)
+            dir(
+                i.c,
+                unknowns.as_ptr(),
+                nu,
+                knowns.as_ptr(),
+                nk,
+                seed.as_ptr(),
+                nk,
+                out.as_mut_ptr(),
+                nu,
+            )
         };
         assert_eq!(s, OK, "{:?}", i.messages());
         for r in 0..nu {
             j[r][c] = out[r];
         }
     }
-    assert!(j.iter().flatten().any(|v| v.abs() > 1.0), "a Jacobian that is not zero");
+    assert!(
+        j.iter().flatten().any(|v| v.abs() > 1.0),
+        "a Jacobian that is not zero"
+    );
     for r in 0..nu {
         let mut seed = vec![0.0; nu];
         seed[r] = 1.0;
         let mut out = vec![0.0; nk];
         let s = unsafe {
-            adj(i.c, unknowns.as_ptr(), nu, knowns.as_ptr(), nk, seed.as_ptr(), nu, out.as_mut_ptr(), nk)
+            adj(
+                i.c,
+                unknowns.as_ptr(),
+                nu,
+                knowns.as_ptr(),
+                nk,
+                seed.as_ptr(),
+                nu,
+                out.as_mut_ptr(),
+                nk,
+            )
         };
         assert_eq!(s, OK);
         assert_eq!(out, j[r], "row {r}");
@@ -344,7 +482,17 @@ fn adjoint_derivatives_are_the_transposed_directional_ones() {
     let seed = vec![1.0; nk];
     let mut out = vec![0.0; nu];
     let s = unsafe {
-        adj(i.c, unknowns.as_ptr(), nu, knowns.as_ptr(), nk, seed.as_ptr(), nk + 1, out.as_mut_ptr(), nk)
+        adj(
+            i.c,
+            unknowns.as_ptr(),
+            nu,
+            knowns.as_ptr(),
+            nk,
+            seed.as_ptr(),
+            nk + 1,
+            out.as_mut_ptr(),
+            nk,
+        )
     };
     assert_eq!(s, ERROR);
     assert!(i.last_error().contains("nSeed"), "{}", i.last_error());
@@ -355,12 +503,23 @@ fn variable_dependencies_are_the_model_structure() {
     let f = rover3();
     let i = f.cs("deps", false, false).unwrap();
     type N = unsafe extern "C" fn(*mut c_void, u32, *mut usize) -> i32;
-    type D = unsafe extern "C" fn(*mut c_void, u32, *mut usize, *mut u32, *mut usize, *mut i32, usize) -> i32;
+    type D = unsafe extern "C" fn(
+        *mut c_void,
+        u32,
+        *mut usize,
+        *mut u32,
+        *mut usize,
+        *mut i32,
+        usize,
+    ) -> i32;
     let n: N = f.sym("fmi3GetNumberOfVariableDependencies");
     let d: D = f.sym("fmi3GetVariableDependencies");
     let ms = &f.xml[f.xml.find("<ModelStructure").unwrap()..];
     let mut checked = 0;
-    for tag in ms.split('<').filter(|t| t.starts_with("Output ") || t.starts_with("ContinuousStateDerivative ")) {
+    for tag in ms
+        .split('<')
+        .filter(|t| t.starts_with("Output ") || t.starts_with("ContinuousStateDerivative "))
+    {
         let attr = |k: &str| -> Option<String> {
             let key = format!(" {k}=\"");
             let s = tag.find(&key)? + key.len();
@@ -375,7 +534,17 @@ fn variable_dependencies_are_the_model_structure() {
         assert_eq!(k, listed.len(), "vr {vr}");
         let (mut e, mut iv, mut ei, mut kinds) = (vec![9; k], vec![0; k], vec![9; k], vec![-1; k]);
         assert_eq!(
-            unsafe { d(i.c, vr, e.as_mut_ptr(), iv.as_mut_ptr(), ei.as_mut_ptr(), kinds.as_mut_ptr(), k) },
+            unsafe {
+                d(
+                    i.c,
+                    vr,
+                    e.as_mut_ptr(),
+                    iv.as_mut_ptr(),
+                    ei.as_mut_ptr(),
+                    kinds.as_mut_ptr(),
+                    k,
+                )
+            },
             OK
         );
         assert_eq!(iv, listed, "vr {vr}");
@@ -453,12 +622,25 @@ fn fmu_states_continue_bit_for_bit_and_foreign_or_damaged_ones_are_refused() {
 fn refused_calls_say_why() {
     let f = rover3();
     // A wrong token, scheduled execution: NULL with the reason logged.
-    let e = f.cs_with("bad", "{00000000-0000-0000-0000-000000000000}", false, false).err().unwrap();
+    let e = f
+        .cs_with(
+            "bad",
+            "{00000000-0000-0000-0000-000000000000}",
+            false,
+            false,
+        )
+        .err()
+        .unwrap();
     assert!(format!("{:?}", e.lock().unwrap()).contains("instantiationToken"));
     let i = f.cs("calls", false, false).unwrap();
     // Step Mode functions before initialisation; configuration mode; evaluate discrete states.
     assert_eq!(i.step(0.0, 0.1).0, ERROR);
-    assert!(i.last_error().contains("fmi3DoStep is not allowed in state Instantiated"), "{}", i.last_error());
+    assert!(
+        i.last_error()
+            .contains("fmi3DoStep is not allowed in state Instantiated"),
+        "{}",
+        i.last_error()
+    );
     assert_eq!(i.unary("fmi3Reset"), OK);
     assert_eq!(i.unary("fmi3EnterConfigurationMode"), ERROR);
     assert!(i.last_error().contains("no structural parameters"));
@@ -468,17 +650,30 @@ fn refused_calls_say_why() {
     // Event Mode is refused without eventModeUsed.
     assert_eq!(i.init(0.0), OK);
     assert_eq!(i.unary("fmi3EnterEventMode"), ERROR);
-    assert!(i.last_error().contains("fmi3EnterEventMode"), "{}", i.last_error());
+    assert!(
+        i.last_error().contains("fmi3EnterEventMode"),
+        "{}",
+        i.last_error()
+    );
     assert_eq!(i.unary("fmi3Reset"), OK);
     // NaN and a step past the stop time.
     assert_eq!(i.init(0.0), OK);
     assert_eq!(i.set(&[("z_rl", f64::NAN)]), ERROR);
-    assert!(i.last_error().contains("z_rl = NaN is not finite"), "{}", i.last_error());
+    assert!(
+        i.last_error().contains("z_rl = NaN is not finite"),
+        "{}",
+        i.last_error()
+    );
     // A model-exchange call on a co-simulation instance.
     assert_eq!(i.unary("fmi3Reset"), OK);
     assert_eq!(i.init(0.0), OK);
     assert_eq!(i.set_time(0.5), ERROR);
-    assert!(i.last_error().contains("fmi3SetTime is a model-exchange function"), "{}", i.last_error());
+    assert!(
+        i.last_error()
+            .contains("fmi3SetTime is a model-exchange function"),
+        "{}",
+        i.last_error()
+    );
     // The messages are FMI 3.0's names only.
     for m in i.messages() {
         assert!(!m.contains("fmi2"), "{m}");
@@ -490,22 +685,55 @@ fn refused_calls_say_why() {
 fn a_null_log_message_callback_is_allowed() {
     let f = rover3();
     type F = unsafe extern "C" fn(
-        *const std::ffi::c_char, *const std::ffi::c_char, *const std::ffi::c_char, u8, u8, u8, u8,
-        *const u32, usize, *mut c_void, *mut c_void, *mut c_void,
+        *const std::ffi::c_char,
+        *const std::ffi::c_char,
+        *const std::ffi::c_char,
+        u8,
+        u8,
+        u8,
+        u8,
+        *const u32,
+        usize,
+        *mut c_void,
+        *mut c_void,
+        *mut c_void,
     ) -> *mut c_void;
     let inst: F = f.sym("fmi3InstantiateCoSimulation");
     let name = std::ffi::CString::new("quiet").unwrap();
     let token = std::ffi::CString::new(f.token.clone()).unwrap();
     let c = unsafe {
-        inst(name.as_ptr(), token.as_ptr(), std::ptr::null(), 0, 0, 0, 0, std::ptr::null(), 0,
-            std::ptr::null_mut(), std::ptr::null_mut(), std::ptr::null_mut())
+        inst(
+            name.as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            0,
+            0,
+            0,
+            0,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+        )
     };
     assert!(!c.is_null());
-    let step: unsafe extern "C" fn(*mut c_void, f64, f64, u8, *mut u8, *mut u8, *mut u8, *mut f64) -> i32 =
-        f.sym("fmi3DoStep");
+    let step: unsafe extern "C" fn(
+        *mut c_void,
+        f64,
+        f64,
+        u8,
+        *mut u8,
+        *mut u8,
+        *mut u8,
+        *mut f64,
+    ) -> i32 = f.sym("fmi3DoStep");
     let (mut a, mut b, mut e, mut l) = (0, 0, 0, 0.0);
     // A refused call with nobody to tell: still an error, no crash.
-    assert_eq!(unsafe { step(c, 0.0, 1.0, 0, &mut a, &mut b, &mut e, &mut l) }, ERROR);
+    assert_eq!(
+        unsafe { step(c, 0.0, 1.0, 0, &mut a, &mut b, &mut e, &mut l) },
+        ERROR
+    );
     let free: unsafe extern "C" fn(*mut c_void) = f.sym("fmi3FreeInstance");
     unsafe { free(c) };
 }

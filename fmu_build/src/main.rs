@@ -101,8 +101,7 @@ fn run() -> Result<(), String> {
     let rover_lib = build_library(&root, &target, zb, None, &rover_env)?;
     let terrain_lib = build_library(&root, &target, zb, Some("terrain-fmu"), &terrain_env)?;
     let rover3_lib = build_library(&root, &target, zb, Some("fmi3"), &rover_env)?;
-    let terrain3_lib =
-        build_library(&root, &target, zb, Some("terrain-fmu,fmi3"), &terrain_env)?;
+    let terrain3_lib = build_library(&root, &target, zb, Some("terrain-fmu,fmi3"), &terrain_env)?;
     let rover_dir = package::<RoverFmu>(&target, &rover_lib, &rover_xml, epoch, Version::Fmi2)?;
     package::<TerrainFmu>(&target, &terrain_lib, &terrain_xml, epoch, Version::Fmi2)?;
     package::<RoverFmu>(&target, &rover3_lib, &rover3_xml, epoch, Version::Fmi3)?;

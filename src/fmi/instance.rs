@@ -315,6 +315,9 @@ pub struct Snapshot<M> {
     step_limit: f64,
 }
 
+/// The known index of FMI 3.0's independent variable `time` in a Jacobian (not a table index).
+const TIME: usize = usize::MAX;
+
 /// A step the model refused.
 #[cold]
 #[inline(never)]
@@ -913,7 +916,7 @@ impl<M: Model> Instance<M> {
                 format!("{function}: '{}' is a calculated parameter and cannot be set", v.name)
             }
             Causality::Local => format!(
-                "{function}: '{}' is a continuous state or derivative and cannot be set (fmi2SetContinuousStates sets the states)",
+                "{function}: '{}' is a local variable (a continuous state, a state derivative or an event indicator) and cannot be set (fmi2SetContinuousStates sets the states)",
                 v.name
             ),
             Causality::Parameter if v.variability == Variability::Tunable => format!(
@@ -1011,7 +1014,10 @@ impl<M: Model> Instance<M> {
             |v, x| {
                 let x = wide(x);
                 let Ok(n) = i32::try_from(x) else {
-                    return Err(format!("{} = {x} is out of the range of a 32-bit integer", v.name));
+                    return Err(format!(
+                        "{} = {x} is out of the range of a 32-bit integer",
+                        v.name
+                    ));
                 };
                 match v.access.enumeration() {
                     Some(e) if !e.contains(n) => Err(format!(
@@ -1211,6 +1217,11 @@ impl<M: Model> Instance<M> {
         let init = self.state == State::InitializationMode;
         let mut ki = Vec::with_capacity(knowns.len());
         for &vr in knowns {
+            // FMI 3.0's independent variable: a known of what depends on it (the terrain).
+            if self.api == Api::Fmi3 && vr == self.time_vr {
+                ki.push(TIME);
+                continue;
+            }
             let i = self.index(function, BaseType::Real, vr)?;
             let state = self.kind == Kind::ModelExchange && self.states.iter().any(|s| s.0 == i);
             let ok = match vars[i].causality {
@@ -1245,7 +1256,7 @@ impl<M: Model> Instance<M> {
                         Api::Fmi2 => "dvKnown",
                         Api::Fmi3 => "seed",
                     },
-                    vars[i].name,
+                    if i == TIME { "time" } else { vars[i].name },
                     Num(dv)
                 )));
             }
@@ -1254,7 +1265,9 @@ impl<M: Model> Instance<M> {
         let mut result = vec![0.0; if adjoint { ki.len() } else { ui.len() }];
         for (r, &u) in ui.iter().enumerate() {
             for (c, &k) in ki.iter().enumerate() {
-                let d = if vars[k].causality == Causality::Parameter {
+                let d = if k == TIME {
+                    self.now.model.time_partial(u)
+                } else if vars[k].causality == Causality::Parameter {
                     self.parameter_derivative(u, k)
                 } else {
                     self.now.model.partial_derivative(u, k)
@@ -1444,8 +1457,7 @@ impl<M: Model> Instance<M> {
                 s.kind, self.kind
             )));
         }
-        if s.kind == Kind::CoSimulation && s.state == State::EventMode && !self.cs.event_mode_used
-        {
+        if s.kind == Kind::CoSimulation && s.state == State::EventMode && !self.cs.event_mode_used {
             return Err(error(format!(
                 "{function}: the state was saved in Event Mode; this co-simulation instance does not use Event Mode (eventModeUsed)"
             )));

@@ -80,6 +80,12 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// d(unknown)/d(known) for table indices of an output, calculated parameter or state
     /// derivative and an input or continuous state, at the current point.
     fn partial_derivative(&mut self, unknown: usize, known: usize) -> Result<f64, String>;
+    /// The partial derivative of an unknown (table index) with respect to the time at fixed
+    /// states and inputs: zero for a time-invariant model (FMI 3.0 lists `time` as a known of
+    /// what depends on it).
+    fn time_partial(&mut self, _unknown: usize) -> Result<f64, String> {
+        Ok(0.0)
+    }
     /// Model exchange: the continuous states as (state variable, derivative variable) names, in
     /// the order of the state vector (a fixed length for every variant).
     fn states() -> &'static [(&'static str, &'static str)];

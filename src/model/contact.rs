@@ -31,8 +31,11 @@ pub const NAMES: [&str; NS] = ["rear-left wheel", "rear-right wheel", "front pai
 const MAX_PIECE: f64 = 0.002;
 // More switches than this in one step is a chattering parameter set, refused.
 const MAX_SWITCHES: u32 = 10_000;
-// Switches of one switching function in one step beyond which its support slides (held off).
+// Switches of one switching function in quick succession (each within SLIDE_WINDOW of the one
+// before) beyond which its support slides (held off for the rest of the step). Bounces are far
+// apart against the window; a sliding contact is driven back across at once.
 const SLIDING: u32 = 4;
+const SLIDE_WINDOW: f64 = 1e-6;
 // Switch times are located to this, in seconds.
 const TIME_TOL: f64 = 1e-13;
 
@@ -259,6 +262,7 @@ impl ContactModel {
         // of the step (its load stays zero, never below), and decided afresh at the next
         // communication point.
         let mut count = [0u32; 2 * NS];
+        let mut last = [f64::NEG_INFINITY; 2 * NS];
         let mut held_off = 0u8;
         for k in 0..n {
             let t_end = if k + 1 == n { h } else { (k + 1) as f64 * dt };
@@ -307,7 +311,13 @@ impl ContactModel {
                         t += tau;
                         let before = mask_of(&signs) & !held_off;
                         signs[i / 2][i % 2] = !signs[i / 2][i % 2];
-                        count[i] += 1;
+                        // Only crossings in quick succession count towards a slide.
+                        count[i] = if t - last[i] <= SLIDE_WINDOW {
+                            count[i] + 1
+                        } else {
+                            1
+                        };
+                        last[i] = t;
                         if count[i] > SLIDING && mask_of(&signs) & BITS[i / 2] == 0 {
                             held_off |= BITS[i / 2];
                         }

@@ -19,7 +19,12 @@ pub const FATAL: i32 = 4;
 pub type Log = Mutex<Vec<(i32, String, String)>>;
 
 /// fmi3LogMessageCallback that records into the Log behind the environment pointer.
-pub unsafe extern "C" fn record(env: *mut c_void, status: c_int, cat: *const c_char, msg: *const c_char) {
+pub unsafe extern "C" fn record(
+    env: *mut c_void,
+    status: c_int,
+    cat: *const c_char,
+    msg: *const c_char,
+) {
     let log = unsafe { &*(env as *const Log) };
     let s = |p: *const c_char| {
         if p.is_null() {
@@ -58,13 +63,17 @@ impl Fmu3 {
     pub fn load_with(dir: &Path, library: Option<&Path>) -> Result<Fmu3, String> {
         let xml = std::fs::read_to_string(dir.join("modelDescription.xml"))
             .map_err(|e| format!("{}: {e}", dir.display()))?;
-        let root = xml.find("<fmiModelDescription").ok_or("no fmiModelDescription")?;
+        let root = xml
+            .find("<fmiModelDescription")
+            .ok_or("no fmiModelDescription")?;
         let token = attr(&xml[root..], "instantiationToken").ok_or("no instantiationToken")?;
         let cs = xml.find("<CoSimulation").ok_or("no CoSimulation")?;
         let id = attr(&xml[cs..], "modelIdentifier").ok_or("no modelIdentifier")?;
         let mut vars = HashMap::new();
         let mv = xml.find("<ModelVariables").ok_or("no ModelVariables")?;
-        let end = xml.find("</ModelVariables>").ok_or("no ModelVariables end")?;
+        let end = xml
+            .find("</ModelVariables>")
+            .ok_or("no ModelVariables end")?;
         for chunk in xml[mv..end].split('<').skip(1) {
             let ty = chunk.split([' ', '>', '/']).next().unwrap_or("");
             if ty.is_empty() || ty.starts_with('/') || ty == "ModelVariables" || ty == "Dimension" {
@@ -112,11 +121,19 @@ impl Fmu3 {
 
     /// The value reference of a variable.
     pub fn vr(&self, name: &str) -> u32 {
-        self.vars.get(name).unwrap_or_else(|| panic!("no variable {name}")).0
+        self.vars
+            .get(name)
+            .unwrap_or_else(|| panic!("no variable {name}"))
+            .0
     }
 
     /// A co-simulation instance (eventModeUsed, earlyReturnAllowed as given).
-    pub fn cs(&self, name: &str, event_mode: bool, early_return: bool) -> Result<Inst3<'_>, Box<Log>> {
+    pub fn cs(
+        &self,
+        name: &str,
+        event_mode: bool,
+        early_return: bool,
+    ) -> Result<Inst3<'_>, Box<Log>> {
         self.cs_with(name, &self.token.clone(), event_mode, early_return)
     }
 
@@ -183,7 +200,10 @@ impl Fmu3 {
             Option<LogCb>,
         ) -> *mut c_void;
         let log: Box<Log> = Box::new(Mutex::new(Vec::new()));
-        let (n, t) = (CString::new(name).unwrap(), CString::new(self.token.clone()).unwrap());
+        let (n, t) = (
+            CString::new(name).unwrap(),
+            CString::new(self.token.clone()).unwrap(),
+        );
         let f: F = self.sym("fmi3InstantiateModelExchange");
         let c = unsafe {
             f(
@@ -274,8 +294,16 @@ impl Inst3<'_> {
 
     /// fmi3DoStep: (status, eventHandlingNeeded, earlyReturn, lastSuccessfulTime).
     pub fn step(&self, t: f64, h: f64) -> (i32, bool, bool, f64) {
-        let f: unsafe extern "C" fn(*mut c_void, f64, f64, u8, *mut u8, *mut u8, *mut u8, *mut f64) -> c_int =
-            self.fmu.sym("fmi3DoStep");
+        let f: unsafe extern "C" fn(
+            *mut c_void,
+            f64,
+            f64,
+            u8,
+            *mut u8,
+            *mut u8,
+            *mut u8,
+            *mut f64,
+        ) -> c_int = self.fmu.sym("fmi3DoStep");
         let (mut ev, mut term, mut early, mut last) = (9u8, 9u8, 9u8, f64::NAN);
         let s = unsafe { f(self.c, t, h, 0, &mut ev, &mut term, &mut early, &mut last) };
         assert_eq!(term, 0, "terminateSimulation");
@@ -284,8 +312,15 @@ impl Inst3<'_> {
 
     /// fmi3UpdateDiscreteStates: (status, valuesOfContinuousStatesChanged, nextEventTime).
     pub fn update(&self) -> (i32, bool, Option<f64>) {
-        let f: unsafe extern "C" fn(*mut c_void, *mut u8, *mut u8, *mut u8, *mut u8, *mut u8, *mut f64) -> c_int =
-            self.fmu.sym("fmi3UpdateDiscreteStates");
+        let f: unsafe extern "C" fn(
+            *mut c_void,
+            *mut u8,
+            *mut u8,
+            *mut u8,
+            *mut u8,
+            *mut u8,
+            *mut f64,
+        ) -> c_int = self.fmu.sym("fmi3UpdateDiscreteStates");
         let (mut a, mut b, mut c, mut d, mut e, mut t) = (0u8, 0u8, 0u8, 0u8, 0u8, 0.0);
         let s = unsafe { f(self.c, &mut a, &mut b, &mut c, &mut d, &mut e, &mut t) };
         (s, d != 0, (e != 0).then_some(t))
@@ -352,7 +387,12 @@ impl Inst3<'_> {
 
     /// The recorded messages.
     pub fn messages(&self) -> Vec<String> {
-        self.log.lock().unwrap().iter().map(|m| m.2.clone()).collect()
+        self.log
+            .lock()
+            .unwrap()
+            .iter()
+            .map(|m| m.2.clone())
+            .collect()
     }
 
     /// The last error message (status >= Error).
