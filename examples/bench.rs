@@ -31,6 +31,8 @@
 // The host is shared with the tests; the bench uses part of it.
 #[path = "../tests/common/host.rs"]
 mod host;
+#[path = "../tests/common/host3.rs"]
+mod host3;
 
 use mars_rover::fmi2::Model;
 use mars_rover::model::{units, Discretisation, Params, Rover, Solver, System, VecU, NU, NX};
@@ -452,6 +454,46 @@ impl Target {
         }
         self.initialised(c)
     }
+}
+
+/// The FMI 3.0 FMU beside the FMI 2.0 one.
+fn fmi3_fmu() -> host3::Fmu3 {
+    host3::Fmu3::load(&host3::default_dir3("MarsRover")).unwrap_or_else(|e| {
+        eprintln!("cannot load the FMI 3.0 FMU ({e}); build it with `cargo run --release -p fmu_build`");
+        std::process::exit(2)
+    })
+}
+
+/// An FMI 3.0 co-simulation instance set up as [`Target::ready`] sets up the FMI 2.0 one: the
+/// thesis's initial condition, the held wheels, initialised at t = 0.
+fn fmi3_ready(f: &host3::Fmu3) -> host3::Inst3<'_> {
+    let i = f.cs("bench", false, false).expect("an FMI 3.0 instance");
+    let ic: Vec<(&str, f64)> = THESIS_IC.to_vec();
+    ok(i.set(&ic), "ic");
+    let wheels: Vec<(&str, f64)> = ["z_rl", "z_rr", "z_fl", "z_fr"]
+        .into_iter()
+        .zip(WHEELS)
+        .collect();
+    ok(i.set(&wheels), "wheels");
+    ok(i.init(0.0), "init");
+    i
+}
+
+type Fmi3DoStep =
+    unsafe extern "C" fn(*mut c_void, f64, f64, u8, *mut u8, *mut u8, *mut u8, *mut f64) -> c_int;
+
+fn fmi3_step_fn(f: &host3::Fmu3) -> Fmi3DoStep {
+    f.sym("fmi3DoStep")
+}
+
+/// One fmi3DoStep of H from *t, as a master calls it.
+#[inline(always)]
+fn fmi3_step(step: Fmi3DoStep, c: *mut c_void, t: &mut f64) {
+    let (mut ev, mut term, mut early, mut last) = (0u8, 0u8, 0u8, 0.0);
+    let s = unsafe { step(c, *t, H, 1, &mut ev, &mut term, &mut early, &mut last) };
+    debug_assert_eq!(s, host::OK);
+    black_box(s);
+    *t = last;
 }
 
 fn ok(status: c_int, what: &str) {
@@ -998,6 +1040,30 @@ fn fmu_rows(t: &Target, cfg: &Config, counted: bool, lim: Limits, rows: &mut Vec
     push("fmi2DoStep, fixed h = 1 ms (exact)", m, String::new());
     drop(i);
 
+    // fmi3DoStep the same way, on the FMI 3.0 library (the same model and core): the same
+    // thesis initial condition and held wheels, time restored before each repeat.
+    let f3 = fmi3_fmu();
+    let i3 = fmi3_ready(&f3);
+    let step3 = fmi3_step_fn(&f3);
+    let saved = i3.save();
+    let mut t3 = 0.0;
+    let m = time_it(
+        cfg.r,
+        n,
+        &mut t3,
+        |t| {
+            assert_eq!(i3.restore(saved), host3::OK);
+            *t = 0.0;
+        },
+        |t, _| fmi3_step(step3, i3.c, t),
+    );
+    push(
+        "fmi3DoStep, fixed h = 1 ms (exact; MarsRover-fmi3)",
+        (m, None),
+        String::new(),
+    );
+    drop(i3);
+
     // The same with ramp inputs (slopes set): the G1 u' term and the input extrapolation.
     let mut r = t.ready_with(Solver::Exact, true);
     let m = measure(cfg, n, counted, &mut r, restore, |i, _| i.step(H));
@@ -1380,11 +1446,12 @@ fn switches_per_step(k: usize) -> f64 {
     (r.switches() - before) as f64 / k as f64
 }
 
-const SCENARIOS: [(&str, &str); 19] = [
+const SCENARIOS: [(&str, &str); 20] = [
     ("bare_held", "bare update, held inputs (the held limit)"),
     ("bare", "bare update, ramp inputs (the ramp limit)"),
     ("rover", "Rover::step, fixed h (model, no FMI layer)"),
     ("fixed", "fmi2DoStep, fixed h = 1 ms (exact)"),
+    ("fixed3", "fmi3DoStep, fixed h = 1 ms (exact; MarsRover-fmi3)"),
     ("ramp", "fmi2DoStep, fixed h, ramp inputs"),
     ("changing", "fmi2DoStep, h new every step"),
     ("alternating", "fmi2DoStep, h alternating 1 / 0.5 ms"),
@@ -1429,6 +1496,15 @@ fn one(t: &Target, name: &str, k: usize) {
             let mut r = Rover::with_inputs(Params::default(), u).unwrap();
             for _ in 0..k {
                 black_box(r.step(H)).ok();
+            }
+        }
+        "fixed3" => {
+            let f = fmi3_fmu();
+            let i = fmi3_ready(&f);
+            let step = fmi3_step_fn(&f);
+            let mut t = 0.0;
+            for _ in 0..k + 2 {
+                fmi3_step(step, i.c, &mut t);
             }
         }
         "fixed" | "ramp" | "changing" | "alternating" | "roundrobin5" | "euler" => {
