@@ -468,6 +468,10 @@ fn fmi3_fmu() -> host3::Fmu3 {
 /// thesis's initial condition, the held wheels, initialised at t = 0.
 fn fmi3_ready(f: &host3::Fmu3) -> host3::Inst3<'_> {
     let i = f.cs("bench", false, false).expect("an FMI 3.0 instance");
+    // No logging, as the FMI 2.0 instances of the bench (the host turns it on).
+    let logging: unsafe extern "C" fn(*mut c_void, u8, usize, *const *const c_char) -> c_int =
+        f.sym("fmi3SetDebugLogging");
+    ok(unsafe { logging(i.c, 0, 0, std::ptr::null()) }, "logging off");
     let ic: Vec<(&str, f64)> = THESIS_IC.to_vec();
     ok(i.set(&ic), "ic");
     let wheels: Vec<(&str, f64)> = ["z_rl", "z_rr", "z_fl", "z_fr"]
