@@ -59,6 +59,7 @@ impl Rover {
     fn set_physical(&mut self, x: &VecX) {
         self.xi = self.sys.shifted(x, &self.u);
         self.u_cp = self.u;
+        self.quiet.steps = 0;
     }
 
     /// Model exchange: the rate of the continuous state, s' = A x + B0 u + bias of the contact
@@ -119,6 +120,7 @@ impl Rover {
     pub fn me_set_input_rate(&mut self, i: usize, value: f64, frozen: bool) {
         self.ud[i] = value;
         self.ramp = super::any_slope(&self.ud);
+        self.quiet.steps = 0;
         if !frozen {
             self.mask_end = None;
         }
@@ -128,7 +130,7 @@ impl Rover {
     /// passed on at [`Rover::me_event`], as at a communication point.
     pub fn me_set_input_at_event(&mut self, i: usize, value: f64) {
         self.u[i] = value;
-        self.mask_end = None;
+        self.unsettle();
     }
 
     /// Model exchange: freezes the contact state as the present state gives it (at the end of

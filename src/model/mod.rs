@@ -97,8 +97,17 @@ pub struct Rover {
     // Unilateral contact: the contact state in force at the end of the last step, until an
     // input or slope is set (then it is decided afresh from the state).
     mask_end: Option<u8>,
-    // Unilateral contact: what is left of a stretch proven free of switches.
-    quiet: QuietRun,
+    // Unilateral contact: what is left of a stretch proven free of switches. None is one:
+    // every change of the state, the inputs, their slopes or the parameters other than a
+    // step in it ends it (sets its steps to 0), so a step need not compare states.
+    quiet: Stretch,
+}
+
+/// What is left of a quiet stretch: no stretch when `steps` is 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Stretch {
+    left: f64,
+    steps: u32,
 }
 
 /// Unilateral contact: a stretch of motion on the ground proven free of switches
@@ -156,7 +165,7 @@ impl Rover {
             u_cp: u,
             switches: 0,
             mask_end: None,
-            quiet: QuietRun::default(),
+            quiet: Stretch::default(),
         })
     }
 
@@ -221,7 +230,7 @@ impl Rover {
     /// as an impulse. Without a slope given since the last step the input is held from now on.
     pub fn set_input(&mut self, i: usize, value: f64) {
         self.u[i] = value;
-        self.mask_end = None;
+        self.unsettle();
         if !self.ud_given[i] {
             self.ud[i] = 0.0;
             self.ramp = any_slope(&self.ud);
@@ -231,7 +240,7 @@ impl Rover {
     /// Sets the slope of input `i` over the coming steps (first-order hold).
     pub fn set_input_slope(&mut self, i: usize, slope: f64) {
         self.ud[i] = slope;
-        self.mask_end = None;
+        self.unsettle();
         self.ud_given[i] = true;
         self.ramp = any_slope(&self.ud);
     }
@@ -303,7 +312,7 @@ impl Rover {
         self.modal = Modal::new(&sys);
         self.sys = std::sync::Arc::new(sys);
         self.cache.clear();
-        self.mask_end = None;
+        self.unsettle();
         Ok(())
     }
 
@@ -317,30 +326,27 @@ impl Rover {
             return Err(StepError::BadStep(h));
         }
         if self.contact.is_some() {
-            return self.step_unilateral(h);
+            // Inside a stretch proven free of switches (nothing set since its last step): the
+            // bilateral exact step; anything else, or a step that would not be finite, from
+            // its start, out of line.
+            if self.quiet.steps > 0 && self.quiet.left >= h && self.ground_step(h, true) {
+                return Ok(());
+            }
+            return self.step_contact(h);
         }
-        let ramp = self.ramp;
-        // A ramp's inputs at the end of the step, checked before the state moves.
-        let u_end = if ramp {
-            let u = self.u + self.ud * h;
-            if !all_finite(&u) {
-                return Err(StepError::NonFinite);
-            }
-            Some(u)
-        } else {
-            None
-        };
         let advanced = match self.sys.params().solver {
-            Solver::Exact => {
-                let d = self.cache.get(&self.sys, h);
-                // Held inputs (no slope) skip the ramp's third of the arithmetic.
-                if ramp {
-                    d.advance(&mut self.xi, &self.u, &self.ud)
-                } else {
-                    d.advance_held(&mut self.xi, &self.u)
-                }
-            }
+            Solver::Exact => self.ground_step(h, false),
             Solver::Euler => {
+                // A ramp's inputs at the end of the step, checked before the state moves.
+                let u_end = if self.ramp {
+                    let u = self.u + self.ud * h;
+                    if !all_finite(&u) {
+                        return Err(StepError::NonFinite);
+                    }
+                    Some(u)
+                } else {
+                    None
+                };
                 // h and solver_step are finite and > 0: n is a number (inf at worst).
                 let n = h / self.sys.params().solver_step;
                 if n > MAX_EULER_STEPS {
@@ -350,6 +356,10 @@ impl Rover {
                 let finite = all_finite(&xi);
                 if finite {
                     self.xi = xi;
+                    if let Some(u) = u_end {
+                        self.u = u;
+                    }
+                    self.ud_given = [false; NU];
                 }
                 finite
             }
@@ -357,34 +367,18 @@ impl Rover {
         if !advanced {
             return Err(StepError::NonFinite);
         }
-        if let Some(u) = u_end {
-            self.u = u;
-        }
-        self.ud_given = [false; NU];
         Ok(())
     }
 
-    /// A step under unilateral contact: within a stretch proven free of switches (nothing set
-    /// since its last step, which left this state), the bilateral exact step; else
-    /// [`Rover::step_contact`].
-    #[inline(never)]
-    fn step_unilateral(&mut self, h: f64) -> Result<(), StepError> {
-        let q = &self.quiet;
-        if self.mask_end == Some(support::ALL) && q.left >= h && q.steps > 0 && self.xi == q.xi {
-            let (left, steps) = (q.left, q.steps);
-            if self.quiet_step(h, left, steps) {
-                return Ok(());
-            }
-        }
-        self.step_contact(h)
-    }
-
-    /// The bilateral exact step inside a quiet stretch with `left` of its time and `steps` of
-    /// its steps left (every support on the ground, no input step to pass on: u = u_cp).
-    /// False, nothing changed, if the inputs or the state at its end would not be finite.
+    /// The exact step of the system with every support on the ground (the rover's own):
+    /// bilateral contact, or a step of a quiet stretch (`quiet`: one step of it is used up,
+    /// and the state takes up the inputs at its end). False, nothing changed, if the inputs or
+    /// the state at its end would not be finite.
     #[inline(always)]
-    fn quiet_step(&mut self, h: f64, left: f64, steps: u32) -> bool {
-        let u_end = if self.ramp {
+    fn ground_step(&mut self, h: f64, quiet: bool) -> bool {
+        let ramp = self.ramp;
+        // A ramp's inputs at the end of the step, checked before the state moves.
+        let u_end = if ramp {
             let u = self.u + self.ud * h;
             if !all_finite(&u) {
                 return false;
@@ -393,9 +387,9 @@ impl Rover {
         } else {
             None
         };
-        // The rover's system is the one with every support on the ground.
         let d = self.cache.get(&self.sys, h);
-        let advanced = if self.ramp {
+        // Held inputs (no slope) skip the ramp's third of the arithmetic.
+        let advanced = if ramp {
             d.advance(&mut self.xi, &self.u, &self.ud)
         } else {
             d.advance_held(&mut self.xi, &self.u)
@@ -403,18 +397,26 @@ impl Rover {
         if !advanced {
             return false;
         }
-        self.quiet = QuietRun {
-            xi: self.xi,
-            left: left - h,
-            steps: steps - 1,
-        };
-        self.mask_end = Some(support::ALL);
         if let Some(u) = u_end {
             self.u = u;
-            self.u_cp = u;
+            if quiet {
+                self.u_cp = u;
+            }
+        }
+        if quiet {
+            self.quiet.left -= h;
+            self.quiet.steps -= 1;
         }
         self.ud_given = [false; NU];
         true
+    }
+
+    /// Unilateral contact: ends any quiet stretch and the contact state the last step left
+    /// (the state, an input, a slope or the parameters changed: both are decided afresh).
+    #[inline]
+    fn unsettle(&mut self) {
+        self.mask_end = None;
+        self.quiet.steps = 0;
     }
 
     /// A step under unilateral contact from its start: the impulse of any input step, then a
@@ -430,8 +432,15 @@ impl Rover {
         let c = self.contact.as_deref().expect("unilateral");
         if self.sys.params().solver == Solver::Exact && self.u == self.u_cp {
             let left = c.quiet_for(&self.xi, &self.u, &self.ud, self.ramp);
-            if left >= h && self.quiet_step(h, left, QUIET_STEPS) {
-                return Ok(());
+            if left >= h {
+                self.quiet = Stretch {
+                    left,
+                    steps: QUIET_STEPS,
+                };
+                if self.ground_step(h, true) {
+                    self.mask_end = Some(support::ALL);
+                    return Ok(());
+                }
             }
         }
         self.quiet.steps = 0;
@@ -524,7 +533,11 @@ impl Rover {
             ud_given: self.ud_given,
             u_cp: self.u_cp,
             mask_end: self.mask_end,
-            quiet: self.quiet,
+            quiet: QuietRun {
+                xi: self.xi,
+                left: self.quiet.left,
+                steps: self.quiet.steps,
+            },
         }
     }
 
@@ -539,7 +552,13 @@ impl Rover {
         r.ud_given = s.ud_given;
         r.u_cp = s.u_cp;
         r.mask_end = s.mask_end;
-        r.quiet = s.quiet;
+        // A stretch goes on only from the state its last step left, every support down.
+        if r.contact.is_some() && s.mask_end == Some(support::ALL) && s.quiet.xi == s.xi {
+            r.quiet = Stretch {
+                left: s.quiet.left,
+                steps: s.quiet.steps,
+            };
+        }
         r.ramp = any_slope(&s.ud);
         Ok(r)
     }
