@@ -410,9 +410,9 @@ impl ContactModel {
 #[derive(Clone, Debug, PartialEq)]
 struct Quiet {
     // The six switching functions [spring, total] per support, by columns of xi, u, u'.
-    sx: [[f64; 2 * NS]; NX],
-    su: [[f64; 2 * NS]; NU],
-    sd: [[f64; 2 * NS]; NU],
+    sx: Cols<NX>,
+    su: Cols<NU>,
+    sd: Cols<NU>,
     w: [f64; 2 * NS],
     // 1 / D of xi, u and u'.
     inv_x: [f64; NX],
@@ -423,6 +423,12 @@ struct Quiet {
     rate: [f64; 2 * NS],
     size: [f64; 2 * NS],
 }
+
+/// Columns of the six switching functions, 16-byte aligned (a column is three pairs), so that
+/// the proof's products take their pairs as aligned memory operands.
+#[derive(Clone, Debug, PartialEq)]
+#[repr(C, align(16))]
+struct Cols<const C: usize>([[f64; 2 * NS]; C]);
 
 // The assembly reads best with explicit indices, as the bound is written.
 #[allow(clippy::needless_range_loop)]
@@ -543,9 +549,9 @@ impl Quiet {
             best = f64::INFINITY;
         }
         Quiet {
-            sx: std::array::from_fn(|j| std::array::from_fn(|f| s[f][j])),
-            su: cols(NX),
-            sd: cols(NX + NU),
+            sx: Cols(std::array::from_fn(|j| std::array::from_fn(|f| s[f][j]))),
+            su: Cols(cols(NX)),
+            sd: Cols(cols(NX + NU)),
             w,
             inv_x: std::array::from_fn(|j| 1.0 / dz[j]),
             inv_u: std::array::from_fn(|j| 1.0 / dz[NX + j]),
@@ -562,25 +568,28 @@ impl Quiet {
     fn horizon(&self, xi: &VecX, u: &VecU, ud: &VecU, ramp: bool) -> f64 {
         let (x, u, ud) = (&xi.data.0[0], &u.data.0[0], &ud.data.0[0]);
         let mut g = self.w;
-        axpy(&mut g, &self.sx, x);
-        axpy(&mut g, &self.su, u);
+        axpy(&mut g, &self.sx.0, x);
+        axpy(&mut g, &self.su.0, u);
+        // z = max_j |z_j| / D_j by a plain comparison (one instruction, where f64::max also
+        // handles NaN): a NaN in the state or inputs makes every g NaN whatever z is.
+        let wider = |a: f64, b: f64| if b > a { b } else { a };
         let mut z = 0.0f64;
         for j in 0..NX {
-            z = z.max(x[j].abs() * self.inv_x[j]);
+            z = wider(z, x[j].abs() * self.inv_x[j]);
         }
         for j in 0..NU {
-            z = z.max(u[j].abs() * self.inv_u[j]);
+            z = wider(z, u[j].abs() * self.inv_u[j]);
         }
         if ramp {
-            axpy(&mut g, &self.sd, ud);
+            axpy(&mut g, &self.sd.0, ud);
             for j in 0..NU {
-                z = z.max(ud[j].abs() * self.inv_d[j]);
+                z = wider(z, ud[j].abs() * self.inv_d[j]);
             }
         }
         // The largest phi = (e^{mu T} - 1) / mu with g > (rate phi + 1e-12 size) z +
         // 1e-12 |w| for every function (the margins: the rounding of g, 1e-12 of its terms'
-        // size, far above 16 ulps). Nothing not finite passes: a NaN in z makes every g NaN
-        // (max drops it, the sums do not), an infinity makes z and the products infinite.
+        // size, far above 16 ulps). Nothing not finite passes: a NaN makes every g NaN (the
+        // sums do not drop it), an infinity makes z and the products infinite.
         let mut phi = f64::INFINITY;
         for f in 0..2 * NS {
             let room = g[f] - 1e-12 * (self.size[f] * z + self.w[f].abs());

@@ -425,14 +425,11 @@ impl Rover {
     #[cold]
     #[inline(never)]
     fn step_contact(&mut self, h: f64) -> Result<(), StepError> {
-        let u_end = self.u + self.ud * h;
-        if !all_finite(&u_end) {
-            return Err(StepError::NonFinite);
-        }
         let c = self.contact.as_deref().expect("unilateral");
         if self.sys.params().solver == Solver::Exact && self.u == self.u_cp {
             let left = c.quiet_for(&self.xi, &self.u, &self.ud, self.ramp);
             if left >= h {
+                let before = self.quiet;
                 self.quiet = Stretch {
                     left,
                     steps: QUIET_STEPS,
@@ -441,7 +438,14 @@ impl Rover {
                     self.mask_end = Some(support::ALL);
                     return Ok(());
                 }
+                // A step refused leaves everything as it was.
+                self.quiet = before;
             }
+        }
+        // (A quiet step refuses inputs at its end that are not finite, and this refuses them.)
+        let u_end = self.u + self.ud * h;
+        if !all_finite(&u_end) {
+            return Err(StepError::NonFinite);
         }
         self.quiet.steps = 0;
         let c = self.contact.as_deref().expect("unilateral");
