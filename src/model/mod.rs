@@ -422,26 +422,45 @@ impl Rover {
     /// A step under unilateral contact from its start: the impulse of any input step, then a
     /// quiet stretch if one is proven from here, else the piecewise exact (or euler) motion
     /// with its switches.
-    #[cold]
     #[inline(never)]
     fn step_contact(&mut self, h: f64) -> Result<(), StepError> {
-        let c = self.contact.as_deref().expect("unilateral");
-        if self.sys.params().solver == Solver::Exact && self.u == self.u_cp {
-            let left = c.quiet_for(&self.xi, &self.u, &self.ud, self.ramp);
-            if left >= h {
-                let before = self.quiet;
-                self.quiet = Stretch {
-                    left,
-                    steps: QUIET_STEPS,
-                };
-                if self.ground_step(h, true) {
-                    self.mask_end = Some(support::ALL);
-                    return Ok(());
-                }
-                // A step refused leaves everything as it was.
-                self.quiet = before;
-            }
+        if self.start_stretch(h) {
+            return Ok(());
         }
+        self.step_pieces(h)
+    }
+
+    /// Starts a quiet stretch with this step if the bound proves one from here (exact solver,
+    /// no input step to pass on); false, nothing changed, if not.
+    #[inline(always)]
+    fn start_stretch(&mut self, h: f64) -> bool {
+        let c = self.contact.as_deref().expect("unilateral");
+        if self.sys.params().solver != Solver::Exact || self.u != self.u_cp {
+            return false;
+        }
+        let left = c.quiet_for(&self.xi, &self.u, &self.ud, self.ramp);
+        // (The bound is never NaN: 0 where it proves nothing.)
+        if left < h {
+            return false;
+        }
+        let before = self.quiet;
+        self.quiet = Stretch {
+            left,
+            steps: QUIET_STEPS,
+        };
+        if self.ground_step(h, true) {
+            self.mask_end = Some(support::ALL);
+            return true;
+        }
+        // A step refused leaves everything as it was.
+        self.quiet = before;
+        false
+    }
+
+    /// The piecewise exact (or euler) step with its switches, after any input step's impulse.
+    #[cold]
+    #[inline(never)]
+    fn step_pieces(&mut self, h: f64) -> Result<(), StepError> {
         // (A quiet step refuses inputs at its end that are not finite, and this refuses them.)
         let u_end = self.u + self.ud * h;
         if !all_finite(&u_end) {
