@@ -586,3 +586,72 @@ impl Rover {
         Ok(r)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A unilateral rover at rest on 1 cm wheel inputs, 3 steps into a quiet stretch.
+    fn in_a_stretch() -> Rover {
+        let mut u = VecU::zeros();
+        u.rows_mut(0, 4).fill(0.01);
+        let p = Params {
+            contact: Contact::Unilateral,
+            ..Params::default()
+        };
+        let mut r = Rover::with_inputs(p, u).unwrap();
+        for _ in 0..3 {
+            r.step(0.001).unwrap();
+        }
+        let q = r.dynamic_state().quiet;
+        assert!(q.steps == QUIET_STEPS - 3 && q.left > 0.0, "{q:?}");
+        r
+    }
+
+    // Whatever could change the state or the inputs between steps ends the stretch, even when
+    // it sets what was there: a stretch continues only from the state its last step left.
+    #[test]
+    fn anything_set_ends_a_quiet_stretch() {
+        let setters: [(&str, fn(&mut Rover)); 7] = [
+            ("set_input", |r| r.set_input(0, r.inputs()[0])),
+            ("set_input_slope", |r| r.set_input_slope(1, 0.0)),
+            ("set_params", |r| r.set_params(r.params().clone()).unwrap()),
+            ("set_me_state", |r| r.set_me_state(&r.me_state())),
+            ("me_set_input_rate", |r| r.me_set_input_rate(2, 0.0, true)),
+            ("me_set_input_at_event", |r| {
+                r.me_set_input_at_event(3, 0.01)
+            }),
+            ("me_freeze", |r| r.me_freeze()),
+        ];
+        for (name, set) in setters {
+            let mut r = in_a_stretch();
+            set(&mut r);
+            assert_eq!(r.dynamic_state().quiet.steps, 0, "{name}");
+            // The next step starts afresh: a new proof, all of its steps left but this one.
+            r.step(0.001).unwrap();
+            assert_eq!(r.dynamic_state().quiet.steps, QUIET_STEPS - 1, "{name}");
+        }
+    }
+
+    // A saved stretch goes on after a restore only with the state its last step left and
+    // every support down (what the saved state says of it), steps and time left as saved.
+    #[test]
+    fn a_restored_stretch_goes_on_only_from_its_own_state() {
+        let r = in_a_stretch();
+        let s = r.dynamic_state();
+        let p = r.params().clone();
+        assert_eq!(Rover::from_state(p.clone(), s).unwrap().dynamic_state(), s);
+        let mut other = s;
+        other.quiet.xi[3] += 1e-9;
+        assert_eq!(Rover::from_state(p.clone(), other).unwrap().quiet.steps, 0);
+        let mut other = s;
+        other.mask_end = None;
+        assert_eq!(Rover::from_state(p.clone(), other).unwrap().quiet.steps, 0);
+        // Bilateral: no stretch whatever the state says.
+        let b = Params {
+            contact: Contact::Bilateral,
+            ..p
+        };
+        assert_eq!(Rover::from_state(b, s).unwrap().quiet.steps, 0);
+    }
+}
