@@ -612,7 +612,8 @@ mod tests {
     // it sets what was there: a stretch continues only from the state its last step left.
     #[test]
     fn anything_set_ends_a_quiet_stretch() {
-        let setters: [(&str, fn(&mut Rover)); 7] = [
+        type Setter = (&'static str, fn(&mut Rover));
+        let setters: [Setter; 7] = [
             ("set_input", |r| r.set_input(0, r.inputs()[0])),
             ("set_input_slope", |r| r.set_input_slope(1, 0.0)),
             ("set_params", |r| r.set_params(r.params().clone()).unwrap()),
