@@ -97,9 +97,9 @@ pub struct Rover {
     // Unilateral contact: the contact state in force at the end of the last step, until an
     // input or slope is set (then it is decided afresh from the state).
     mask_end: Option<u8>,
-    // Unilateral contact: what is left of a stretch proven free of switches. None is one:
-    // every change of the state, the inputs, their slopes or the parameters other than a
-    // step in it ends it (sets its steps to 0), so a step need not compare states.
+    // Unilateral contact: what is left of a stretch proven free of switches. Every change of
+    // the state, the inputs, their slopes or the parameters other than a step in it ends it
+    // (sets its steps to 0), so a step need not compare states.
     quiet: Stretch,
 }
 
@@ -115,7 +115,8 @@ struct Stretch {
 /// of the saved state, so that a restored rover takes the steps the saved one would have.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct QuietRun {
-    /// The state the last step in it left.
+    /// The state the last step in it left: a restored stretch goes on only from this state
+    /// (and with every support down).
     pub xi: VecX,
     /// The time left of it.
     pub left: f64,
