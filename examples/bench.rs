@@ -459,7 +459,9 @@ impl Target {
 /// The FMI 3.0 FMU beside the FMI 2.0 one.
 fn fmi3_fmu() -> host3::Fmu3 {
     host3::Fmu3::load(&host3::default_dir3("MarsRover")).unwrap_or_else(|e| {
-        eprintln!("cannot load the FMI 3.0 FMU ({e}); build it with `cargo run --release -p fmu_build`");
+        eprintln!(
+            "cannot load the FMI 3.0 FMU ({e}); build it with `cargo run --release -p fmu_build`"
+        );
         std::process::exit(2)
     })
 }
@@ -471,7 +473,10 @@ fn fmi3_ready(f: &host3::Fmu3) -> host3::Inst3<'_> {
     // No logging, as the FMI 2.0 instances of the bench (the host turns it on).
     let logging: unsafe extern "C" fn(*mut c_void, u8, usize, *const *const c_char) -> c_int =
         f.sym("fmi3SetDebugLogging");
-    ok(unsafe { logging(i.c, 0, 0, std::ptr::null()) }, "logging off");
+    ok(
+        unsafe { logging(i.c, 0, 0, std::ptr::null()) },
+        "logging off",
+    );
     let ic: Vec<(&str, f64)> = THESIS_IC.to_vec();
     ok(i.set(&ic), "ic");
     let wheels: Vec<(&str, f64)> = ["z_rl", "z_rr", "z_fl", "z_fr"]
@@ -1455,7 +1460,10 @@ const SCENARIOS: [(&str, &str); 20] = [
     ("bare", "bare update, ramp inputs (the ramp limit)"),
     ("rover", "Rover::step, fixed h (model, no FMI layer)"),
     ("fixed", "fmi2DoStep, fixed h = 1 ms (exact)"),
-    ("fixed3", "fmi3DoStep, fixed h = 1 ms (exact; MarsRover-fmi3)"),
+    (
+        "fixed3",
+        "fmi3DoStep, fixed h = 1 ms (exact; MarsRover-fmi3)",
+    ),
     ("ramp", "fmi2DoStep, fixed h, ramp inputs"),
     ("changing", "fmi2DoStep, h new every step"),
     ("alternating", "fmi2DoStep, h alternating 1 / 0.5 ms"),

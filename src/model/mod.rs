@@ -97,8 +97,17 @@ pub struct Rover {
     // Unilateral contact: the contact state in force at the end of the last step, until an
     // input or slope is set (then it is decided afresh from the state).
     mask_end: Option<u8>,
-    // Unilateral contact: what is left of a stretch proven free of switches.
-    quiet: QuietRun,
+    // Unilateral contact: what is left of a stretch proven free of switches. Every change of
+    // the state, the inputs, their slopes or the parameters other than a step in it ends it
+    // (sets its steps to 0), so a step need not compare states.
+    quiet: Stretch,
+}
+
+/// What is left of a quiet stretch: no stretch when `steps` is 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Stretch {
+    left: f64,
+    steps: u32,
 }
 
 /// Unilateral contact: a stretch of motion on the ground proven free of switches
@@ -106,7 +115,8 @@ pub struct Rover {
 /// of the saved state, so that a restored rover takes the steps the saved one would have.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct QuietRun {
-    /// The state the last step in it left.
+    /// The state the last step in it left: a restored stretch goes on only from this state
+    /// (and with every support down).
     pub xi: VecX,
     /// The time left of it.
     pub left: f64,
@@ -156,7 +166,7 @@ impl Rover {
             u_cp: u,
             switches: 0,
             mask_end: None,
-            quiet: QuietRun::default(),
+            quiet: Stretch::default(),
         })
     }
 
@@ -221,7 +231,7 @@ impl Rover {
     /// as an impulse. Without a slope given since the last step the input is held from now on.
     pub fn set_input(&mut self, i: usize, value: f64) {
         self.u[i] = value;
-        self.mask_end = None;
+        self.unsettle();
         if !self.ud_given[i] {
             self.ud[i] = 0.0;
             self.ramp = any_slope(&self.ud);
@@ -231,7 +241,7 @@ impl Rover {
     /// Sets the slope of input `i` over the coming steps (first-order hold).
     pub fn set_input_slope(&mut self, i: usize, slope: f64) {
         self.ud[i] = slope;
-        self.mask_end = None;
+        self.unsettle();
         self.ud_given[i] = true;
         self.ramp = any_slope(&self.ud);
     }
@@ -303,7 +313,7 @@ impl Rover {
         self.modal = Modal::new(&sys);
         self.sys = std::sync::Arc::new(sys);
         self.cache.clear();
-        self.mask_end = None;
+        self.unsettle();
         Ok(())
     }
 
@@ -317,30 +327,27 @@ impl Rover {
             return Err(StepError::BadStep(h));
         }
         if self.contact.is_some() {
-            return self.step_unilateral(h);
+            // Inside a stretch proven free of switches (nothing set since its last step): the
+            // bilateral exact step; anything else, or a step that would not be finite, from
+            // its start, out of line.
+            if self.quiet.steps > 0 && self.quiet.left >= h && self.ground_step(h, true) {
+                return Ok(());
+            }
+            return self.step_contact(h);
         }
-        let ramp = self.ramp;
-        // A ramp's inputs at the end of the step, checked before the state moves.
-        let u_end = if ramp {
-            let u = self.u + self.ud * h;
-            if !all_finite(&u) {
-                return Err(StepError::NonFinite);
-            }
-            Some(u)
-        } else {
-            None
-        };
         let advanced = match self.sys.params().solver {
-            Solver::Exact => {
-                let d = self.cache.get(&self.sys, h);
-                // Held inputs (no slope) skip the ramp's third of the arithmetic.
-                if ramp {
-                    d.advance(&mut self.xi, &self.u, &self.ud)
-                } else {
-                    d.advance_held(&mut self.xi, &self.u)
-                }
-            }
+            Solver::Exact => self.ground_step(h, false),
             Solver::Euler => {
+                // A ramp's inputs at the end of the step, checked before the state moves.
+                let u_end = if self.ramp {
+                    let u = self.u + self.ud * h;
+                    if !all_finite(&u) {
+                        return Err(StepError::NonFinite);
+                    }
+                    Some(u)
+                } else {
+                    None
+                };
                 // h and solver_step are finite and > 0: n is a number (inf at worst).
                 let n = h / self.sys.params().solver_step;
                 if n > MAX_EULER_STEPS {
@@ -350,6 +357,10 @@ impl Rover {
                 let finite = all_finite(&xi);
                 if finite {
                     self.xi = xi;
+                    if let Some(u) = u_end {
+                        self.u = u;
+                    }
+                    self.ud_given = [false; NU];
                 }
                 finite
             }
@@ -357,34 +368,18 @@ impl Rover {
         if !advanced {
             return Err(StepError::NonFinite);
         }
-        if let Some(u) = u_end {
-            self.u = u;
-        }
-        self.ud_given = [false; NU];
         Ok(())
     }
 
-    /// A step under unilateral contact: within a stretch proven free of switches (nothing set
-    /// since its last step, which left this state), the bilateral exact step; else
-    /// [`Rover::step_contact`].
-    #[inline(never)]
-    fn step_unilateral(&mut self, h: f64) -> Result<(), StepError> {
-        let q = &self.quiet;
-        if self.mask_end == Some(support::ALL) && q.left >= h && q.steps > 0 && self.xi == q.xi {
-            let (left, steps) = (q.left, q.steps);
-            if self.quiet_step(h, left, steps) {
-                return Ok(());
-            }
-        }
-        self.step_contact(h)
-    }
-
-    /// The bilateral exact step inside a quiet stretch with `left` of its time and `steps` of
-    /// its steps left (every support on the ground, no input step to pass on: u = u_cp).
-    /// False, nothing changed, if the inputs or the state at its end would not be finite.
+    /// The exact step of the system with every support on the ground (the rover's own):
+    /// bilateral contact, or a step of a quiet stretch (`quiet`: one step of it is used up,
+    /// and the state takes up the inputs at its end). False, nothing changed, if the inputs or
+    /// the state at its end would not be finite.
     #[inline(always)]
-    fn quiet_step(&mut self, h: f64, left: f64, steps: u32) -> bool {
-        let u_end = if self.ramp {
+    fn ground_step(&mut self, h: f64, quiet: bool) -> bool {
+        let ramp = self.ramp;
+        // A ramp's inputs at the end of the step, checked before the state moves.
+        let u_end = if ramp {
             let u = self.u + self.ud * h;
             if !all_finite(&u) {
                 return false;
@@ -393,9 +388,9 @@ impl Rover {
         } else {
             None
         };
-        // The rover's system is the one with every support on the ground.
         let d = self.cache.get(&self.sys, h);
-        let advanced = if self.ramp {
+        // Held inputs (no slope) skip the ramp's third of the arithmetic.
+        let advanced = if ramp {
             d.advance(&mut self.xi, &self.u, &self.ud)
         } else {
             d.advance_held(&mut self.xi, &self.u)
@@ -403,59 +398,97 @@ impl Rover {
         if !advanced {
             return false;
         }
-        self.quiet = QuietRun {
-            xi: self.xi,
-            left: left - h,
-            steps: steps - 1,
-        };
-        self.mask_end = Some(support::ALL);
         if let Some(u) = u_end {
             self.u = u;
-            self.u_cp = u;
+            if quiet {
+                self.u_cp = u;
+            }
+        }
+        if quiet {
+            self.quiet.left -= h;
+            self.quiet.steps -= 1;
         }
         self.ud_given = [false; NU];
         true
     }
 
-    /// Like [`Rover::step`], but under unilateral contact the step ends at the first contact
-    /// switch inside it: returns the time reached (h when nothing switched, and always under
-    /// bilateral contact). The inputs follow their slopes to that time.
+    /// Like [`Rover::step`], but under unilateral contact the step ends at the first change of
+    /// the contact state inside it: returns the time reached (h when nothing switched, and
+    /// always under bilateral contact). The inputs follow their slopes to that time.
     pub fn step_until_switch(&mut self, h: f64) -> Result<f64, StepError> {
         if self.contact.is_none() || !(h > 0.0 && h <= f64::MAX) {
             return self.step(h).map(|()| h);
         }
-        let q = &self.quiet;
-        if self.mask_end == Some(support::ALL) && q.left >= h && q.steps > 0 && self.xi == q.xi {
-            let (left, steps) = (q.left, q.steps);
-            if self.quiet_step(h, left, steps) {
-                return Ok(h);
-            }
+        // A quiet stretch has no switch to stop at.
+        if self.quiet.steps > 0 && self.quiet.left >= h && self.ground_step(h, true) {
+            return Ok(h);
         }
-        self.step_contact_until(h, true)
+        if self.start_stretch(h) {
+            return Ok(h);
+        }
+        self.step_pieces_until(h, true)
+    }
+
+    /// Unilateral contact: ends any quiet stretch and the contact state the last step left
+    /// (the state, an input, a slope or the parameters changed: both are decided afresh).
+    #[inline]
+    fn unsettle(&mut self) {
+        self.mask_end = None;
+        self.quiet.steps = 0;
     }
 
     /// A step under unilateral contact from its start: the impulse of any input step, then a
     /// quiet stretch if one is proven from here, else the piecewise exact (or euler) motion
     /// with its switches.
-    #[cold]
     #[inline(never)]
     fn step_contact(&mut self, h: f64) -> Result<(), StepError> {
-        self.step_contact_until(h, false).map(|_| ())
+        if self.start_stretch(h) {
+            return Ok(());
+        }
+        self.step_pieces(h)
     }
 
-    /// [`Rover::step_contact`], ending at the first switch with `stop_at_switch`; returns the
-    /// time reached.
-    fn step_contact_until(&mut self, h: f64, stop_at_switch: bool) -> Result<f64, StepError> {
+    /// Starts a quiet stretch with this step if the bound proves one from here (exact solver,
+    /// no input step to pass on); false, nothing changed, if not.
+    #[inline(always)]
+    fn start_stretch(&mut self, h: f64) -> bool {
+        let c = self.contact.as_deref().expect("unilateral");
+        if self.sys.params().solver != Solver::Exact || self.u != self.u_cp {
+            return false;
+        }
+        let left = c.quiet_for(&self.xi, &self.u, &self.ud, self.ramp);
+        // (The bound is never NaN: 0 where it proves nothing.)
+        if left < h {
+            return false;
+        }
+        let before = self.quiet;
+        self.quiet = Stretch {
+            left,
+            steps: QUIET_STEPS,
+        };
+        if self.ground_step(h, true) {
+            self.mask_end = Some(support::ALL);
+            return true;
+        }
+        // A step refused leaves everything as it was.
+        self.quiet = before;
+        false
+    }
+
+    /// The piecewise exact (or euler) step with its switches, after any input step's impulse.
+    #[cold]
+    #[inline(never)]
+    fn step_pieces(&mut self, h: f64) -> Result<(), StepError> {
+        self.step_pieces_until(h, false).map(|_| ())
+    }
+
+    /// [`Rover::step_pieces`], ending at the first change of the contact state with
+    /// `stop_at_switch`; returns the time reached.
+    fn step_pieces_until(&mut self, h: f64, stop_at_switch: bool) -> Result<f64, StepError> {
+        // (A quiet step refuses inputs at its end that are not finite, and this refuses them.)
         let u_end = self.u + self.ud * h;
         if !all_finite(&u_end) {
             return Err(StepError::NonFinite);
-        }
-        let c = self.contact.as_deref().expect("unilateral");
-        if self.sys.params().solver == Solver::Exact && self.u == self.u_cp {
-            let left = c.quiet_for(&self.xi, &self.u, &self.ud, self.ramp);
-            if left >= h && self.quiet_step(h, left, QUIET_STEPS) {
-                return Ok(h);
-            }
         }
         self.quiet.steps = 0;
         let c = self.contact.as_deref().expect("unilateral");
@@ -559,7 +592,11 @@ impl Rover {
             ud_given: self.ud_given,
             u_cp: self.u_cp,
             mask_end: self.mask_end,
-            quiet: self.quiet,
+            quiet: QuietRun {
+                xi: self.xi,
+                left: self.quiet.left,
+                steps: self.quiet.steps,
+            },
         }
     }
 
@@ -574,8 +611,84 @@ impl Rover {
         r.ud_given = s.ud_given;
         r.u_cp = s.u_cp;
         r.mask_end = s.mask_end;
-        r.quiet = s.quiet;
+        // A stretch goes on only from the state its last step left, every support down.
+        if r.contact.is_some() && s.mask_end == Some(support::ALL) && s.quiet.xi == s.xi {
+            r.quiet = Stretch {
+                left: s.quiet.left,
+                steps: s.quiet.steps,
+            };
+        }
         r.ramp = any_slope(&s.ud);
         Ok(r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A unilateral rover at rest on 1 cm wheel inputs, 3 steps into a quiet stretch.
+    fn in_a_stretch() -> Rover {
+        let mut u = VecU::zeros();
+        u.rows_mut(0, 4).fill(0.01);
+        let p = Params {
+            contact: Contact::Unilateral,
+            ..Params::default()
+        };
+        let mut r = Rover::with_inputs(p, u).unwrap();
+        for _ in 0..3 {
+            r.step(0.001).unwrap();
+        }
+        let q = r.dynamic_state().quiet;
+        assert!(q.steps == QUIET_STEPS - 3 && q.left > 0.0, "{q:?}");
+        r
+    }
+
+    // Whatever could change the state or the inputs between steps ends the stretch, even when
+    // it sets what was there: a stretch continues only from the state its last step left.
+    #[test]
+    fn anything_set_ends_a_quiet_stretch() {
+        type Setter = (&'static str, fn(&mut Rover));
+        let setters: [Setter; 7] = [
+            ("set_input", |r| r.set_input(0, r.inputs()[0])),
+            ("set_input_slope", |r| r.set_input_slope(1, 0.0)),
+            ("set_params", |r| r.set_params(r.params().clone()).unwrap()),
+            ("set_me_state", |r| r.set_me_state(&r.me_state())),
+            ("me_set_input_rate", |r| r.me_set_input_rate(2, 0.0, true)),
+            ("me_set_input_at_event", |r| {
+                r.me_set_input_at_event(3, 0.01)
+            }),
+            ("me_freeze", |r| r.me_freeze()),
+        ];
+        for (name, set) in setters {
+            let mut r = in_a_stretch();
+            set(&mut r);
+            assert_eq!(r.dynamic_state().quiet.steps, 0, "{name}");
+            // The next step starts afresh: a new proof, all of its steps left but this one.
+            r.step(0.001).unwrap();
+            assert_eq!(r.dynamic_state().quiet.steps, QUIET_STEPS - 1, "{name}");
+        }
+    }
+
+    // A saved stretch goes on after a restore only with the state its last step left and
+    // every support down (what the saved state says of it), steps and time left as saved.
+    #[test]
+    fn a_restored_stretch_goes_on_only_from_its_own_state() {
+        let r = in_a_stretch();
+        let s = r.dynamic_state();
+        let p = r.params().clone();
+        assert_eq!(Rover::from_state(p.clone(), s).unwrap().dynamic_state(), s);
+        let mut other = s;
+        other.quiet.xi[3] += 1e-9;
+        assert_eq!(Rover::from_state(p.clone(), other).unwrap().quiet.steps, 0);
+        let mut other = s;
+        other.mask_end = None;
+        assert_eq!(Rover::from_state(p.clone(), other).unwrap().quiet.steps, 0);
+        // Bilateral: no stretch whatever the state says.
+        let b = Params {
+            contact: Contact::Bilateral,
+            ..p
+        };
+        assert_eq!(Rover::from_state(b, s).unwrap().quiet.steps, 0);
     }
 }
