@@ -339,3 +339,31 @@ fn output_rates_are_those_of_the_present_contact_state() {
         );
     }
 }
+
+#[test]
+fn one_long_step_through_many_bounces_is_the_fine_run() {
+    // Dropped on Mars from 5 cm: the supports leave and meet the ground several times in the
+    // first second (genuine bounces, far apart). One step of 1 s must locate every one of them
+    // as 1000 steps of 1 ms do; crossings of one function spread over the step are no slide.
+    let p = unilateral(Params {
+        g: G_MARS,
+        y_0: 0.05,
+        ..Params::default()
+    });
+    let mut fine = Rover::new(p.clone()).unwrap();
+    for _ in 0..1000 {
+        fine.step(0.001).unwrap();
+    }
+    let mut long = Rover::new(p).unwrap();
+    long.step(1.0).unwrap();
+    assert!(long.switches() >= 10, "{} switches", long.switches());
+    let (a, b) = (fine.state(), long.state());
+    let peak = 0.05;
+    println!(
+        "1 s step: {} switches, |x(1 s) - fine| = {:.2e}",
+        long.switches(),
+        (a - b).amax()
+    );
+    assert!((a - b).amax() < 1e-9 * peak, "{:e}", (a - b).amax());
+    assert_eq!(fine.contact_mask(), long.contact_mask());
+}

@@ -880,7 +880,7 @@ mod tests {
                 assert!(Cache::default().get(sys, h).advance(&mut xi, &u, &ud));
                 let quiet = sys.physical(&xi, &(u + ud * h));
                 let mut y = x;
-                let (n, mask) = c
+                let (n, mask, _) = c
                     .advance(&mut Cache::default(), &mut y, (&u, &ud), h, false)
                     .unwrap();
                 assert_eq!((n, mask), (0, support::ALL));
