@@ -11,7 +11,9 @@
 use crate::fmi::boundary::{
     self, c_str, call, slice, slice_mut, Fmi3Logger, Instantiation, LogFn, Logger,
 };
-use crate::fmi::instance::{error, Api, CallResult, CsOptions, Instance, Kind, Status};
+use crate::fmi::instance::{
+    error, Api, CallResult, CsOptions, Instance, Kind, Status, StepEnd,
+};
 use crate::fmi::model::Model;
 use std::ffi::{c_char, c_int, c_void};
 
@@ -621,25 +623,31 @@ pub unsafe fn do_step<M: Model>(
 ) -> fmi3Status {
     const F: &str = "fmi3DoStep";
     call!(M, c, "fmi3DoStep", |h| {
+        // One test for the four output pointers (no branch per pointer on the usual path).
         if event_handling_needed.is_null()
-            || terminate.is_null()
-            || early_return.is_null()
-            || last_successful_time.is_null()
+            | terminate.is_null()
+            | early_return.is_null()
+            | last_successful_time.is_null()
         {
             return Err(error(format!(
                 "{F}: eventHandlingNeeded, terminateSimulation, earlyReturn or lastSuccessfulTime is NULL"
             )));
         }
         let r = h.inst.do_step_fmi3(current, h_step);
-        // Where a refused step leaves the time: where it was.
-        let end = r.as_ref().map_or(h.inst.time(), |e| e.last_successful_time);
-        let e = r.as_ref().copied().unwrap_or_default();
+        // A refused step leaves the time where it was: that is the last successful time.
+        let e = match r {
+            Ok(e) => e,
+            Err(_) => StepEnd {
+                last_successful_time: h.inst.time(),
+                ..StepEnd::default()
+            },
+        };
         // SAFETY: every pointer checked for NULL above (the importer's variables).
         unsafe {
             *event_handling_needed = e.event_handling_needed as u8;
             *terminate = 0;
             *early_return = e.early_return as u8;
-            *last_successful_time = end;
+            *last_successful_time = e.last_successful_time;
         }
         r.map(|_| ())
     })
