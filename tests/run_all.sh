@@ -83,7 +83,8 @@ for a in "${archives[@]}"; do
 done
 
 step "Debian 11 (glibc 2.31): the FMUs loaded and run with its own python3 in a chroot"
-bash tests/portability/debian11_load.sh target/fmu/MarsRover target/fmu/Terrain
+bash tests/portability/debian11_load.sh target/fmu/MarsRover target/fmu/Terrain \
+  target/fmu/MarsRover-fmi3 target/fmu/Terrain-fmi3
 
 step "Test-only build with panic injection (never shipped)"
 CARGO_TARGET_DIR=target/panic-injection cargo build --release --lib --features panic-injection

@@ -4,7 +4,9 @@
 # with chroot and bullseye's own python3, its outputs compared with the same run on this machine
 # to 1e-12.
 #
-#   bash tests/portability/debian11_load.sh ROVER_DIR TERRAIN_DIR
+#   bash tests/portability/debian11_load.sh ROVER_DIR TERRAIN_DIR [ROVER3_DIR TERRAIN3_DIR]
+#
+# (the FMI 3.0 pair through fmi3_ctypes_host.py)
 #
 # The root file system is cached between runs in $MARS_ROVER_ROOTFS_CACHE (default
 # /var/cache/mars-rover), keyed by ROOTFS_KEY; the first run takes a few minutes. Needs root (for
@@ -14,6 +16,9 @@ trap 'echo "debian11_load.sh: failed at line $LINENO" >&2' ERR
 here=$(cd "$(dirname "$0")" && pwd)
 rover=$(cd "$1" && pwd)
 terrain=$(cd "$2" && pwd)
+# The FMI 3.0 pair (optional arguments 3 and 4).
+rover3=${3:+$(cd "$3" && pwd)}
+terrain3=${4:+$(cd "$4" && pwd)}
 
 ROOTFS_KEY=bullseye-minbase-python3-v1
 cache=${MARS_ROVER_ROOTFS_CACHE:-/var/cache/mars-rover}
@@ -53,12 +58,22 @@ rm -rf "$work"
 mkdir -p "$work"
 cp -r "$rover" "$work/MarsRover"
 cp -r "$terrain" "$work/Terrain"
-cp "$here/fmi2_ctypes_host.py" "$work/"
+cp "$here/fmi2_ctypes_host.py" "$here/fmi3_ctypes_host.py" "$work/"
 chroot "$rootfs" /usr/bin/python3 /opt/fmu-load-test/fmi2_ctypes_host.py \
   /opt/fmu-load-test/MarsRover /opt/fmu-load-test/Terrain > "$work/old.json"
 python3 "$here/fmi2_ctypes_host.py" "$rover" "$terrain" > "$work/new.json"
+pairs=("$work/old.json" "$work/new.json")
+if [ -n "$rover3" ]; then
+  cp -r "$rover3" "$work/MarsRover-fmi3"
+  cp -r "$terrain3" "$work/Terrain-fmi3"
+  chroot "$rootfs" /usr/bin/python3 /opt/fmu-load-test/fmi3_ctypes_host.py \
+    /opt/fmu-load-test/MarsRover-fmi3 /opt/fmu-load-test/Terrain-fmi3 > "$work/old3.json"
+  (cd "$here" && python3 fmi3_ctypes_host.py "$rover3" "$terrain3") > "$work/new3.json"
+  pairs+=("$work/old3.json" "$work/new3.json")
+fi
 
-python3 - "$work/old.json" "$work/new.json" <<'EOF'
+for ((i = 0; i < ${#pairs[@]}; i += 2)); do
+python3 - "${pairs[i]}" "${pairs[i + 1]}" <<'EOF'
 import json, sys
 old, new = (json.load(open(p)) for p in sys.argv[1:3])
 worst, n = 0.0, 0
@@ -73,6 +88,8 @@ for fmu in ("rover", "terrain"):
             if not err <= 1e-12:
                 sys.exit(f"{fmu}.{name} at step {step}: Debian 11 gives {got!r}, "
                          f"this machine {want!r}")
-print(f"Debian 11 (python {old['python']}) and this machine (python {new['python']}) agree on "
-      f"{n} outputs of both FMUs: largest difference {worst:.1e} (relative, limit 1e-12)")
+which = "FMI 3.0" if sys.argv[1].endswith("3.json") else "FMI 2.0"
+print(f"{which}: Debian 11 (python {old['python']}) and this machine (python {new['python']}) "
+      f"agree on {n} outputs of both FMUs: largest difference {worst:.1e} (relative, limit 1e-12)")
 EOF
+done

@@ -108,15 +108,18 @@ def run(fmu_dir, start_values, outputs):
     return {"guid": md.get("guid"), "samples": rows}
 
 
+# The runs (start values, outputs), shared with fmi3_ctypes_host.py.
+FT = 0.3048
+ROVER_RUN = ({"y_0": 0.041 * FT, "theta_x_0": 0.016, "theta_z_0": 0.0293, "g": 9.80665},
+             ["y", "theta_x", "theta_z", "y_dot", "y_ddot", "N_rl", "N_rr", "N_fl", "N_fr"])
+TERRAIN_RUN = ({}, ["x", "z_rl", "z_rr", "z_fl", "z_fr"])
+
+
 def main():
     rover_dir, terrain_dir = sys.argv[1:3]
-    ft = 0.3048
     result = {
-        "rover": run(rover_dir, {"y_0": 0.041 * ft, "theta_x_0": 0.016, "theta_z_0": 0.0293,
-                                 "g": 9.80665},
-                     ["y", "theta_x", "theta_z", "y_dot", "y_ddot", "N_rl", "N_rr", "N_fl",
-                      "N_fr"]),
-        "terrain": run(terrain_dir, {}, ["x", "z_rl", "z_rr", "z_fl", "z_fr"]),
+        "rover": run(rover_dir, *ROVER_RUN),
+        "terrain": run(terrain_dir, *TERRAIN_RUN),
         "python": sys.version.split()[0],
     }
     json.dump(result, sys.stdout, indent=1, sort_keys=True)
