@@ -821,7 +821,9 @@ impl Model for RoverFmu {
         if self.pending {
             // A tunable parameter set since the last step: the step applies it first, with
             // nothing ending it early (the rare path).
-            return self.do_step(current_time, h).map(|()| h);
+            // (Not through do_step: its one caller keeps it inlined into the layer's step.)
+            let _ = current_time;
+            return self.step_with_new_params(h).map(|()| h);
         }
         match self.rover.as_mut().map(|r| r.step_until_switch(h)) {
             Some(Ok(reached)) => {
