@@ -6,27 +6,13 @@
 mod fsm;
 #[path = "common/host.rs"]
 mod host;
+#[path = "common/random.rs"]
+mod random;
 
 use fsm::{Call, Clock, Description, Kind, Query, Ty, Var, S};
 use host::{Fmu, Instance, ERROR, FATAL, OK};
+use random::{fnv1a64, mutate, value_for, Rng};
 use std::ffi::c_void;
-
-/// xorshift64*: a small deterministic generator, so a failing sequence can be replayed.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 fn fmu() -> Fmu {
     Fmu::load(&host::default_dir()).expect("the built FMU (cargo run --release -p fmu_build)")
@@ -40,35 +26,6 @@ fn wrong_slot(v: &Var, d: &Description, rng: &mut Rng) -> Option<usize> {
         .filter(|&k| k != v.ty.slot() && d.lookup(k, v.vr).is_none())
         .collect();
     (!others.is_empty()).then(|| others[rng.below(others.len() as u64) as usize])
-}
-
-/// A value the model accepts for v (within a few percent of its start value, so that every
-/// parameter rule still holds and every step stays stable), or one the setter refuses.
-fn value_for(v: &Var, bad: bool, rng: &mut Rng) -> Option<f64> {
-    let start = match v.start.as_deref() {
-        Some("true") => 1.0,
-        Some(s) => s.parse().unwrap_or(0.0),
-        None => 0.0,
-    };
-    let x = rng.unit();
-    match (&v.ty, bad) {
-        (Ty::Real, false) if start == 0.0 => Some(0.01 * (x - 0.5)),
-        (Ty::Real, false) => Some(start * (1.0 + 0.05 * (x - 0.5))),
-        (Ty::Real, true) => {
-            Some([f64::NAN, f64::INFINITY, f64::NEG_INFINITY][rng.below(3) as usize])
-        }
-        (Ty::Enumeration(items), true) => {
-            let (lo, hi) = (items.iter().min().unwrap(), items.iter().max().unwrap());
-            Some(if x < 0.5 { lo - 1 } else { hi + 1 } as f64)
-        }
-        (Ty::Enumeration(items), false) => {
-            Some(items[rng.below(items.len() as u64) as usize] as f64)
-        }
-        (Ty::Integer, true) => None,
-        (Ty::Integer, false) => Some(rng.below(1000) as f64),
-        (Ty::Boolean, false) => Some(rng.below(2) as f64),
-        _ => None,
-    }
 }
 
 /// One value through the getter of a slot (Real, Integer, Boolean).
@@ -555,38 +512,6 @@ fn me_continuation(inst: &Instance, t0: f64) -> Vec<f64> {
     out
 }
 
-/// A damaged copy of a serialized state: truncated, bits flipped, a run overwritten, bytes
-/// appended, or random bytes.
-fn mutate(good: &[u8], rng: &mut Rng) -> Vec<u8> {
-    let mut b = good.to_vec();
-    match rng.below(5) {
-        0 => b.truncate(rng.below(good.len() as u64) as usize),
-        1 => {
-            for _ in 0..1 + rng.below(8) {
-                let i = rng.below(b.len() as u64) as usize;
-                b[i] ^= 1 << rng.below(8);
-            }
-        }
-        2 => {
-            let i = rng.below(b.len() as u64) as usize;
-            let len = 1 + rng.below((b.len() - i) as u64) as usize;
-            for x in &mut b[i..i + len] {
-                *x = rng.next() as u8;
-            }
-        }
-        3 => {
-            for _ in 0..1 + rng.below(16) {
-                b.push(rng.next() as u8);
-            }
-        }
-        _ => {
-            let len = rng.below(2 * good.len() as u64) as usize;
-            b = (0..len).map(|_| rng.next() as u8).collect();
-        }
-    }
-    b
-}
-
 /// 100,000 mutations of `good`, the serialization of `before` (a state of `inst`): each one
 /// refused with no state handed out, or intact and accepted; after all of them the instance
 /// continues exactly as before, and so does a second instance restored from `good`.
@@ -966,13 +891,6 @@ fn a_panic_in_any_export_becomes_fmi2fatal_and_never_crosses_the_boundary() {
         calls.len(),
         40 // all 44 exports but fmi2GetTypesPlatform, fmi2GetVersion, fmi2Instantiate, fmi2FreeInstance
     );
-}
-
-/// FNV-1a 64, as the state format's checksum (written again here from its definition).
-fn fnv1a64(data: &[u8]) -> u64 {
-    data.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
-        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
-    })
 }
 
 #[test]

@@ -253,6 +253,8 @@ pub struct Var {
     pub variability: String,
     /// The start attribute, where there is one.
     pub start: Option<String>,
+    /// The initial attribute, where there is one.
+    pub initial: Option<String>,
     /// The 1-based index (in the description's order) of the state this Real is the
     /// derivative of, where it is one.
     pub derivative: Option<usize>,
@@ -362,6 +364,7 @@ impl Description {
                 causality: attr(head, "causality").unwrap_or_else(|| "local".into()),
                 variability: attr(head, "variability").unwrap_or_else(|| "continuous".into()),
                 start: attr(body, "start"),
+                initial: attr(body, "initial").or_else(|| attr(head, "initial")),
                 derivative: attr(body, "derivative").map(|i| i.parse().expect("derivative")),
             });
         }
@@ -405,5 +408,295 @@ impl Description {
     /// The variables of one slot.
     pub fn of_slot(&self, slot: usize) -> Vec<&Var> {
         self.vars.iter().filter(|v| v.ty.slot() == slot).collect()
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// FMI 3.0 (sections 2.3, 3.2 and 4.2 of the standard): its own state tables on the same states
+// and clock. There is no Error state: a call that returns fmi3Error puts the instance in
+// Terminated ("If any function called in super state FMU State Settable returns fmi3Error, the
+// FMU enters state Terminated"). Co-simulation with eventModeUsed has Event Mode too.
+
+/// An FMI 3.0 interface: model exchange, or co-simulation with or without eventModeUsed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Iface {
+    ModelExchange,
+    CoSimulation { event_mode: bool },
+}
+
+impl Iface {
+    /// The states a host can bring an instance of this interface to.
+    pub fn states(self) -> &'static [S] {
+        use S::*;
+        match self {
+            Iface::ModelExchange => &[Instantiated, Init, Event, Continuous, Terminated],
+            Iface::CoSimulation { event_mode: true } => {
+                &[Instantiated, Init, Event, Step, Terminated]
+            }
+            Iface::CoSimulation { event_mode: false } => &[Instantiated, Init, Step, Terminated],
+        }
+    }
+}
+
+/// The FMI 3.0 calls, grouped by the states that allow them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Call3 {
+    EnterInit,
+    ExitInit,
+    Terminate,
+    Reset,
+    /// fmi3Get{Float64, Int32, Int64, Boolean} (and the types the model has none of).
+    Get,
+    /// fmi3Set{...} (which variables: [`Var::settable_in3`]).
+    Set,
+    /// fmi3GetDirectionalDerivative, fmi3GetAdjointDerivative.
+    Jacobian,
+    /// The FMU-state functions, fmi3SetDebugLogging, the variable dependencies: every state.
+    Anywhere,
+    // Model exchange.
+    EnterEvent,
+    UpdateDiscrete,
+    EnterContinuous,
+    SetTime,
+    SetStates,
+    CompletedStep,
+    /// fmi3GetContinuousStates, fmi3GetContinuousStateDerivatives, fmi3GetEventIndicators.
+    GetStates,
+    GetNominals,
+    /// fmi3GetNumberOfContinuousStates, fmi3GetNumberOfEventIndicators.
+    Counts,
+    // Co-simulation.
+    DoStep,
+    EnterStep,
+    GetOutputDerivatives,
+    /// Functions of what the FMU does not have (Configuration Mode: no structural parameters;
+    /// clocks; fmi3EvaluateDiscreteStates: providesEvaluateDiscreteStates = false): never
+    /// allowed.
+    Absent,
+}
+
+impl S {
+    /// Whether state `self` of an instance of interface `i` allows FMI 3.0 call `c`.
+    pub fn allows3(self, i: Iface, c: Call3) -> bool {
+        use Call3::*;
+        use S::*;
+        let me = i == Iface::ModelExchange;
+        let cs = !me;
+        let ev = i == Iface::CoSimulation { event_mode: true };
+        match c {
+            EnterInit => self == Instantiated,
+            ExitInit => self == Init,
+            // The super state Initialized.
+            Terminate => matches!(self, Event | Continuous | Step),
+            Reset | Anywhere => true,
+            Get => self != Error,
+            Set => matches!(self, Instantiated | Init | Event | Continuous | Step),
+            Jacobian => matches!(self, Init | Event | Continuous | Step | Terminated),
+            EnterEvent => (me && self == Continuous) || (ev && self == Step),
+            UpdateDiscrete => (me || ev) && self == Event,
+            EnterContinuous => me && self == Event,
+            SetTime | SetStates | CompletedStep => me && self == Continuous,
+            GetStates | GetNominals => me && matches!(self, Init | Event | Continuous | Terminated),
+            Counts => me && matches!(self, Instantiated | Event),
+            DoStep => cs && self == Step,
+            EnterStep => ev && self == Event,
+            GetOutputDerivatives => cs && matches!(self, Step | Terminated),
+            Absent => false,
+        }
+    }
+
+    /// The state after FMI 3.0 call `c` answered `status` (fmi3SetFMUState's target is the
+    /// saved state: the caller knows it). fmi3Error leads to Terminated.
+    pub fn after3(self, i: Iface, c: Call3, status: i32) -> S {
+        match status {
+            0..=2 => match c {
+                Call3::EnterInit => S::Init,
+                Call3::ExitInit => match i {
+                    Iface::CoSimulation { event_mode: false } => S::Step,
+                    _ => S::Event,
+                },
+                Call3::EnterEvent => S::Event,
+                Call3::EnterContinuous => S::Continuous,
+                Call3::EnterStep => S::Step,
+                Call3::Terminate => S::Terminated,
+                Call3::Reset => S::Instantiated,
+                _ => self,
+            },
+            _ => S::Terminated,
+        }
+    }
+}
+
+/// The times of the FMI 3.0 reference: the instance's time, and what fmi3SetTime may not go
+/// back before (section 3.2.1): the start time, the time of the last fmi3EnterEventMode (or of
+/// entering Event Mode at the end of initialisation), the time of the second last
+/// fmi3CompletedIntegratorStep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clock3 {
+    pub t: f64,
+    pub start: f64,
+    pub event: f64,
+    /// The times of the last and the second last fmi3CompletedIntegratorStep.
+    pub steps: [f64; 2],
+}
+
+impl Clock3 {
+    /// After instantiation or fmi3Reset.
+    pub const FRESH: Clock3 = Clock3 {
+        t: 0.0,
+        start: f64::NEG_INFINITY,
+        event: f64::NEG_INFINITY,
+        steps: [f64::NEG_INFINITY; 2],
+    };
+
+    /// The earliest time fmi3SetTime may set.
+    pub fn earliest(&self) -> f64 {
+        self.start.max(self.event).max(self.steps[1])
+    }
+
+    /// Whether `t` is a valid argument of fmi3SetTime.
+    pub fn settable(&self, t: f64) -> bool {
+        t.is_finite() && t >= self.earliest()
+    }
+
+    /// The clock after call `c` answered fmi3OK; `to` is the time it set
+    /// (fmi3EnterInitializationMode's start, fmi3SetTime's time, where fmi3DoStep ended).
+    pub fn after(self, c: Call3, to: f64) -> Clock3 {
+        match c {
+            Call3::EnterInit => Clock3 {
+                t: to,
+                start: to,
+                ..self
+            },
+            Call3::SetTime | Call3::DoStep => Clock3 { t: to, ..self },
+            Call3::ExitInit | Call3::EnterEvent => Clock3 {
+                event: self.t,
+                ..self
+            },
+            Call3::CompletedStep => Clock3 {
+                steps: [self.t, self.steps[0]],
+                ..self
+            },
+            Call3::Reset => Clock3::FRESH,
+            _ => self,
+        }
+    }
+
+    /// The clock of a restored FMU state saved at this clock: the standard leaves open what it
+    /// may go back to; the reference takes the restored time itself (nothing before it).
+    pub fn restored(self) -> Clock3 {
+        Clock3 {
+            t: self.t,
+            start: self.t,
+            event: self.t,
+            steps: [self.t; 2],
+        }
+    }
+}
+
+impl Var {
+    /// Whether an FMI 3.0 set of this variable is allowed in state `s` of interface `i`
+    /// (sections 2.3 and 3.2: in Instantiated the variables with initial exact or approx; in
+    /// Initialization Mode those with initial exact and the inputs; in Event and Step Mode the
+    /// inputs and tunable parameters, and in model exchange the continuous states; in
+    /// Continuous-Time Mode the continuous inputs and the continuous states).
+    pub fn settable_in3(&self, s: S, i: Iface, state: bool) -> bool {
+        let input = self.causality == "input";
+        let tunable = self.causality == "parameter" && self.variability == "tunable";
+        let me_state = i == Iface::ModelExchange && state;
+        let initial = self.initial.as_deref();
+        match s {
+            S::Instantiated => {
+                matches!(initial, Some("exact" | "approx")) && self.variability != "constant"
+            }
+            S::Init => initial == Some("exact") || input,
+            S::Event | S::Step => input || tunable || me_state,
+            S::Continuous => (input && self.variability == "continuous") || me_state,
+            _ => false,
+        }
+    }
+}
+
+impl Description {
+    /// Reads an FMI 3.0 description: the instantiation token (as `guid`), the variables
+    /// (Float64 as Real, Int32 as Integer, Enumeration with its type's items, Boolean), each
+    /// derivative's state (as the 1-based index of [`Var::derivative`]), the event indicators.
+    pub fn parse3(xml: &str) -> Description {
+        let root = xml
+            .find("<fmiModelDescription")
+            .expect("fmiModelDescription");
+        let guid = attr(&xml[root..], "instantiationToken").expect("instantiationToken");
+        let mut types: Vec<(String, Vec<i32>)> = vec![];
+        for chunk in xml.split("<EnumerationType").skip(1) {
+            let chunk = &chunk[..chunk.find("</EnumerationType>").unwrap_or(chunk.len())];
+            let name = attr(chunk, "name").expect("EnumerationType name");
+            let items = chunk
+                .split("<Item")
+                .skip(1)
+                .map(|it| attr(it, "value").expect("item value").parse().unwrap())
+                .collect();
+            types.push((name, items));
+        }
+        let mv = xml.find("<ModelVariables>").expect("ModelVariables");
+        let end = xml.find("</ModelVariables>").expect("ModelVariables end");
+        let mut vars = vec![];
+        let mut derivative_of = vec![];
+        for chunk in xml[mv..end].split('<').skip(1) {
+            let element = chunk.split([' ', '>', '/']).next().unwrap_or("");
+            let ty = match element {
+                "Float64" => Ty::Real,
+                "Int32" => Ty::Integer,
+                "Boolean" => Ty::Boolean,
+                "String" => Ty::String,
+                "Enumeration" => {
+                    let declared = attr(chunk, "declaredType").expect("declaredType");
+                    Ty::Enumeration(
+                        types
+                            .iter()
+                            .find(|t| t.0 == declared)
+                            .expect("declared enumeration type")
+                            .1
+                            .clone(),
+                    )
+                }
+                _ => continue,
+            };
+            derivative_of
+                .push(attr(chunk, "derivative").map(|v| v.parse::<u32>().expect("derivative")));
+            vars.push(Var {
+                name: attr(chunk, "name").expect("name"),
+                vr: attr(chunk, "valueReference")
+                    .expect("valueReference")
+                    .parse()
+                    .expect("valueReference"),
+                ty,
+                causality: attr(chunk, "causality").unwrap_or_else(|| "local".into()),
+                variability: attr(chunk, "variability").unwrap_or_else(|| {
+                    if element == "Float64" {
+                        "continuous"
+                    } else {
+                        "discrete"
+                    }
+                    .into()
+                }),
+                start: attr(chunk, "start"),
+                initial: attr(chunk, "initial"),
+                derivative: None,
+            });
+        }
+        for (k, d) in derivative_of.into_iter().enumerate() {
+            vars[k].derivative = d.map(|vr| {
+                1 + vars
+                    .iter()
+                    .position(|v| v.vr == vr && v.ty == Ty::Real)
+                    .expect("the derivative's state")
+            });
+        }
+        let event_indicators = xml.matches("<EventIndicator ").count();
+        Description {
+            guid,
+            vars,
+            event_indicators,
+        }
     }
 }

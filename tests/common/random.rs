@@ -1,0 +1,92 @@
+//! What the random tests of both FMI versions share: a deterministic generator, the values
+//! they set, the damaged copies of serialized states, the state format's checksum. Included with
+//! `#[path]`.
+
+#![allow(dead_code)]
+
+use crate::fsm::{Ty, Var};
+
+/// xorshift64*: a small deterministic generator, so a failing sequence can be replayed.
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    pub fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+    pub fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A value the model accepts for v (within a few percent of its start value, so that every
+/// parameter rule still holds and every step stays stable), or one the setter refuses.
+pub fn value_for(v: &Var, bad: bool, rng: &mut Rng) -> Option<f64> {
+    let start = match v.start.as_deref() {
+        Some("true") => 1.0,
+        Some(s) => s.parse().unwrap_or(0.0),
+        None => 0.0,
+    };
+    let x = rng.unit();
+    match (&v.ty, bad) {
+        (Ty::Real, false) if start == 0.0 => Some(0.01 * (x - 0.5)),
+        (Ty::Real, false) => Some(start * (1.0 + 0.05 * (x - 0.5))),
+        (Ty::Real, true) => {
+            Some([f64::NAN, f64::INFINITY, f64::NEG_INFINITY][rng.below(3) as usize])
+        }
+        (Ty::Enumeration(items), true) => {
+            let (lo, hi) = (items.iter().min().unwrap(), items.iter().max().unwrap());
+            Some(if x < 0.5 { lo - 1 } else { hi + 1 } as f64)
+        }
+        (Ty::Enumeration(items), false) => {
+            Some(items[rng.below(items.len() as u64) as usize] as f64)
+        }
+        (Ty::Integer, true) => None,
+        (Ty::Integer, false) => Some(rng.below(1000) as f64),
+        (Ty::Boolean, false) => Some(rng.below(2) as f64),
+        _ => None,
+    }
+}
+
+/// A damaged copy of a serialized state: truncated, bits flipped, a run overwritten, bytes
+/// appended, or random bytes.
+pub fn mutate(good: &[u8], rng: &mut Rng) -> Vec<u8> {
+    let mut b = good.to_vec();
+    match rng.below(5) {
+        0 => b.truncate(rng.below(good.len() as u64) as usize),
+        1 => {
+            for _ in 0..1 + rng.below(8) {
+                let i = rng.below(b.len() as u64) as usize;
+                b[i] ^= 1 << rng.below(8);
+            }
+        }
+        2 => {
+            let i = rng.below(b.len() as u64) as usize;
+            let len = 1 + rng.below((b.len() - i) as u64) as usize;
+            for x in &mut b[i..i + len] {
+                *x = rng.next() as u8;
+            }
+        }
+        3 => {
+            for _ in 0..1 + rng.below(16) {
+                b.push(rng.next() as u8);
+            }
+        }
+        _ => {
+            let len = rng.below(2 * good.len() as u64) as usize;
+            b = (0..len).map(|_| rng.next() as u8).collect();
+        }
+    }
+    b
+}
+
+/// FNV-1a 64, as the state format's checksum (written again here from its definition).
+pub fn fnv1a64(data: &[u8]) -> u64 {
+    data.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
