@@ -94,6 +94,8 @@ if audit=$(bash tests/portability/audit_libs.sh "$native" 2>&1) || ! grep -q 'ne
   exit 1
 fi
 echo "the audit rejects the natively linked $native: ${audit#*: }"
+# The same for FMI 3.0 (tests/robustness3.rs).
+CARGO_TARGET_DIR=target/panic-injection-fmi3 cargo build --release --lib --features panic-injection,fmi3
 
 step "Rust tests (release)"
 cargo test --release --workspace

@@ -2,7 +2,7 @@
 //! continuous states, their derivatives, event indicators and event iteration. The calls it
 //! shares with co-simulation (values, FMU states, derivatives of outputs) are the instance's.
 
-use super::{allowed, error, CallResult, Failure, Instance, Kind, State};
+use super::{allowed, error, Api, CallResult, Failure, Instance, Kind, State};
 use crate::fmi::model::Model;
 use crate::num::Num;
 
@@ -27,6 +27,18 @@ impl<M: Model> Instance<M> {
         self.enter(State::EventMode);
         self.earliest = self.now.time;
         Ok(())
+    }
+
+    /// The states that allow fmi2GetDerivatives or fmi2GetNominalsOfContinuousStates (`fmi2`):
+    /// FMI 3.0 allows fmi3GetContinuousStateDerivatives and fmi3GetNominalsOfContinuousStates
+    /// where it allows fmi3GetContinuousStates (also in Initialization Mode; the nominals not
+    /// in Instantiated).
+    #[inline]
+    fn fmi3_or(&self, fmi2: u8) -> u8 {
+        match self.api {
+            Api::Fmi2 => fmi2,
+            Api::Fmi3 => allowed::STATES,
+        }
     }
 
     fn me_call(&self, function: &str, mask: u8) -> CallResult {
@@ -71,6 +83,11 @@ impl<M: Model> Instance<M> {
             self.require(function, allowed::STEP)?;
         } else {
             self.me_call(function, allowed::EVENT_OR_CONTINUOUS)?;
+            // FMI 3.0: fmi3SetTime may not go back before the last fmi3EnterEventMode (even
+            // when Event Mode is left without fmi3UpdateDiscreteStates).
+            if self.api == Api::Fmi3 {
+                self.earliest = self.now.time;
+            }
         }
         self.enter(State::EventMode);
         Ok(())
@@ -180,7 +197,7 @@ impl<M: Model> Instance<M> {
     /// fmi2GetDerivatives.
     pub fn get_derivatives(&mut self, out: &mut [f64]) -> CallResult {
         let function = "fmi2GetDerivatives";
-        self.me_call(function, allowed::DERIVATIVES)?;
+        self.me_call(function, self.fmi3_or(allowed::DERIVATIVES))?;
         Self::count(function, "nx", out.len(), self.states.len())?;
         self.built(function)?;
         self.now
@@ -204,7 +221,7 @@ impl<M: Model> Instance<M> {
     /// fmi2GetNominalsOfContinuousStates.
     pub fn get_nominals(&mut self, out: &mut [f64]) -> CallResult {
         let function = "fmi2GetNominalsOfContinuousStates";
-        self.me_call(function, allowed::NOMINALS)?;
+        self.me_call(function, self.fmi3_or(allowed::NOMINALS))?;
         Self::count(function, "nx", out.len(), self.states.len())?;
         self.now.model.nominals(out);
         Ok(())

@@ -208,12 +208,13 @@ impl<M: Model> Instance<M> {
         Ok((self.states.len(), M::event_indicator_count()))
     }
 
-    /// The table index of a variable by value reference, of any type (fmi3GetVariableDependencies).
-    pub fn any_variable(&self, function: &str, vr: u32) -> Result<usize, Failure> {
-        M::variables()
-            .iter()
-            .position(|v| v.vr == vr)
-            .ok_or_else(|| error(format!("{function}: unknown value reference {vr}")))
+    /// Checks that a value reference is a declared variable of any type, the independent
+    /// variable `time` included (fmi3GetVariableDependencies: it depends on nothing).
+    pub fn any_variable(&self, function: &str, vr: u32) -> CallResult {
+        if vr == self.time_vr || M::variables().iter().any(|v| v.vr == vr) {
+            return Ok(());
+        }
+        Err(error(format!("{function}: unknown value reference {vr}")))
     }
 
     /// Whether this is an FMI 3.0 instance (for the boundary's checks).
