@@ -9,7 +9,7 @@ mod host;
 #[path = "common/random.rs"]
 mod random;
 
-use fsm::{Call, Clock, Description, Kind, Query, Ty, Var, S};
+use fsm::{Call, Clock, Description, Kind, Query, Var, S};
 use host::{Fmu, Instance, ERROR, FATAL, OK};
 use random::{fnv1a64, mutate, value_for, Rng};
 use std::ffi::c_void;

@@ -649,7 +649,8 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
                         let vr = [vars[rng.below(vars.len() as u64) as usize].vr];
                         got = call_with_one(fmu, c, name, k, &vr);
                     } else {
-                        let (k, names) = CLOCK_TIMING[rng.below(CLOCK_TIMING.len() as u64) as usize];
+                        let (k, names) =
+                            CLOCK_TIMING[rng.below(CLOCK_TIMING.len() as u64) as usize];
                         let name = names[rng.below(names.len() as u64) as usize];
                         got = call_with_zeros(fmu, c, name, k);
                     }
@@ -671,8 +672,12 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
                     got = (f.n_dependencies)(c, vr, &mut k);
                     if got == OK {
                         // And the dependencies themselves: declared variables, known kinds.
-                        let (mut e, mut iv, mut ei, mut kinds) =
-                            (vec![9usize; k], vec![0u32; k], vec![9usize; k], vec![-1i32; k]);
+                        let (mut e, mut iv, mut ei, mut kinds) = (
+                            vec![9usize; k],
+                            vec![0u32; k],
+                            vec![9usize; k],
+                            vec![-1i32; k],
+                        );
                         let st = (f.dependencies)(
                             c,
                             vr,
@@ -684,10 +689,16 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
                         );
                         assert_eq!(st, OK, "call {n}: {}", inst.last_error());
                         assert!(e.iter().chain(&ei).all(|&x| x == 0), "call {n}: scalars");
-                        assert!(iv.iter().all(|&w| vars.iter().any(|v| v.vr == w)), "call {n}: {iv:?}");
+                        assert!(
+                            iv.iter().all(|&w| vars.iter().any(|v| v.vr == w)),
+                            "call {n}: {iv:?}"
+                        );
                         // fmi3DependencyKind: independent 0, constant 1, fixed 2, tunable 3,
                         // discrete 4, dependent 5.
-                        assert!(kinds.iter().all(|&x| (0..=5).contains(&x)), "call {n}: {kinds:?}");
+                        assert!(
+                            kinds.iter().all(|&x| (0..=5).contains(&x)),
+                            "call {n}: {kinds:?}"
+                        );
                     }
                 }
             }
@@ -1215,7 +1226,14 @@ const ABSENT_ACCESSORS: [(&str, usize); 20] = [
 /// The clock interval and shift functions and fmi3ActivateModelPartition (none uses its
 /// arguments: the model has no clocks), by arity as in [`BY_ARITY`].
 const CLOCK_TIMING: [(usize, &[&str]); 3] = [
-    (3, &["fmi3GetShiftDecimal", "fmi3SetIntervalDecimal", "fmi3SetShiftDecimal"]),
+    (
+        3,
+        &[
+            "fmi3GetShiftDecimal",
+            "fmi3SetIntervalDecimal",
+            "fmi3SetShiftDecimal",
+        ],
+    ),
     (
         4,
         &[
@@ -1251,6 +1269,9 @@ unsafe fn call_with_one(fmu: &Fmu3, c: *mut c_void, name: &str, k: usize, vr: &[
     }
 }
 
+/// A call of one export on an instance.
+type Export<'a> = Box<dyn Fn(*mut c_void) -> c_int + 'a>;
+
 #[test]
 fn a_panic_in_any_fmi3_export_becomes_fmi3fatal_and_never_crosses_the_boundary() {
     let fmu = panic_fmu();
@@ -1278,7 +1299,7 @@ fn a_panic_in_any_fmi3_export_becomes_fmi3fatal_and_never_crosses_the_boundary()
     type P = *mut c_void;
     let z = std::ptr::null_mut::<c_void>();
     let f = &fmu;
-    let mut calls: Vec<(&str, Box<dyn Fn(P) -> c_int + '_>)> = vec![];
+    let mut calls: Vec<(&str, Export)> = vec![];
     for (k, names) in BY_ARITY {
         for &name in names {
             calls.push((
