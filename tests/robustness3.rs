@@ -266,7 +266,7 @@ fn call_of(op: u64) -> Call3 {
         23..=25 => GetStates,
         26 => GetNominals,
         27 => Counts,
-        28..=30 => DoStep,
+        28..=30 | 38 => DoStep,
         31 => EnterStep,
         32 => GetOutputDerivatives,
         33 => Absent,
@@ -285,9 +285,9 @@ fn onward(s: S, i: Iface, saved: bool, rng: &mut Rng) -> u64 {
         (S::Continuous, _) => [16, 19, 21, 22, 22][rng.below(5) as usize],
         (S::Event, _) => [17, 31, 31][rng.below(3) as usize],
         (S::Step, Iface::CoSimulation { event_mode: true }) => {
-            [16, 28, 29, 30][rng.below(4) as usize]
+            [16, 38, 38, 38][rng.below(4) as usize]
         }
-        _ => 28,
+        _ => 38,
     }
 }
 
@@ -360,7 +360,7 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
         if matches!(op, 12 | 13) && saved.is_empty() {
             op = 11;
         }
-        if pending_event && matches!(op, 28..=30) {
+        if pending_event && matches!(op, 28..=30 | 38) {
             op = 16;
         }
         let mut call = call_of(op);
@@ -530,13 +530,14 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
                 }
                 18 => got = (f.enter_continuous)(c),
                 19 | 20 => {
-                    let earliest = clock.earliest().max(clock.steps[0]);
+                    // Forward mostly; sometimes back: before the earliest, to it, or between
+                    // it and now (past the last completed step); or not finite.
+                    let earliest = clock.earliest();
                     let t = match rng.below(8) {
-                        0 => clock.earliest() - 0.01 * x - 1e-9,
+                        0 => earliest - 0.01 * x - 1e-9,
                         1 => [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][rng.below(3) as usize],
-                        // Back to the last completed step (the standard allows back to the second
-                        // last; the FMU not: between them is not drawn).
                         2 if earliest.is_finite() => earliest,
+                        3 if earliest.is_finite() => earliest + x * (clock.t - earliest),
                         _ => clock.t + 0.01 * x,
                     };
                     valid = clock.settable(t);
@@ -584,8 +585,10 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
                         assert_eq!(k, if states { nx } else { ni }, "call {n}");
                     }
                 }
-                28..=30 => {
-                    let how = rng.below(6);
+                28..=30 | 38 => {
+                    // Valid steps mostly (always for 38, the onward step); sometimes a bad size
+                    // or a gap.
+                    let how = if op == 38 { 4 } else { rng.below(6) };
                     let h = match how {
                         0 => -x,
                         1 => 0.0,
@@ -745,6 +748,9 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
             v.name,
             got_set[k]
         );
+    }
+    if drop.is_some() && i == (Iface::CoSimulation { event_mode: true }) {
+        assert!(early > 0, "{name}: no step of the dropped rover returned early");
     }
     for st in i.states() {
         assert!(
@@ -1487,4 +1493,48 @@ fn set_time_does_not_go_back_before_the_last_event_mode() {
             me.last_error()
         );
     }
+}
+
+/// Found by the random FMI 3.0 sequences: fmi3SetTime refused going back to between the
+/// second last and the last fmi3CompletedIntegratorStep, which FMI 3.0 allows (section 3.2.1:
+/// not before the start time, the last fmi3EnterEventMode, the second last completed step).
+#[test]
+fn set_time_may_go_back_to_the_second_last_completed_step() {
+    let fmu = rover3();
+    let completed: unsafe extern "C" fn(*mut c_void, u8, *mut u8, *mut u8) -> c_int =
+        fmu.sym("fmi3CompletedIntegratorStep");
+    let continuous = |name: &str| {
+        let me = fmu.me(name).unwrap();
+        assert_eq!(me.init(0.0), OK);
+        assert_eq!(me.update().0, OK);
+        assert_eq!(me.unary("fmi3EnterContinuousTimeMode"), OK);
+        me
+    };
+    let complete = |me: &Inst3, t: f64| {
+        assert_eq!(me.set_time(t), OK, "{}", me.last_error());
+        let (mut e, mut stop) = (9, 9);
+        assert_eq!(unsafe { completed(me.c, 1, &mut e, &mut stop) }, OK);
+    };
+    let me = continuous("back");
+    complete(&me, 0.1);
+    complete(&me, 0.2);
+    // Back to 0.15, between the second last (0.1) and the last (0.2) completed step; not
+    // before 0.1.
+    assert_eq!(me.set_time(0.15), OK, "{}", me.last_error());
+    assert_eq!(me.get(&["time"]), [0.15]);
+    assert_eq!(me.set_time(0.1), OK);
+    assert_eq!(me.set_time(0.09), ERROR);
+    assert!(me.last_error().contains("goes back before 0.1"), "{}", me.last_error());
+    // The completed steps before an event no longer count after it: not before the event.
+    let me = continuous("event");
+    complete(&me, 0.1);
+    complete(&me, 0.2);
+    assert_eq!(me.set_time(0.15), OK);
+    assert_eq!(me.unary("fmi3EnterEventMode"), OK);
+    assert_eq!(me.update().0, OK);
+    assert_eq!(me.unary("fmi3EnterContinuousTimeMode"), OK);
+    complete(&me, 0.17);
+    assert_eq!(me.set_time(0.16), OK, "{}", me.last_error());
+    assert_eq!(me.set_time(0.149), ERROR);
+    assert!(me.last_error().contains("goes back before 0.15"), "{}", me.last_error());
 }

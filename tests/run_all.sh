@@ -83,7 +83,12 @@ done
 step "Debian 11 (glibc 2.31): the FMUs loaded and run with its own python3 in a chroot"
 bash tests/portability/debian11_load.sh target/fmu/MarsRover target/fmu/Terrain
 
-step "Test-only build with panic injection (never shipped)"
+step "Test-only builds with panic injection (never shipped)"
+# FMI 3.0 (tests/robustness3.rs) first, in the same target directory, so that only the crate is
+# compiled again; its library is kept where the tests look for it.
+CARGO_TARGET_DIR=target/panic-injection cargo build --release --lib --features panic-injection,fmi3
+mkdir -p target/panic-injection-fmi3/release
+cp target/panic-injection/release/libmars_rover.so target/panic-injection-fmi3/release/
 CARGO_TARGET_DIR=target/panic-injection cargo build --release --lib --features panic-injection
 # The audit must see a fault: this test-only library is the same crate linked natively, so it
 # needs this machine's glibc.
@@ -94,8 +99,6 @@ if audit=$(bash tests/portability/audit_libs.sh "$native" 2>&1) || ! grep -q 'ne
   exit 1
 fi
 echo "the audit rejects the natively linked $native: ${audit#*: }"
-# The same for FMI 3.0 (tests/robustness3.rs).
-CARGO_TARGET_DIR=target/panic-injection-fmi3 cargo build --release --lib --features panic-injection,fmi3
 
 step "Rust tests (release)"
 cargo test --release --workspace

@@ -455,6 +455,10 @@ pub struct Instance<M: Model> {
     states: Vec<(usize, usize)>,
     // Model exchange: the earliest time fmi2SetTime may set (the last event or completed step).
     earliest: f64,
+    // FMI 3.0 model exchange: the time of the last fmi3CompletedIntegratorStep since the last
+    // event, which becomes the earliest at the next one (FMI 3.0 allows going back to the
+    // second last completed step).
+    last_step: f64,
     api: Api,
     cs: CsOptions,
     // FMI 3.0's independent variable `time` (not a table variable).
@@ -502,6 +506,7 @@ impl<M: Model> Instance<M> {
             lookup,
             states,
             earliest: f64::NEG_INFINITY,
+            last_step: f64::NEG_INFINITY,
             api: Api::Fmi2,
             cs: CsOptions::default(),
             time_vr: fmi3::time_reference::<M>(),
@@ -777,6 +782,7 @@ impl<M: Model> Instance<M> {
         self.now = Snapshot::fresh(M::new(), self.kind);
         self.enter(State::Instantiated);
         self.earliest = f64::NEG_INFINITY;
+        self.last_step = f64::NEG_INFINITY;
         Ok(())
     }
 
@@ -1468,6 +1474,7 @@ impl<M: Model> Instance<M> {
         self.now = s.clone();
         self.enter(s.state);
         self.earliest = s.time;
+        self.last_step = f64::NEG_INFINITY;
         Ok(())
     }
 }

@@ -1,9 +1,10 @@
 //! The reference model of the FMI 2.0 state machines, co-simulation (section 4.2.4) and model
-//! exchange (section 3.2.3), that the robustness tests and the fuzz targets (fuzz/) predict the
-//! FMU's answers with: which calls each state allows, where each call leads, which variable of
-//! a model description may be set when, and which times fmi2SetTime may set. It reads the facts
-//! of the variables from modelDescription.xml, as a master does, not from the FMU's variable
-//! table. Included with `#[path]`; no dependencies.
+//! exchange (section 3.2.3), and of the FMI 3.0 ones (sections 2.3, 3.2, 4.2: [`Iface`],
+//! [`Call3`]), that the robustness tests and the fuzz targets (fuzz/) predict the FMU's answers
+//! with: which calls each state allows, where each call leads, which variable of a model
+//! description may be set when, and which times fmi2SetTime (fmi3SetTime) may set. It reads the
+//! facts of the variables from modelDescription.xml, as a master does, not from the FMU's
+//! variable table. Included with `#[path]`; no dependencies.
 
 #![allow(dead_code)]
 
@@ -569,8 +570,11 @@ impl Clock3 {
                 ..self
             },
             Call3::SetTime | Call3::DoStep => Clock3 { t: to, ..self },
+            // (The completed steps that count are those since the last event: one before it
+            // cannot take fmi3SetTime back past the event.)
             Call3::ExitInit | Call3::EnterEvent => Clock3 {
                 event: self.t,
+                steps: [f64::NEG_INFINITY; 2],
                 ..self
             },
             Call3::CompletedStep => Clock3 {
@@ -595,8 +599,8 @@ impl Clock3 {
 }
 
 impl Var {
-    /// Whether an FMI 3.0 set of this variable is allowed in state `s` of interface `i`
-    /// (sections 2.3 and 3.2: in Instantiated the variables with initial exact or approx; in
+    /// Whether an FMI 3.0 set of this variable (`state`: a continuous state) is allowed in
+    /// state `s` of interface `i` (sections 2.3 and 3.2: in Instantiated the variables with initial exact or approx; in
     /// Initialization Mode those with initial exact and the inputs; in Event and Step Mode the
     /// inputs and tunable parameters, and in model exchange the continuous states; in
     /// Continuous-Time Mode the continuous inputs and the continuous states).

@@ -25,7 +25,7 @@ impl<M: Model> Instance<M> {
     /// fmi2ExitInitializationMode of a model-exchange instance: into Event Mode.
     pub(super) fn exit_to_event_mode(&mut self) -> CallResult {
         self.enter(State::EventMode);
-        self.earliest = self.now.time;
+        self.settle();
         Ok(())
     }
 
@@ -39,6 +39,13 @@ impl<M: Model> Instance<M> {
             Api::Fmi2 => fmi2,
             Api::Fmi3 => allowed::STATES,
         }
+    }
+
+    /// At an event: fmi2SetTime may not go back before now, and no integrator step has been
+    /// completed since.
+    fn settle(&mut self) {
+        self.earliest = self.now.time;
+        self.last_step = f64::NEG_INFINITY;
     }
 
     fn me_call(&self, function: &str, mask: u8) -> CallResult {
@@ -86,7 +93,7 @@ impl<M: Model> Instance<M> {
             // FMI 3.0: fmi3SetTime may not go back before the last fmi3EnterEventMode (even
             // when Event Mode is left without fmi3UpdateDiscreteStates).
             if self.api == Api::Fmi3 {
-                self.earliest = self.now.time;
+                self.settle();
             }
         }
         self.enter(State::EventMode);
@@ -108,7 +115,7 @@ impl<M: Model> Instance<M> {
             .model
             .event_update()
             .map_err(|e| error(format!("{function}: at t = {}: {e}", Num(self.now.time))))?;
-        self.earliest = self.now.time;
+        self.settle();
         Ok(EventInfo {
             values_changed: u.states_changed,
             next_event_time: u.next_time,
@@ -124,10 +131,18 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2CompletedIntegratorStep: the model needs no step events; the time reached becomes
-    /// the earliest that fmi2SetTime may set. Returns (enterEventMode, terminateSimulation).
+    /// the earliest that fmi2SetTime may set (FMI 3.0: at the next completed step). Returns
+    /// (enterEventMode, terminateSimulation).
     pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Failure> {
         self.me_call("fmi2CompletedIntegratorStep", allowed::CONTINUOUS)?;
-        self.earliest = self.now.time;
+        match self.api {
+            Api::Fmi2 => self.earliest = self.now.time,
+            // FMI 3.0: back to the second last completed step (or the last event, if later).
+            Api::Fmi3 => {
+                self.earliest = self.earliest.max(self.last_step);
+                self.last_step = self.now.time;
+            }
+        }
         Ok((false, false))
     }
 
