@@ -231,11 +231,12 @@ unsafe fn set_one(f: &F3, c: *mut c_void, t: usize, vr: u32, x: f64) -> i32 {
 /// The calls of the random sequences (those of both interfaces on an instance of either).
 const OPS: u64 = 36;
 
-/// Where the FMU accepts a call that the standard does not list for the state (it answers
-/// rather than refuses; see the report of the FMI 3.0 tests): such calls are not drawn, so
-/// that every drawn call has the standard's answer. fmi3EnterEventMode and fmi3SetTime in
-/// model exchange's Event Mode; fmi3GetNumberOfContinuousStates and
-/// fmi3GetNumberOfEventIndicators outside model exchange's Instantiated and Event Mode.
+/// Where the FMU answers a call that the standard does not list for the state, as FMI 2.0
+/// allows it or as it harms nothing: fmi3EnterEventMode and fmi3SetTime in model exchange's
+/// Event Mode; fmi3GetNumberOfContinuousStates and fmi3GetNumberOfEventIndicators outside
+/// model exchange's Instantiated and Event Mode. Such calls are not drawn, so that every drawn
+/// call has the standard's answer. (Neither are sets of the continuous states by fmi3SetFloat64
+/// in model exchange, which the FMU refuses: fmi3SetContinuousStates sets them.)
 fn lenient(s: S, i: Iface, c: Call3) -> bool {
     match c {
         Call3::EnterEvent | Call3::SetTime => i == Iface::ModelExchange && s == S::Event,
@@ -750,7 +751,10 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
         );
     }
     if drop.is_some() && i == (Iface::CoSimulation { event_mode: true }) {
-        assert!(early > 0, "{name}: no step of the dropped rover returned early");
+        assert!(
+            early > 0,
+            "{name}: no step of the dropped rover returned early"
+        );
     }
     for st in i.states() {
         assert!(
@@ -1524,7 +1528,11 @@ fn set_time_may_go_back_to_the_second_last_completed_step() {
     assert_eq!(me.get(&["time"]), [0.15]);
     assert_eq!(me.set_time(0.1), OK);
     assert_eq!(me.set_time(0.09), ERROR);
-    assert!(me.last_error().contains("goes back before 0.1"), "{}", me.last_error());
+    assert!(
+        me.last_error().contains("goes back before 0.1"),
+        "{}",
+        me.last_error()
+    );
     // The completed steps before an event no longer count after it: not before the event.
     let me = continuous("event");
     complete(&me, 0.1);
@@ -1536,5 +1544,9 @@ fn set_time_may_go_back_to_the_second_last_completed_step() {
     complete(&me, 0.17);
     assert_eq!(me.set_time(0.16), OK, "{}", me.last_error());
     assert_eq!(me.set_time(0.149), ERROR);
-    assert!(me.last_error().contains("goes back before 0.15"), "{}", me.last_error());
+    assert!(
+        me.last_error().contains("goes back before 0.15"),
+        "{}",
+        me.last_error()
+    );
 }
