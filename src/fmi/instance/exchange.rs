@@ -2,7 +2,7 @@
 //! continuous states, their derivatives, event indicators and event iteration. The calls it
 //! shares with co-simulation (values, FMU states, derivatives of outputs) are the instance's.
 
-use super::{allowed, error, CallResult, Failure, Instance, Kind, State};
+use super::{allowed, error, Api, CallResult, Failure, Instance, Kind, State};
 use crate::fmi::model::Model;
 use crate::num::Num;
 
@@ -25,8 +25,27 @@ impl<M: Model> Instance<M> {
     /// fmi2ExitInitializationMode of a model-exchange instance: into Event Mode.
     pub(super) fn exit_to_event_mode(&mut self) -> CallResult {
         self.enter(State::EventMode);
-        self.earliest = self.now.time;
+        self.settle();
         Ok(())
+    }
+
+    /// The states that allow fmi2GetDerivatives or fmi2GetNominalsOfContinuousStates (`fmi2`):
+    /// FMI 3.0 allows fmi3GetContinuousStateDerivatives and fmi3GetNominalsOfContinuousStates
+    /// where it allows fmi3GetContinuousStates (also in Initialization Mode; the nominals not
+    /// in Instantiated).
+    #[inline]
+    fn fmi3_or(&self, fmi2: u8) -> u8 {
+        match self.api {
+            Api::Fmi2 => fmi2,
+            Api::Fmi3 => allowed::STATES,
+        }
+    }
+
+    /// At an event: fmi2SetTime may not go back before now, and no integrator step has been
+    /// completed since.
+    fn settle(&mut self) {
+        self.earliest = self.now.time;
+        self.last_step = f64::NEG_INFINITY;
     }
 
     fn me_call(&self, function: &str, mask: u8) -> CallResult {
@@ -71,6 +90,11 @@ impl<M: Model> Instance<M> {
             self.require(function, allowed::STEP)?;
         } else {
             self.me_call(function, allowed::EVENT_OR_CONTINUOUS)?;
+            // FMI 3.0: fmi3SetTime may not go back before the last fmi3EnterEventMode (even
+            // when Event Mode is left without fmi3UpdateDiscreteStates).
+            if self.api == Api::Fmi3 {
+                self.settle();
+            }
         }
         self.enter(State::EventMode);
         Ok(())
@@ -91,7 +115,7 @@ impl<M: Model> Instance<M> {
             .model
             .event_update()
             .map_err(|e| error(format!("{function}: at t = {}: {e}", Num(self.now.time))))?;
-        self.earliest = self.now.time;
+        self.settle();
         Ok(EventInfo {
             values_changed: u.states_changed,
             next_event_time: u.next_time,
@@ -107,10 +131,18 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2CompletedIntegratorStep: the model needs no step events; the time reached becomes
-    /// the earliest that fmi2SetTime may set. Returns (enterEventMode, terminateSimulation).
+    /// the earliest that fmi2SetTime may set (FMI 3.0: at the next completed step). Returns
+    /// (enterEventMode, terminateSimulation).
     pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Failure> {
         self.me_call("fmi2CompletedIntegratorStep", allowed::CONTINUOUS)?;
-        self.earliest = self.now.time;
+        match self.api {
+            Api::Fmi2 => self.earliest = self.now.time,
+            // FMI 3.0: back to the second last completed step (or the last event, if later).
+            Api::Fmi3 => {
+                self.earliest = self.earliest.max(self.last_step);
+                self.last_step = self.now.time;
+            }
+        }
         Ok((false, false))
     }
 
@@ -180,7 +212,7 @@ impl<M: Model> Instance<M> {
     /// fmi2GetDerivatives.
     pub fn get_derivatives(&mut self, out: &mut [f64]) -> CallResult {
         let function = "fmi2GetDerivatives";
-        self.me_call(function, allowed::DERIVATIVES)?;
+        self.me_call(function, self.fmi3_or(allowed::DERIVATIVES))?;
         Self::count(function, "nx", out.len(), self.states.len())?;
         self.built(function)?;
         self.now
@@ -204,7 +236,7 @@ impl<M: Model> Instance<M> {
     /// fmi2GetNominalsOfContinuousStates.
     pub fn get_nominals(&mut self, out: &mut [f64]) -> CallResult {
         let function = "fmi2GetNominalsOfContinuousStates";
-        self.me_call(function, allowed::NOMINALS)?;
+        self.me_call(function, self.fmi3_or(allowed::NOMINALS))?;
         Self::count(function, "nx", out.len(), self.states.len())?;
         self.now.model.nominals(out);
         Ok(())
