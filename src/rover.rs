@@ -3,6 +3,7 @@
 
 use crate::fmi2::serial::{Reader, Writer};
 use crate::fmi2::{EventUpdate, Mode, Model};
+use crate::model::exchange::MeRate;
 use crate::model::{
     Contact, Coupling, FrontMount, Outputs, Params, QuietRun, Rover, RoverState, Solver, VecU,
     VecX, NU, NX, QUIET_STEPS,
@@ -35,6 +36,9 @@ pub struct RoverFmu {
     warning: Option<String>,
     // The interface and mode (model exchange: inputs are continuous signals between events).
     mode: Mode,
+    // Model exchange: the right-hand side kept through Continuous-Time Mode (cleared on every
+    // mode change and new rover, as only there may the parameters or contact state change).
+    me_rate: MeRate,
 }
 
 /// A refused step's message.
@@ -59,6 +63,7 @@ impl RoverFmu {
             warned: false,
             warning: None,
             mode: Mode::CoSimulation,
+            me_rate: MeRate::default(),
         }
     }
 
@@ -125,6 +130,8 @@ impl RoverFmu {
     }
 
     fn set_input(&mut self, i: usize, v: f64) {
+        // The rate kept for model exchange was made for the inputs before.
+        self.me_rate.clear();
         if self.initialized {
             if let Some(r) = self.rover.as_mut() {
                 match self.mode {
@@ -137,6 +144,24 @@ impl RoverFmu {
         } else {
             self.staged_u[i] = v;
             self.stale = true;
+        }
+    }
+
+    /// The derivatives but for the usual call of [`Model::derivatives`]: in Continuous-Time
+    /// Mode through (and making) the rate kept, elsewhere afresh.
+    #[inline(never)]
+    fn derivatives_made(&mut self, out: &mut [f64]) -> Result<(), String> {
+        match &self.rover {
+            Some(r) => {
+                match <&mut [f64; NX]>::try_from(&mut *out) {
+                    Ok(out) if self.mode == Mode::ContinuousTime => {
+                        r.me_derivatives_cached(&mut self.me_rate, out)
+                    }
+                    _ => r.me_derivatives_into(out),
+                }
+                Ok(())
+            }
+            None => Err(refused("the model is not initialised")),
         }
     }
 
@@ -760,6 +785,7 @@ impl Model for RoverFmu {
             r.me_freeze();
         }
         self.rover = Some(r);
+        self.me_rate.clear();
         self.stale = false;
         self.initialized = true;
         self.out_valid = false;
@@ -891,6 +917,7 @@ impl Model for RoverFmu {
 
     fn set_mode(&mut self, mode: Mode) {
         self.mode = mode;
+        self.me_rate.clear();
     }
 
     fn set_time(&mut self, _t: f64) {
@@ -904,7 +931,7 @@ impl Model for RoverFmu {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn set_continuous_states(&mut self, x: &[f64]) {
         if let Some(r) = self.rover.as_mut() {
             r.set_me_state_from(x);
@@ -912,15 +939,19 @@ impl Model for RoverFmu {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn derivatives(&mut self, out: &mut [f64]) -> Result<(), String> {
-        match &self.rover {
-            Some(r) => {
-                r.me_derivatives_into(out);
-                Ok(())
-            }
-            None => Err(refused("the model is not initialised")),
+        // The integrator's usual call: the rate kept since the last clear (only Continuous-Time
+        // Mode makes it; every mode change and input set clears it).
+        if let (Some(r), true, Ok(out)) = (
+            &self.rover,
+            self.me_rate.is_ready(),
+            <&mut [f64; NX]>::try_from(&mut *out),
+        ) {
+            r.me_derivatives_ready(&mut self.me_rate, out);
+            return Ok(());
         }
+        self.derivatives_made(out)
     }
 
     fn event_indicators(&mut self, out: &mut [f64]) -> Result<(), String> {
@@ -933,6 +964,7 @@ impl Model for RoverFmu {
     }
 
     fn event_update(&mut self) -> Result<EventUpdate, String> {
+        self.me_rate.clear();
         let rover = self.rover.as_mut().ok_or("the model is not initialised")?;
         let before = rover.me_state_held();
         if self.pending {

@@ -103,7 +103,14 @@ impl Logger {
                 let msg = CString::new(text).unwrap_or_default();
                 // SAFETY: f is the environment's logMessage; the strings are NUL-terminated
                 // and outlive the call.
-                unsafe { f(self.env as *mut c_void, status as c_int, cat.as_ptr(), msg.as_ptr()) }
+                unsafe {
+                    f(
+                        self.env as *mut c_void,
+                        status as c_int,
+                        cat.as_ptr(),
+                        msg.as_ptr(),
+                    )
+                }
             }
             LogFn::Silent => {}
         }
@@ -208,17 +215,55 @@ pub unsafe fn with_instance<M: Model>(
     let handle = unsafe { &mut *h };
     match result {
         Ok(r) => handle.inst.finish(function, r) as CStatus,
-        Err(p) => {
-            let what = panic_message(&*p);
-            let f = Failure {
-                status: Status::Fatal,
-                message: format!("internal error (panic): {what}"),
-            };
-            // Logging itself must not unwind into C either.
-            let _ = catch_unwind(AssertUnwindSafe(|| handle.inst.finish(function, Err(f))));
-            handle.inst.state = State::Fatal;
-            Status::Fatal as CStatus
-        }
+        Err(p) => panicked(handle, function, p),
+    }
+}
+
+/// A panic inside an export: logged, and the instance is Fatal.
+#[cold]
+#[inline(never)]
+fn panicked<M: Model>(
+    handle: &mut Handle<M>,
+    function: &str,
+    p: Box<dyn std::any::Any + Send>,
+) -> CStatus {
+    let what = panic_message(&*p);
+    let f = Failure {
+        status: Status::Fatal,
+        message: format!("internal error (panic): {what}"),
+    };
+    // Logging itself must not unwind into C either.
+    let _ = catch_unwind(AssertUnwindSafe(|| handle.inst.finish(function, Err(f))));
+    handle.inst.state = State::Fatal;
+    Status::Fatal as CStatus
+}
+
+/// The usual call of a right-hand-side export (fmi2SetTime, fmi2SetContinuousStates,
+/// fmi2GetDerivatives): a live instance whose `body` accepts the call does it here, under
+/// catch_unwind, without the general bookkeeping of [`with_instance`] (an accepted call logs
+/// nothing and changes no machine state). None: the body declined, having changed nothing (a
+/// NULL or foreign instance, another state, tracing on, an argument it would refuse), and the
+/// caller takes the full path, which checks and reports everything as before.
+#[inline(always)]
+unsafe fn usual<M: Model>(
+    c: Component,
+    function: &'static str,
+    body: impl FnOnce(&mut Instance<M>) -> bool,
+) -> Option<CStatus> {
+    if c.is_null() {
+        return None;
+    }
+    let h = c as *mut Handle<M>;
+    // SAFETY: as in with_instance.
+    let handle = unsafe { &mut *h };
+    if handle.magic != LIVE {
+        return None;
+    }
+    match catch_unwind(AssertUnwindSafe(|| body(&mut handle.inst))) {
+        Ok(true) => Some(Status::Ok as CStatus),
+        Ok(false) => None,
+        // SAFETY: as above; the closure's borrow has ended.
+        Err(p) => Some(panicked(unsafe { &mut *h }, function, p)),
     }
 }
 
@@ -470,11 +515,41 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 }
 /// fmi2SetTime.
 pub unsafe fn set_time<M: Model>(c: Component, t: f64) -> CStatus {
+    let usual = unsafe { usual::<M>(c, "fmi2SetTime", |i| i.set_time_usual(t)) };
+    match usual {
+        Some(s) => s,
+        None => unsafe { set_time_checked::<M>(c, t) },
+    }
+}
+
+// Out of line: every refusal, traced call or other state.
+#[cold]
+#[inline(never)]
+unsafe fn set_time_checked<M: Model>(c: Component, t: f64) -> CStatus {
     call!(M, c, "fmi2SetTime", |h| h.inst.set_time(t))
 }
 
 /// fmi2SetContinuousStates.
-pub unsafe fn set_continuous_states<M: Model>(
+pub unsafe fn set_continuous_states<M: Model>(c: Component, x: *const f64, nx: usize) -> CStatus {
+    const F: &str = "fmi2SetContinuousStates";
+    if nx != 0 && !x.is_null() {
+        let usual = unsafe {
+            usual::<M>(c, F, |i| {
+                // SAFETY: non-null; nx is checked against the model's count before any read.
+                nx < 1 << 16 && i.set_continuous_states_usual(std::slice::from_raw_parts(x, nx))
+            })
+        };
+        if let Some(s) = usual {
+            return s;
+        }
+    }
+    unsafe { set_continuous_states_checked::<M>(c, x, nx) }
+}
+
+// Out of line: every refusal, traced call or other state.
+#[cold]
+#[inline(never)]
+unsafe fn set_continuous_states_checked<M: Model>(
     c: Component,
     x: *const f64,
     nx: usize,
@@ -507,12 +582,31 @@ macro_rules! me_array {
         }
     };
 }
-me_array!(
-    get_derivatives,
-    "fmi2GetDerivatives",
-    "derivatives[]",
-    get_derivatives
-);
+// Out of line: every refusal, traced call or other state.
+#[cold]
+#[inline(never)]
+unsafe fn get_derivatives_checked<M: Model>(c: Component, out: *mut f64, nx: usize) -> CStatus {
+    call!(M, c, "fmi2GetDerivatives", |h| {
+        let out = unsafe { slice_mut(out, nx, "fmi2GetDerivatives", "derivatives[]") }?;
+        h.inst.get_derivatives(out)
+    })
+}
+
+/// fmi2GetDerivatives.
+pub unsafe fn get_derivatives<M: Model>(c: Component, out: *mut f64, nx: usize) -> CStatus {
+    if nx != 0 && !out.is_null() {
+        let usual = unsafe {
+            usual::<M>(c, "fmi2GetDerivatives", |i| {
+                // SAFETY: non-null; nx is checked against the model's count before any write.
+                nx < 1 << 16 && i.get_derivatives_usual(std::slice::from_raw_parts_mut(out, nx))
+            })
+        };
+        if let Some(s) = usual {
+            return s;
+        }
+    }
+    unsafe { get_derivatives_checked::<M>(c, out, nx) }
+}
 me_array!(
     get_event_indicators,
     "fmi2GetEventIndicators",
@@ -575,7 +669,11 @@ pub unsafe fn instantiate<M: Model>(
                     env,
                     name: c"?".to_owned(),
                 };
-                l.log(Status::Error, "logStatusError", &format!("{function}: {why}"));
+                l.log(
+                    Status::Error,
+                    "logStatusError",
+                    &format!("{function}: {why}"),
+                );
                 return None;
             }
         };
@@ -586,7 +684,11 @@ pub unsafe fn instantiate<M: Model>(
         };
         inject_panic(&name, function, a.api);
         let fail = |msg: String| {
-            logger.log(Status::Error, "logStatusError", &format!("{function}: {msg}"));
+            logger.log(
+                Status::Error,
+                "logStatusError",
+                &format!("{function}: {msg}"),
+            );
             None
         };
         let (kind, options) = match interface(&logger) {
@@ -618,7 +720,9 @@ pub unsafe fn instantiate<M: Model>(
                 Err(e) => format!("{e} (ignored: the model needs no resources)"),
             },
             (Api::Fmi3, Some(Ok(path))) if !path.is_empty() => format!("resources at {path}"),
-            (_, Some(Err(_))) => "the resource location is not UTF-8 (ignored: the model needs no resources)".into(),
+            (_, Some(Err(_))) => {
+                "the resource location is not UTF-8 (ignored: the model needs no resources)".into()
+            }
             _ => "no resource location given (the model needs no resources)".into(),
         };
         let logger = std::sync::Arc::new(logger);
@@ -673,4 +777,3 @@ pub unsafe fn set_debug_logging<M: Model>(
         h.inst.set_debug_logging(on, &names)
     })
 }
-

@@ -12,8 +12,9 @@
 //! decided afresh at each, where an input step passes the same impulse as at a co-simulation
 //! communication point. With bilateral contact the indicators are constant and never cross.
 
+use super::columns::axpy;
 use super::contact::{self, NS};
-use super::system::{VecU, VecX, NX};
+use super::system::{support, System, VecU, VecX, NU, NX};
 use super::Rover;
 
 /// The number of event indicators: two switching functions per support, in every variant.
@@ -22,6 +23,105 @@ pub const NZ: usize = 2 * NS;
 /// The nominal magnitudes of the continuous states (m, rad, m/s, rad/s, m), for the importer's
 /// error control: the thesis's 0.01 m release and the rates it produces.
 pub const NOMINALS: [f64; NX] = [0.01, 0.01, 0.01, 0.1, 0.1, 0.1, 0.01];
+
+/// Rows of a padded column: 7 rounded up to whole SSE2 pairs.
+const ROWS: usize = 8;
+
+/// A column padded to 8 rows (the padding 0), 16-byte aligned: its axpy is whole pairs.
+#[derive(Clone, Copy, Default)]
+#[repr(C, align(16))]
+struct Col([f64; ROWS]);
+
+/// The inputs' share of the rate, c = bias + B u, summed column by column.
+#[inline(always)]
+fn forcing(sys: &System, u: &VecU) -> [f64; NX] {
+    let mut c = sys.bias.data.0[0];
+    axpy(&mut c, &sys.b.data.0, &u.data.0[0]);
+    c
+}
+
+/// The right-hand side of one contact state for the inputs it was made with, kept across the
+/// evaluations of Continuous-Time Mode (see [`Rover::me_derivatives_cached`]).
+#[derive(Clone, Copy, Default)]
+#[repr(C)]
+pub struct MeRate {
+    // A by columns.
+    a: [Col; NX],
+    // bias + B u.
+    c: Col,
+    // The last rate (8 rows).
+    rate: Col,
+    // The inputs (bits) and contact state it was made for; valid: made at all.
+    u: [u64; NU],
+    mask: u8,
+    valid: bool,
+    // Valid for a bilateral rover: used without a look at the key.
+    ready: bool,
+}
+
+impl MeRate {
+    /// Forgets what was kept: the next evaluation makes it again.
+    #[inline]
+    pub fn clear(&mut self) {
+        self.valid = false;
+        self.ready = false;
+    }
+
+    /// Made for a bilateral rover and not cleared since: [`Rover::me_derivatives_ready`]
+    /// applies.
+    #[inline(always)]
+    pub fn is_ready(&self) -> bool {
+        self.ready
+    }
+
+    /// Whether it was made for inputs u (bit for bit).
+    #[inline(always)]
+    fn made_for(&self, u: &VecU) -> bool {
+        let u = &u.data.0[0];
+        let mut d = 0;
+        for i in 0..NU {
+            d |= u[i].to_bits() ^ self.u[i];
+        }
+        d == 0
+    }
+
+    /// c + A s into `out`. Out of line: inlined into the export, the vectoriser mixes the
+    /// columns into shuffles that cost half as much again.
+    #[inline(never)]
+    fn eval(&mut self, s: &[f64; NX], out: &mut [f64; NX]) {
+        let mut acc = self.c.0;
+        for j in 0..NX {
+            for i in 0..ROWS {
+                acc[i] += self.a[j].0[i] * s[j];
+            }
+        }
+        // All 8 rows kept: the padding row is what makes every column whole pairs.
+        self.rate = Col(acc);
+        out.copy_from_slice(&self.rate.0[..NX]);
+    }
+
+    // Out of line: made once per contact state and inputs.
+    #[cold]
+    #[inline(never)]
+    fn make(&mut self, sys: &System, u: &VecU, mask: u8) {
+        for j in 0..NX {
+            self.a[j].0[..NX].copy_from_slice(&sys.a.data.0[j]);
+            self.a[j].0[NX..].fill(0.0);
+        }
+        self.c.0[..NX].copy_from_slice(&forcing(sys, u));
+        self.c.0[NX..].fill(0.0);
+        self.u = u.data.0[0].map(f64::to_bits);
+        self.mask = mask;
+        self.valid = true;
+    }
+}
+
+impl std::fmt::Debug for MeRate {
+    // What is kept is derived from the rover: not part of the model's state.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("MeRate")
+    }
+}
 
 impl Rover {
     /// Model exchange: the B1 of the contact state in force.
@@ -44,10 +144,19 @@ impl Rover {
     }
 
     /// [`Rover::set_me_state`] from a slice of 7.
-    #[inline]
+    #[inline(always)]
     pub fn set_me_state_from(&mut self, s: &[f64]) {
-        if self.contact.is_none() {
+        match (&self.contact, <&[f64; NX]>::try_from(s)) {
             // Bilateral: s is the shifted state itself (no input step is ever pending).
+            (None, Ok(s)) => self.xi.data.0[0] = *s,
+            _ => self.set_me_state_unilateral(s),
+        }
+    }
+
+    // Out of line: the physical state of the contact state in force.
+    #[inline(never)]
+    fn set_me_state_unilateral(&mut self, s: &[f64]) {
+        if self.contact.is_none() {
             self.xi.as_mut_slice().copy_from_slice(s);
             return;
         }
@@ -69,18 +178,64 @@ impl Rover {
         out
     }
 
-    /// [`Rover::me_derivatives`] into a slice of 7.
+    /// [`Rover::me_derivatives`] into a slice of 7: the inputs' share c = bias + B u first,
+    /// then A s, in the order [`Rover::me_derivatives_cached`] sums them (the same bits).
     #[inline]
     pub fn me_derivatives_into(&self, out: &mut [f64]) {
+        let sys = self.system_now();
+        let s = self.me_state_rows();
+        let mut acc = forcing(sys, &self.u);
+        axpy(&mut acc, &sys.a.data.0, &s);
+        out[..NX].copy_from_slice(&acc);
+    }
+
+    /// The continuous state s as an array.
+    #[inline(always)]
+    fn me_state_rows(&self) -> [f64; NX] {
         match &self.contact {
-            // Bilateral: s' = A s + (A B1 + B0) u, one column product.
-            None => self.sys.shifted_rate(&self.xi, &self.u, out),
-            Some(_) => {
-                let sys = self.system_now();
-                let s = self.me_state();
-                sys.shifted_rate(&s, &self.u, out)
-            }
+            // Bilateral: s is the shifted state the rover keeps.
+            None => self.xi.data.0[0],
+            Some(_) => self.me_state().data.0[0],
         }
+    }
+
+    /// [`Rover::me_derivatives_into`] for Continuous-Time Mode, where the contact state and the
+    /// parameters stay as they are between events: `rate` keeps A by padded columns and c for
+    /// the contact state and inputs it was made for (made again when either differs), so an
+    /// evaluation is the 7 columns of A s. The caller clears `rate` whenever the rover may have
+    /// changed otherwise (a mode change, an input set, new parameters, a new rover).
+    #[inline]
+    pub fn me_derivatives_cached(&self, rate: &mut MeRate, out: &mut [f64; NX]) {
+        if rate.ready {
+            self.me_derivatives_ready(rate, out);
+        } else {
+            self.me_derivatives_making(rate, out);
+        }
+    }
+
+    /// [`Rover::me_derivatives_cached`] once `rate` is ready ([`MeRate::is_ready`]: made for
+    /// this bilateral rover and its inputs, and not cleared since).
+    #[inline(always)]
+    pub fn me_derivatives_ready(&self, rate: &mut MeRate, out: &mut [f64; NX]) {
+        debug_assert!(self.contact.is_none() && rate.made_for(&self.u));
+        rate.eval(&self.xi.data.0[0], out);
+    }
+
+    // Out of line: unilateral contact, or the first evaluation for these inputs.
+    #[inline(never)]
+    fn me_derivatives_making(&self, rate: &mut MeRate, out: &mut [f64; NX]) {
+        let mask = match (&self.contact, self.mask_end) {
+            (None, _) => support::ALL,
+            (Some(_), Some(m)) => m,
+            // Not frozen (never so in Continuous-Time Mode): nothing to keep.
+            (Some(_), None) => return self.me_derivatives_into(out),
+        };
+        if !(rate.valid && rate.mask == mask && rate.made_for(&self.u)) {
+            rate.make(self.system_now(), &self.u, mask);
+            // Bilateral: s is the rover's own state, and nothing but a clear changes the rest.
+            rate.ready = self.contact.is_none();
+        }
+        rate.eval(&self.me_state_rows(), out);
     }
 
     /// Model exchange: d(s')/d(s) and d(s')/d(u) of the contact state in force (the exact

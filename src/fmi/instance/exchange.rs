@@ -2,7 +2,7 @@
 //! continuous states, their derivatives, event indicators and event iteration. The calls it
 //! shares with co-simulation (values, FMU states, derivatives of outputs) are the instance's.
 
-use super::{allowed, error, CallResult, Failure, Instance, Kind, State};
+use super::{allowed, error, CallResult, Failure, Instance, Kind, State, CAT_CALLS};
 use crate::fmi::model::Model;
 use crate::num::Num;
 
@@ -112,6 +112,51 @@ impl<M: Model> Instance<M> {
         self.me_call("fmi2CompletedIntegratorStep", allowed::CONTINUOUS)?;
         self.earliest = self.now.time;
         Ok((false, false))
+    }
+
+    /// Whether a model-exchange call allowed in the states of `mask` may take its usual path
+    /// (see [`crate::fmi::boundary`]): the instance is model exchange in one of them and calls
+    /// are not traced. (A test build that injects panics always takes the full path.)
+    #[inline(always)]
+    pub(crate) fn usual(&self, mask: u8) -> bool {
+        !cfg!(feature = "panic-injection")
+            && self.kind == Kind::ModelExchange
+            && self.state as u8 & mask != 0
+            && !self.categories[CAT_CALLS]
+    }
+
+    /// [`Instance::set_time`]'s usual call: false (nothing done) for anything it would refuse.
+    #[inline(always)]
+    pub(crate) fn set_time_usual(&mut self, t: f64) -> bool {
+        if !(self.usual(allowed::EVENT_OR_CONTINUOUS) && t.is_finite() && t >= self.earliest) {
+            return false;
+        }
+        self.now.time = t;
+        self.now.model.set_time(t);
+        true
+    }
+
+    /// [`Instance::set_continuous_states`]'s usual call: false (nothing done) for anything it
+    /// would refuse.
+    #[inline(always)]
+    pub(crate) fn set_continuous_states_usual(&mut self, x: &[f64]) -> bool {
+        if !(self.usual(allowed::CONTINUOUS)
+            && x.len() == M::states().len()
+            && x.iter().sum::<f64>().is_finite())
+        {
+            return false;
+        }
+        self.now.model.set_continuous_states(x);
+        true
+    }
+
+    /// [`Instance::get_derivatives`]'s usual call (Event or Continuous-Time Mode, where the
+    /// model is built): false for anything it would refuse, which the full call then reports.
+    #[inline(always)]
+    pub(crate) fn get_derivatives_usual(&mut self, out: &mut [f64]) -> bool {
+        self.usual(allowed::EVENT_OR_CONTINUOUS)
+            && out.len() == M::states().len()
+            && self.now.model.derivatives(out).is_ok()
     }
 
     /// fmi2SetTime: finite, and not before the last event or completed integrator step.
