@@ -532,11 +532,12 @@ unsafe fn set_time_checked<M: Model>(c: Component, t: f64) -> CStatus {
 /// fmi2SetContinuousStates.
 pub unsafe fn set_continuous_states<M: Model>(c: Component, x: *const f64, nx: usize) -> CStatus {
     const F: &str = "fmi2SetContinuousStates";
-    if nx != 0 && !x.is_null() {
+    // (M::states() is a constant: the count check compiles to one comparison.)
+    if nx == M::states().len() && nx != 0 && !x.is_null() {
         let usual = unsafe {
             usual::<M>(c, F, |i| {
-                // SAFETY: non-null; nx is checked against the model's count before any read.
-                nx < 1 << 16 && i.set_continuous_states_usual(std::slice::from_raw_parts(x, nx))
+                // SAFETY: non-null, the model's count of states (FMI contract: nx values).
+                i.set_continuous_states_usual(std::slice::from_raw_parts(x, nx))
             })
         };
         if let Some(s) = usual {
@@ -594,11 +595,11 @@ unsafe fn get_derivatives_checked<M: Model>(c: Component, out: *mut f64, nx: usi
 
 /// fmi2GetDerivatives.
 pub unsafe fn get_derivatives<M: Model>(c: Component, out: *mut f64, nx: usize) -> CStatus {
-    if nx != 0 && !out.is_null() {
+    if nx == M::states().len() && nx != 0 && !out.is_null() {
         let usual = unsafe {
             usual::<M>(c, "fmi2GetDerivatives", |i| {
-                // SAFETY: non-null; nx is checked against the model's count before any write.
-                nx < 1 << 16 && i.get_derivatives_usual(std::slice::from_raw_parts_mut(out, nx))
+                // SAFETY: non-null, the model's count of states (FMI contract: nx values).
+                i.get_derivatives_usual(std::slice::from_raw_parts_mut(out, nx))
             })
         };
         if let Some(s) = usual {

@@ -32,6 +32,11 @@ const ROWS: usize = 8;
 #[repr(C, align(16))]
 struct Col([f64; ROWS]);
 
+/// Rows 3..7 of a padded column, 16-byte aligned.
+#[derive(Clone, Copy, Default)]
+#[repr(C, align(16))]
+struct Low([f64; 4]);
+
 /// The inputs' share of the rate, c = bias + B u, summed column by column.
 #[inline(always)]
 fn forcing(sys: &System, u: &VecU) -> [f64; NX] {
@@ -49,8 +54,10 @@ pub struct MeRate {
     a: [Col; NX],
     // bias + B u.
     c: Col,
-    // The last rate (8 rows).
-    rate: Col,
+    // Rows 3..7 of A's columns (two whole pairs each), for `kinematic`.
+    low: [Low; NX],
+    // A's top rows are [0 I 0].
+    kinematic: bool,
     // The inputs (bits) and contact state it was made for; valid: made at all.
     u: [u64; NU],
     mask: u8,
@@ -85,19 +92,34 @@ impl MeRate {
         d == 0
     }
 
-    /// c + A s into `out`. Out of line: inlined into the export, the vectoriser mixes the
-    /// columns into shuffles that cost half as much again.
+    /// s' = c + A s into `out`: the inputs' share c first, then A s column by column. Out of
+    /// line: inlined into the export, the vectoriser mixes the columns into shuffles that cost
+    /// half as much again.
     #[inline(never)]
-    fn eval(&mut self, s: &[f64; NX], out: &mut [f64; NX]) {
-        let mut acc = self.c.0;
+    fn eval(&self, s: &[f64; NX], out: &mut [f64; NX]) {
+        let c = &self.c.0;
+        if self.kinematic {
+            // The displacements' rows are the rates (A's top rows [0 I 0]): c + the rate, the
+            // column sum without its zeros (the same value; a zero's sign aside).
+            let mut lo = [c[3], c[4], c[5], c[6]];
+            for j in 0..NX {
+                for i in 0..4 {
+                    lo[i] += self.low[j].0[i] * s[j];
+                }
+            }
+            out[0] = c[0] + s[3];
+            out[1] = c[1] + s[4];
+            out[2] = c[2] + s[5];
+            out[3..].copy_from_slice(&lo);
+            return;
+        }
+        let mut acc = *c;
         for j in 0..NX {
             for i in 0..ROWS {
                 acc[i] += self.a[j].0[i] * s[j];
             }
         }
-        // All 8 rows kept: the padding row is what makes every column whole pairs.
-        self.rate = Col(acc);
-        out.copy_from_slice(&self.rate.0[..NX]);
+        out.copy_from_slice(&acc[..NX]);
     }
 
     // Out of line: made once per contact state and inputs.
@@ -110,6 +132,13 @@ impl MeRate {
         }
         self.c.0[..NX].copy_from_slice(&forcing(sys, u));
         self.c.0[NX..].fill(0.0);
+        for j in 0..NX {
+            self.low[j].0.copy_from_slice(&self.a[j].0[3..NX]);
+        }
+        // The top rows [0 I 0]: the displacements' rates are the rate states (always so in
+        // the rover's equations; checked, the full sum otherwise).
+        self.kinematic =
+            (0..3).all(|i| (0..NX).all(|j| sys.a[(i, j)] == if j == i + 3 { 1.0 } else { 0.0 }));
         self.u = u.data.0[0].map(f64::to_bits);
         self.mask = mask;
         self.valid = true;
@@ -178,15 +207,15 @@ impl Rover {
         out
     }
 
-    /// [`Rover::me_derivatives`] into a slice of 7: the inputs' share c = bias + B u first,
-    /// then A s, in the order [`Rover::me_derivatives_cached`] sums them (the same bits).
+    /// [`Rover::me_derivatives`] into a slice of 7, summed as [`Rover::me_derivatives_cached`]
+    /// sums them (the same bits).
     #[inline]
     pub fn me_derivatives_into(&self, out: &mut [f64]) {
-        let sys = self.system_now();
-        let s = self.me_state_rows();
-        let mut acc = forcing(sys, &self.u);
-        axpy(&mut acc, &sys.a.data.0, &s);
-        out[..NX].copy_from_slice(&acc);
+        let mut rate = MeRate::default();
+        rate.make(self.system_now(), &self.u, 0);
+        let mut d = [0.0; NX];
+        rate.eval(&self.me_state_rows(), &mut d);
+        out[..NX].copy_from_slice(&d);
     }
 
     /// The continuous state s as an array.
