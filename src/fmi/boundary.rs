@@ -103,14 +103,7 @@ impl Logger {
                 let msg = CString::new(text).unwrap_or_default();
                 // SAFETY: f is the environment's logMessage; the strings are NUL-terminated
                 // and outlive the call.
-                unsafe {
-                    f(
-                        self.env as *mut c_void,
-                        status as c_int,
-                        cat.as_ptr(),
-                        msg.as_ptr(),
-                    )
-                }
+                unsafe { f(self.env as *mut c_void, status as c_int, cat.as_ptr(), msg.as_ptr()) }
             }
             LogFn::Silent => {}
         }
@@ -670,11 +663,7 @@ pub unsafe fn instantiate<M: Model>(
                     env,
                     name: c"?".to_owned(),
                 };
-                l.log(
-                    Status::Error,
-                    "logStatusError",
-                    &format!("{function}: {why}"),
-                );
+                l.log(Status::Error, "logStatusError", &format!("{function}: {why}"));
                 return None;
             }
         };
@@ -685,11 +674,7 @@ pub unsafe fn instantiate<M: Model>(
         };
         inject_panic(&name, function, a.api);
         let fail = |msg: String| {
-            logger.log(
-                Status::Error,
-                "logStatusError",
-                &format!("{function}: {msg}"),
-            );
+            logger.log(Status::Error, "logStatusError", &format!("{function}: {msg}"));
             None
         };
         let (kind, options) = match interface(&logger) {
@@ -721,9 +706,7 @@ pub unsafe fn instantiate<M: Model>(
                 Err(e) => format!("{e} (ignored: the model needs no resources)"),
             },
             (Api::Fmi3, Some(Ok(path))) if !path.is_empty() => format!("resources at {path}"),
-            (_, Some(Err(_))) => {
-                "the resource location is not UTF-8 (ignored: the model needs no resources)".into()
-            }
+            (_, Some(Err(_))) => "the resource location is not UTF-8 (ignored: the model needs no resources)".into(),
             _ => "no resource location given (the model needs no resources)".into(),
         };
         let logger = std::sync::Arc::new(logger);
@@ -778,3 +761,4 @@ pub unsafe fn set_debug_logging<M: Model>(
         h.inst.set_debug_logging(on, &names)
     })
 }
+

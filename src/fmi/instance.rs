@@ -997,10 +997,7 @@ impl<M: Model> Instance<M> {
             |v, x| {
                 let x = wide(x);
                 let Ok(n) = i32::try_from(x) else {
-                    return Err(format!(
-                        "{} = {x} is out of the range of a 32-bit integer",
-                        v.name
-                    ));
+                    return Err(format!("{} = {x} is out of the range of a 32-bit integer", v.name));
                 };
                 match v.access.enumeration() {
                     Some(e) if !e.contains(n) => Err(format!(
@@ -1433,7 +1430,8 @@ impl<M: Model> Instance<M> {
                 s.kind, self.kind
             )));
         }
-        if s.kind == Kind::CoSimulation && s.state == State::EventMode && !self.cs.event_mode_used {
+        if s.kind == Kind::CoSimulation && s.state == State::EventMode && !self.cs.event_mode_used
+        {
             return Err(error(format!(
                 "{function}: the state was saved in Event Mode; this co-simulation instance does not use Event Mode (eventModeUsed)"
             )));

@@ -11,10 +11,11 @@
 
 use crate::fmi::boundary::{self, call, slice, slice_mut, Instantiation, LogFn};
 pub use crate::fmi::boundary::{
-    deserialize_fmu_state, enter_continuous_time_mode, enter_event_mode, exit_initialization_mode,
-    free_fmu_state, free_instance, get_continuous_states, get_derivatives, get_event_indicators,
-    get_fmu_state, get_nominals_of_continuous_states, reset, resource_path, serialize_fmu_state,
-    serialized_fmu_state_size, set_continuous_states, set_fmu_state, set_time, terminate, Handle,
+    enter_continuous_time_mode, enter_event_mode, exit_initialization_mode, free_fmu_state,
+    free_instance, get_continuous_states, get_derivatives, get_event_indicators, get_fmu_state,
+    get_nominals_of_continuous_states, reset, resource_path, serialize_fmu_state,
+    serialized_fmu_state_size, set_continuous_states, set_fmu_state, set_time, terminate,
+    deserialize_fmu_state, Handle,
 };
 use crate::fmi::instance::{error, Api, EventInfo, Kind};
 use crate::fmi::model::Model;
@@ -205,6 +206,7 @@ pub unsafe fn set_string<M: Model>(
     })
 }
 
+
 /// fmi2GetDirectionalDerivative.
 pub unsafe fn get_directional_derivative<M: Model>(
     c: fmi2Component,
@@ -360,6 +362,7 @@ pub struct fmi2EventInfo {
     pub next_event_time: f64,
 }
 
+
 /// fmi2NewDiscreteStates.
 pub unsafe fn new_discrete_states<M: Model>(
     c: fmi2Component,
@@ -381,6 +384,7 @@ pub unsafe fn new_discrete_states<M: Model>(
         Ok(())
     })
 }
+
 
 /// fmi2CompletedIntegratorStep.
 pub unsafe fn completed_integrator_step<M: Model>(
@@ -404,6 +408,7 @@ pub unsafe fn completed_integrator_step<M: Model>(
         Ok(())
     })
 }
+
 
 /// Declares every FMI 2.0 export (common, co-simulation and model exchange: all 44) for one
 /// model type. Use it once per shared library.

@@ -30,8 +30,9 @@ pub type fmi3ValueReference = u32;
 /// fmi3LogMessageCallback.
 pub type fmi3LogMessageCallback = Option<Fmi3Logger>;
 /// fmi3IntermediateUpdateCallback (unused: the FMU provides no intermediate update).
-pub type fmi3IntermediateUpdateCallback =
-    Option<unsafe extern "C" fn(*mut c_void, f64, u8, u8, u8, u8, *mut u8, *mut f64)>;
+pub type fmi3IntermediateUpdateCallback = Option<
+    unsafe extern "C" fn(*mut c_void, f64, u8, u8, u8, u8, *mut u8, *mut f64),
+>;
 
 /// Writes an output flag, refusing NULL.
 unsafe fn flag(function: &str, what: &str, p: *mut fmi3Boolean, v: bool) -> CallResult {
@@ -70,7 +71,9 @@ pub unsafe fn instantiate_model_exchange<M: Model>(
         logging_on: logging_on != 0,
     };
     // SAFETY: the importer's strings (FMI contract), checked there.
-    unsafe { boundary::instantiate::<M>(args, |_| Ok((Kind::ModelExchange, CsOptions::default()))) }
+    unsafe {
+        boundary::instantiate::<M>(args, |_| Ok((Kind::ModelExchange, CsOptions::default())))
+    }
 }
 
 /// fmi3InstantiateCoSimulation: with eventModeUsed the instance uses Event Mode, with
@@ -156,10 +159,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(
 ) -> fmi3Status {
     call!(M, c, "fmi3EnterInitializationMode", |h| h
         .inst
-        .enter_initialization_mode_at(
-            start,
-            (stop_defined != 0).then_some(stop)
-        ))
+        .enter_initialization_mode_at(start, (stop_defined != 0).then_some(stop)))
 }
 
 /// fmi3EnterStepMode.
@@ -218,30 +218,18 @@ getter3!(get_float64, "fmi3GetFloat64", f64, |h, vr, out| h
 setter3!(set_float64, "fmi3SetFloat64", f64, |h, vr, v| h
     .inst
     .set_float64(vr, v));
-getter3!(get_int32, "fmi3GetInt32", i32, |h, vr, out| h.inst.get_int(
-    "fmi3GetInt32",
-    vr,
-    out,
-    false
-));
-setter3!(set_int32, "fmi3SetInt32", i32, |h, vr, v| h.inst.set_int(
-    "fmi3SetInt32",
-    vr,
-    v,
-    false
-));
-getter3!(get_int64, "fmi3GetInt64", i64, |h, vr, out| h.inst.get_int(
-    "fmi3GetInt64",
-    vr,
-    out,
-    true
-));
-setter3!(set_int64, "fmi3SetInt64", i64, |h, vr, v| h.inst.set_int(
-    "fmi3SetInt64",
-    vr,
-    v,
-    true
-));
+getter3!(get_int32, "fmi3GetInt32", i32, |h, vr, out| h
+    .inst
+    .get_int("fmi3GetInt32", vr, out, false));
+setter3!(set_int32, "fmi3SetInt32", i32, |h, vr, v| h
+    .inst
+    .set_int("fmi3SetInt32", vr, v, false));
+getter3!(get_int64, "fmi3GetInt64", i64, |h, vr, out| h
+    .inst
+    .get_int("fmi3GetInt64", vr, out, true));
+setter3!(set_int64, "fmi3SetInt64", i64, |h, vr, v| h
+    .inst
+    .set_int("fmi3SetInt64", vr, v, true));
 getter3!(get_boolean, "fmi3GetBoolean", fmi3Boolean, |h, vr, out| {
     // Read as bools into a copy: the importer's array is bytes.
     let mut b = vec![false; out.len()];
@@ -263,49 +251,17 @@ macro_rules! absent_type {
         getter3!($get, $get_name, $t, |h, vr, _out| h
             .inst
             .refuse_type($get_name, vr, false));
-        setter3!($set, $set_name, $t, |h, vr, _v| h
-            .inst
-            .refuse_type($set_name, vr, true));
+        setter3!($set, $set_name, $t, |h, vr, _v| h.inst.refuse_type($set_name, vr, true));
     };
 }
-absent_type!(
-    get_float32,
-    "fmi3GetFloat32",
-    set_float32,
-    "fmi3SetFloat32",
-    f32
-);
+absent_type!(get_float32, "fmi3GetFloat32", set_float32, "fmi3SetFloat32", f32);
 absent_type!(get_int8, "fmi3GetInt8", set_int8, "fmi3SetInt8", i8);
 absent_type!(get_uint8, "fmi3GetUInt8", set_uint8, "fmi3SetUInt8", u8);
 absent_type!(get_int16, "fmi3GetInt16", set_int16, "fmi3SetInt16", i16);
-absent_type!(
-    get_uint16,
-    "fmi3GetUInt16",
-    set_uint16,
-    "fmi3SetUInt16",
-    u16
-);
-absent_type!(
-    get_uint32,
-    "fmi3GetUInt32",
-    set_uint32,
-    "fmi3SetUInt32",
-    u32
-);
-absent_type!(
-    get_uint64,
-    "fmi3GetUInt64",
-    set_uint64,
-    "fmi3SetUInt64",
-    u64
-);
-absent_type!(
-    get_string,
-    "fmi3GetString",
-    set_string,
-    "fmi3SetString",
-    fmi3String
-);
+absent_type!(get_uint16, "fmi3GetUInt16", set_uint16, "fmi3SetUInt16", u16);
+absent_type!(get_uint32, "fmi3GetUInt32", set_uint32, "fmi3SetUInt32", u32);
+absent_type!(get_uint64, "fmi3GetUInt64", set_uint64, "fmi3SetUInt64", u64);
+absent_type!(get_string, "fmi3GetString", set_string, "fmi3SetString", fmi3String);
 
 /// fmi3GetBinary: the model has no Binary variables.
 pub unsafe fn get_binary<M: Model>(
@@ -350,8 +306,7 @@ pub unsafe fn clock<M: Model>(
 ) -> fmi3Status {
     let body = |h: &mut boundary::Handle<M>| {
         let vr = unsafe { slice(vr, nvr, function, "valueReferences[]") }?;
-        h.inst
-            .refuse_type(function, vr, function.starts_with("fmi3Set"))
+        h.inst.refuse_type(function, vr, function.starts_with("fmi3Set"))
     };
     // SAFETY: c is checked by with_instance; the body checks its own pointers.
     unsafe { boundary::with_instance::<M>(c, function, body) }
@@ -379,8 +334,7 @@ pub unsafe fn get_number_of_variable_dependencies<M: Model>(
         h.inst.any_variable(F, vr)?;
         let deps = deps_shim::<M>(vr);
         // SAFETY: checked for NULL; the importer's variable.
-        let n =
-            unsafe { n.as_mut() }.ok_or_else(|| error(format!("{F}: nDependencies is NULL")))?;
+        let n = unsafe { n.as_mut() }.ok_or_else(|| error(format!("{F}: nDependencies is NULL")))?;
         *n = deps.len();
         Ok(())
     })
@@ -408,14 +362,7 @@ pub unsafe fn get_variable_dependencies<M: Model>(
         }
         let e = unsafe { slice_mut(element_of_dependent, n, F, "elementIndicesOfDependent[]") }?;
         let iv = unsafe { slice_mut(independents, n, F, "independents[]") }?;
-        let ei = unsafe {
-            slice_mut(
-                element_of_independents,
-                n,
-                F,
-                "elementIndicesOfIndependents[]",
-            )
-        }?;
+        let ei = unsafe { slice_mut(element_of_independents, n, F, "elementIndicesOfIndependents[]") }?;
         let k = unsafe { slice_mut(kinds, n, F, "dependencyKinds[]") }?;
         for (j, &(vr, kind)) in deps.iter().enumerate() {
             e[j] = 0;
@@ -482,12 +429,10 @@ pub unsafe fn configuration_mode<M: Model>(c: fmi3Instance, function: &'static s
 /// fmi3EvaluateDiscreteStates: the model has no discrete states to evaluate outside an event
 /// iteration (providesEvaluateDiscreteStates = false).
 pub unsafe fn evaluate_discrete_states<M: Model>(c: fmi3Instance) -> fmi3Status {
-    call!(M, c, "fmi3EvaluateDiscreteStates", |h| {
-        h.inst.not_provided(
+    call!(M, c, "fmi3EvaluateDiscreteStates", |h| h.inst.not_provided(
         "fmi3EvaluateDiscreteStates",
         "the FMU does not provide it (providesEvaluateDiscreteStates = false): use fmi3UpdateDiscreteStates in Event Mode"
-    )
-    })
+    ))
 }
 
 /// fmi3UpdateDiscreteStates.
@@ -503,15 +448,9 @@ pub unsafe fn update_discrete_states<M: Model>(
 ) -> fmi3Status {
     const F: &str = "fmi3UpdateDiscreteStates";
     call!(M, c, "fmi3UpdateDiscreteStates", |h| {
-        if [
-            needs_update,
-            terminate,
-            nominals_changed,
-            values_changed,
-            next_defined,
-        ]
-        .iter()
-        .any(|p| p.is_null())
+        if [needs_update, terminate, nominals_changed, values_changed, next_defined]
+            .iter()
+            .any(|p| p.is_null())
             || next_time.is_null()
         {
             return Err(error(format!("{F}: an output argument is NULL")));
@@ -519,31 +458,11 @@ pub unsafe fn update_discrete_states<M: Model>(
         let e = h.inst.new_discrete_states()?;
         // SAFETY: every pointer checked for NULL above (the importer's variables).
         unsafe {
-            flag(
-                F,
-                "discreteStatesNeedUpdate",
-                needs_update,
-                e.new_discrete_states_needed,
-            )?;
+            flag(F, "discreteStatesNeedUpdate", needs_update, e.new_discrete_states_needed)?;
             flag(F, "terminateSimulation", terminate, e.terminate_simulation)?;
-            flag(
-                F,
-                "nominalsOfContinuousStatesChanged",
-                nominals_changed,
-                e.nominals_changed,
-            )?;
-            flag(
-                F,
-                "valuesOfContinuousStatesChanged",
-                values_changed,
-                e.values_changed,
-            )?;
-            flag(
-                F,
-                "nextEventTimeDefined",
-                next_defined,
-                e.next_event_time.is_some(),
-            )?;
+            flag(F, "nominalsOfContinuousStatesChanged", nominals_changed, e.nominals_changed)?;
+            flag(F, "valuesOfContinuousStatesChanged", values_changed, e.values_changed)?;
+            flag(F, "nextEventTimeDefined", next_defined, e.next_event_time.is_some())?;
             *next_time = e.next_event_time.unwrap_or(0.0);
         }
         Ok(())

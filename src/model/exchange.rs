@@ -122,8 +122,8 @@ impl MeRate {
         out.copy_from_slice(&acc[..NX]);
     }
 
-    // Out of line: made once per contact state and inputs.
-    #[cold]
+    // Out of line: made once per contact state and inputs in Continuous-Time Mode (and for
+    // each evaluation elsewhere).
     #[inline(never)]
     fn make(&mut self, sys: &System, u: &VecU, mask: u8) {
         for j in 0..NX {
@@ -231,8 +231,9 @@ impl Rover {
     /// [`Rover::me_derivatives_into`] for Continuous-Time Mode, where the contact state and the
     /// parameters stay as they are between events: `rate` keeps A by padded columns and c for
     /// the contact state and inputs it was made for (made again when either differs), so an
-    /// evaluation is the 7 columns of A s. The caller clears `rate` whenever the rover may have
-    /// changed otherwise (a mode change, an input set, new parameters, a new rover).
+    /// evaluation is A s alone (its 4 lower rows: the upper 3 are the rate states). The caller
+    /// clears `rate` whenever the rover may have changed otherwise (a mode change, an input
+    /// set, new parameters, a new rover).
     #[inline]
     pub fn me_derivatives_cached(&self, rate: &mut MeRate, out: &mut [f64; NX]) {
         if rate.ready {

@@ -133,7 +133,10 @@ impl<M: Model> Instance<M> {
     /// The getters and setters of types the model has none of (Float32, the other integer
     /// types, String, Binary, Clock): refused, naming what the first reference is.
     pub fn refuse_type(&self, function: &str, vrs: &[u32], set: bool) -> CallResult {
-        self.require(function, if set { allowed::SET } else { self.get_mask() })?;
+        self.require(
+            function,
+            if set { allowed::SET } else { self.get_mask() },
+        )?;
         let Some(&vr) = vrs.first() else {
             return Ok(());
         };
