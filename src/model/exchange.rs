@@ -83,6 +83,7 @@ impl MeRate {
 
     /// Whether it was made for inputs u (bit for bit).
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
     fn made_for(&self, u: &VecU) -> bool {
         let u = &u.data.0[0];
         let mut d = 0;
@@ -96,6 +97,8 @@ impl MeRate {
     /// line: inlined into the export, the vectoriser mixes the columns into shuffles that cost
     /// half as much again.
     #[inline(never)]
+    // Explicit indices, as in the model's other products (see `columns`).
+    #[allow(clippy::needless_range_loop)]
     fn eval(&self, s: &[f64; NX], out: &mut [f64; NX]) {
         let c = &self.c.0;
         if self.kinematic {
