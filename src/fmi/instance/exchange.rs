@@ -119,8 +119,11 @@ impl<M: Model> Instance<M> {
     /// are not traced. (A test build that injects panics always takes the full path.)
     #[inline(always)]
     pub(crate) fn usual(&self, mask: u8) -> bool {
+        // Only model exchange reaches Continuous-Time Mode (co-simulation in FMI 3.0 may be in
+        // Event Mode): the kind needs no look for a mask without Event Mode.
+        let me = mask & State::EventMode as u8 == 0 || self.kind == Kind::ModelExchange;
         !cfg!(feature = "panic-injection")
-            && self.kind == Kind::ModelExchange
+            && me
             && self.state as u8 & mask != 0
             && !self.categories[CAT_CALLS]
     }
