@@ -215,17 +215,55 @@ pub unsafe fn with_instance<M: Model>(
     let handle = unsafe { &mut *h };
     match result {
         Ok(r) => handle.inst.finish(function, r) as CStatus,
-        Err(p) => {
-            let what = panic_message(&*p);
-            let f = Failure {
-                status: Status::Fatal,
-                message: format!("internal error (panic): {what}"),
-            };
-            // Logging itself must not unwind into C either.
-            let _ = catch_unwind(AssertUnwindSafe(|| handle.inst.finish(function, Err(f))));
-            handle.inst.state = State::Fatal;
-            Status::Fatal as CStatus
-        }
+        Err(p) => panicked(handle, function, p),
+    }
+}
+
+/// A panic inside an export: logged, and the instance is Fatal.
+#[cold]
+#[inline(never)]
+fn panicked<M: Model>(
+    handle: &mut Handle<M>,
+    function: &str,
+    p: Box<dyn std::any::Any + Send>,
+) -> CStatus {
+    let what = panic_message(&*p);
+    let f = Failure {
+        status: Status::Fatal,
+        message: format!("internal error (panic): {what}"),
+    };
+    // Logging itself must not unwind into C either.
+    let _ = catch_unwind(AssertUnwindSafe(|| handle.inst.finish(function, Err(f))));
+    handle.inst.state = State::Fatal;
+    Status::Fatal as CStatus
+}
+
+/// The usual call of a right-hand-side export (fmi2SetTime, fmi2SetContinuousStates,
+/// fmi2GetDerivatives): a live instance whose `body` accepts the call does it here, under
+/// catch_unwind, without the general bookkeeping of [`with_instance`] (an accepted call logs
+/// nothing and changes no machine state). None: the body declined, having changed nothing (a
+/// NULL or foreign instance, another state, tracing on, an argument it would refuse), and the
+/// caller takes the full path, which checks and reports everything as before.
+#[inline(always)]
+unsafe fn usual<M: Model>(
+    c: Component,
+    function: &'static str,
+    body: impl FnOnce(&mut Instance<M>) -> bool,
+) -> Option<CStatus> {
+    if c.is_null() {
+        return None;
+    }
+    let h = c as *mut Handle<M>;
+    // SAFETY: as in with_instance.
+    let handle = unsafe { &mut *h };
+    if handle.magic != LIVE {
+        return None;
+    }
+    match catch_unwind(AssertUnwindSafe(|| body(&mut handle.inst))) {
+        Ok(true) => Some(Status::Ok as CStatus),
+        Ok(false) => None,
+        // SAFETY: as above; the closure's borrow has ended.
+        Err(p) => Some(panicked(unsafe { &mut *h }, function, p)),
     }
 }
 
@@ -477,11 +515,46 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 }
 /// fmi2SetTime.
 pub unsafe fn set_time<M: Model>(c: Component, t: f64) -> CStatus {
+    let usual = unsafe { usual::<M>(c, "fmi2SetTime", |i| i.set_time_usual(t)) };
+    match usual {
+        Some(s) => s,
+        None => unsafe { set_time_checked::<M>(c, t) },
+    }
+}
+
+// Out of line: every refusal, traced call or other state.
+#[cold]
+#[inline(never)]
+unsafe fn set_time_checked<M: Model>(c: Component, t: f64) -> CStatus {
     call!(M, c, "fmi2SetTime", |h| h.inst.set_time(t))
 }
 
 /// fmi2SetContinuousStates.
 pub unsafe fn set_continuous_states<M: Model>(c: Component, x: *const f64, nx: usize) -> CStatus {
+    const F: &str = "fmi2SetContinuousStates";
+    // (M::states() is a constant: the count check compiles to one comparison.)
+    if nx == M::states().len() && nx != 0 && !x.is_null() {
+        let usual = unsafe {
+            usual::<M>(c, F, |i| {
+                // SAFETY: non-null, the model's count of states (FMI contract: nx values).
+                i.set_continuous_states_usual(std::slice::from_raw_parts(x, nx))
+            })
+        };
+        if let Some(s) = usual {
+            return s;
+        }
+    }
+    unsafe { set_continuous_states_checked::<M>(c, x, nx) }
+}
+
+// Out of line: every refusal, traced call or other state.
+#[cold]
+#[inline(never)]
+unsafe fn set_continuous_states_checked<M: Model>(
+    c: Component,
+    x: *const f64,
+    nx: usize,
+) -> CStatus {
     const F: &str = "fmi2SetContinuousStates";
     call!(M, c, "fmi2SetContinuousStates", |h| {
         let x = unsafe { slice(x, nx, F, "x[]") }?;
@@ -510,12 +583,31 @@ macro_rules! me_array {
         }
     };
 }
-me_array!(
-    get_derivatives,
-    "fmi2GetDerivatives",
-    "derivatives[]",
-    get_derivatives
-);
+// Out of line: every refusal, traced call or other state.
+#[cold]
+#[inline(never)]
+unsafe fn get_derivatives_checked<M: Model>(c: Component, out: *mut f64, nx: usize) -> CStatus {
+    call!(M, c, "fmi2GetDerivatives", |h| {
+        let out = unsafe { slice_mut(out, nx, "fmi2GetDerivatives", "derivatives[]") }?;
+        h.inst.get_derivatives(out)
+    })
+}
+
+/// fmi2GetDerivatives.
+pub unsafe fn get_derivatives<M: Model>(c: Component, out: *mut f64, nx: usize) -> CStatus {
+    if nx == M::states().len() && nx != 0 && !out.is_null() {
+        let usual = unsafe {
+            usual::<M>(c, "fmi2GetDerivatives", |i| {
+                // SAFETY: non-null, the model's count of states (FMI contract: nx values).
+                i.get_derivatives_usual(std::slice::from_raw_parts_mut(out, nx))
+            })
+        };
+        if let Some(s) = usual {
+            return s;
+        }
+    }
+    unsafe { get_derivatives_checked::<M>(c, out, nx) }
+}
 me_array!(
     get_event_indicators,
     "fmi2GetEventIndicators",

@@ -11,9 +11,7 @@
 use crate::fmi::boundary::{
     self, c_str, call, slice, slice_mut, Fmi3Logger, Instantiation, LogFn, Logger,
 };
-use crate::fmi::instance::{
-    error, Api, CallResult, CsOptions, Instance, Kind, Status, StepEnd,
-};
+use crate::fmi::instance::{error, Api, CallResult, CsOptions, Instance, Kind, Status, StepEnd};
 use crate::fmi::model::Model;
 use std::ffi::{c_char, c_int, c_void};
 
