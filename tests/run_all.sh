@@ -29,6 +29,9 @@ valgrind --version
 step "cargo fmt --check, cargo clippy -D warnings"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
+# The FMI 3.0 libraries are the same crate with other features.
+cargo clippy --lib --features fmi3 -- -D warnings
+cargo clippy --lib --features terrain-fmu,fmi3 -- -D warnings
 
 step "Release build: library, FMU, examples"
 cargo build --release --workspace --examples
@@ -147,7 +150,7 @@ else
     echo "$t: $(grep -E '^stat::number_of_executed_units' "$work/$t.log" | awk '{print $2}') executions in 60 s, $(grep -oE 'cov: [0-9]+' "$work/$t.log" | tail -1), 0 crashes"
   done
 
-  step "AddressSanitizer + LeakSanitizer: fmi_host and robustness against sanitized builds of the libraries"
+  step "AddressSanitizer + LeakSanitizer: fmi_host, robustness, fmi3_host and robustness3 against sanitized builds of the libraries"
   asan=target/asan
   triple=x86_64-unknown-linux-gnu
   lib="$asan/$triple/release/libmars_rover.so"
@@ -159,14 +162,25 @@ else
     CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16
   # The unpacked FMUs of fmu_build with sanitized libraries in place of the shipped ones.
   mkdir -p "$asan/fmu"
-  for m in MarsRover Terrain; do
+  for m in MarsRover Terrain MarsRover-fmi3 Terrain-fmi3; do
     rm -rf "${asan:?}/fmu/$m"
     cp -r "target/fmu/$m" "$asan/fmu/$m"
   done
+  # (Each build embeds the identities fmu_build gives the shipped ones: the unpacked FMUs'.)
+  export MARSROVER_GUID=$(sed -n 's/.* guid="\([^"]*\)".*/\1/p' target/fmu/MarsRover/modelDescription.xml | head -1)
+  export TERRAIN_GUID=$(sed -n 's/.* guid="\([^"]*\)".*/\1/p' target/fmu/Terrain/modelDescription.xml | head -1)
+  export MARSROVER_TOKEN=$(sed -n 's/.* instantiationToken="\([^"]*\)".*/\1/p' target/fmu/MarsRover-fmi3/modelDescription.xml | head -1)
+  export TERRAIN_TOKEN=$(sed -n 's/.* instantiationToken="\([^"]*\)".*/\1/p' target/fmu/Terrain-fmi3/modelDescription.xml | head -1)
   cargo +nightly build --release --lib --target "$triple" --features terrain-fmu
   cp "$lib" "$asan/fmu/Terrain/binaries/linux64/Terrain.so"
+  cargo +nightly build --release --lib --target "$triple" --features terrain-fmu,fmi3
+  cp "$lib" "$asan/fmu/Terrain-fmi3/binaries/x86_64-linux/Terrain.so"
   cargo +nightly build --release --lib --target "$triple" --features panic-injection
   cp "$lib" "$asan/panic-injection.so"
+  cargo +nightly build --release --lib --target "$triple" --features panic-injection,fmi3
+  cp "$lib" "$asan/panic-injection-fmi3.so"
+  cargo +nightly build --release --lib --target "$triple" --features fmi3
+  cp "$lib" "$asan/fmu/MarsRover-fmi3/binaries/x86_64-linux/MarsRover.so"
   cargo +nightly build --release --lib --target "$triple"
   cp "$lib" "$asan/fmu/MarsRover/binaries/linux64/MarsRover.so"
   # RUST_BACKTRACE=0: a backtrace printed for an injected panic fills std's symbol cache inside
@@ -174,12 +188,15 @@ else
   # not the FMU's).
   RUST_BACKTRACE=0 MARS_ROVER_FMU_DIR="$root/$asan/fmu/MarsRover" \
     MARS_ROVER_PANIC_SO="$root/$asan/panic-injection.so" \
-    cargo +nightly test --release --target "$triple" --test fmi_host --test robustness 2>&1 |
+    MARS_ROVER_PANIC3_SO="$root/$asan/panic-injection-fmi3.so" \
+    cargo +nightly test --release --target "$triple" --test fmi_host --test robustness \
+      --test fmi3_host --test robustness3 2>&1 |
     tee "$asan/tests.log"
   if grep -qE 'ERROR: (AddressSanitizer|LeakSanitizer)' "$asan/tests.log"; then
     echo "AddressSanitizer/LeakSanitizer reported errors (see $asan/tests.log)" >&2
     exit 1
   fi
   echo "AddressSanitizer/LeakSanitizer: 0 reports"
-  unset RUSTFLAGS CARGO_TARGET_DIR CARGO_PROFILE_RELEASE_LTO CARGO_PROFILE_RELEASE_CODEGEN_UNITS
+  unset RUSTFLAGS CARGO_TARGET_DIR CARGO_PROFILE_RELEASE_LTO CARGO_PROFILE_RELEASE_CODEGEN_UNITS \
+    MARSROVER_GUID TERRAIN_GUID MARSROVER_TOKEN TERRAIN_TOKEN
 fi
