@@ -737,3 +737,60 @@ fn a_null_log_message_callback_is_allowed() {
     let free: unsafe extern "C" fn(*mut c_void) = f.sym("fmi3FreeInstance");
     unsafe { free(c) };
 }
+
+#[test]
+fn states_are_settable_one_by_one_in_continuous_time_mode_and_declared_reinit() {
+    let f = rover3();
+    // Every state may be re-initialised by the FMU at an event (the contact switches): declared.
+    for s in [
+        "y",
+        "theta_x",
+        "theta_z",
+        "s_y_dot",
+        "s_theta_x_dot",
+        "s_theta_z_dot",
+        "s_y_a",
+    ] {
+        let tag = f
+            .xml
+            .split('<')
+            .find(|t| t.contains(&format!("name=\"{s}\"")))
+            .unwrap();
+        assert!(tag.contains("reinit=\"true\""), "{s}: {tag}");
+    }
+    let a = f.me("by_vector").unwrap();
+    let b = f.me("by_name").unwrap();
+    for i in [&a, &b] {
+        assert_eq!(i.init(0.0), OK);
+        assert_eq!(i.update().0, OK);
+        assert_eq!(i.unary("fmi3EnterContinuousTimeMode"), OK);
+        assert_eq!(i.set_time(0.01), OK);
+    }
+    let (_, mut x) = a.array("fmi3GetContinuousStates", 7);
+    x[0] = 0.004;
+    x[4] = -0.02;
+    assert_eq!(a.set_states(&x), OK);
+    // The same through fmi3SetFloat64, with an input in the same call.
+    assert_eq!(a.set(&[("z_rl", 0.003)]), OK);
+    assert_eq!(
+        b.set(&[("y", 0.004), ("z_rl", 0.003), ("s_theta_x_dot", -0.02)]),
+        OK,
+        "{:?}",
+        b.messages()
+    );
+    assert_eq!(
+        a.array("fmi3GetContinuousStates", 7),
+        b.array("fmi3GetContinuousStates", 7)
+    );
+    let (s, d) = b.array("fmi3GetContinuousStateDerivatives", 7);
+    assert_eq!(s, OK);
+    assert_eq!(a.array("fmi3GetContinuousStateDerivatives", 7).1, d);
+    // A refused value changes nothing.
+    let before = b.array("fmi3GetContinuousStates", 7);
+    assert_eq!(b.set(&[("y", 0.5), ("z_rl", f64::NAN)]), ERROR);
+    assert_eq!(b.array("fmi3GetContinuousStates", 7), before);
+    // In Event Mode the states are not set one by one (they are reinit).
+    assert_eq!(a.unary("fmi3EnterEventMode"), OK);
+    assert_eq!(a.set(&[("y", 0.001)]), ERROR);
+    assert!(a.last_error().contains("'y'"), "{}", a.last_error());
+}

@@ -143,6 +143,13 @@ fn variable<M: Model>(v: &Variable<M>, start: &M) -> VariableX {
             // FMI 3.0 names a state by its value reference.
             let state = derivative_of::<M>(v.name).map(|i| M::variables()[i - 1].vr);
             push("@derivative", state.map(|vr| vr.to_string()));
+            // A model with events may re-initialise its states there (the rover's contact
+            // switches change the rate states): declared, so no importer sets them in Event Mode.
+            let is_state = M::states().iter().any(|(s, _)| *s == v.name);
+            push(
+                "@reinit",
+                (is_state && M::event_indicator_count() > 0).then(|| "true".to_string()),
+            );
             VariableX::Float64
         }
         Access::Integer(g, _) => {

@@ -96,7 +96,9 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi3SetFloat64: `time` cannot be set (FMI 3.0: the importer sets it with fmi3SetTime or
-    /// by stepping).
+    /// by stepping). In model exchange's Continuous-Time Mode the continuous states may be set
+    /// one by one too (FMI 3.0, 3.2.1), as fmi3SetContinuousStates sets them (in Event Mode they
+    /// are declared reinit: set only through the state vector's calls).
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
         let function = "fmi3SetFloat64";
         if vrs.contains(&self.time_vr) {
@@ -105,7 +107,44 @@ impl<M: Model> Instance<M> {
                 "{function}: 'time' is the independent variable and cannot be set (fmi3SetTime or fmi3DoStep advance it)"
             )));
         }
+        if self.state == State::ContinuousTimeMode && self.kind == Kind::ModelExchange {
+            return self.set_float64_with_states(vrs, values);
+        }
         self.set_real_named(function, vrs, values)
+    }
+
+    /// fmi3SetFloat64 in Continuous-Time Mode: the states among the references are set through
+    /// the state vector after every other value is checked and set (a refusal changes nothing).
+    fn set_float64_with_states(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        let function = "fmi3SetFloat64";
+        let mut x = vec![0.0; self.states.len()];
+        self.now.model.continuous_states(&mut x);
+        let (mut others, mut other_values, mut any_state) = (vec![], vec![], false);
+        for (&vr, &v) in vrs.iter().zip(values) {
+            let i = self.index(function, BaseType::Real, vr)?;
+            match self.states.iter().position(|s| s.0 == i) {
+                Some(k) => {
+                    if !v.is_finite() {
+                        return Err(error(format!(
+                            "{function}: {} = {} is not finite",
+                            M::variables()[i].name,
+                            crate::num::Num(v)
+                        )));
+                    }
+                    x[k] = v;
+                    any_state = true;
+                }
+                None => {
+                    others.push(vr);
+                    other_values.push(v);
+                }
+            }
+        }
+        self.set_real_named(function, &others, &other_values)?;
+        if any_state {
+            self.now.model.set_continuous_states(&x);
+        }
+        Ok(())
     }
 
     /// Refuses an integer call for a variable of the other integer type: the switches are
