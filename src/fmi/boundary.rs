@@ -778,3 +778,18 @@ pub unsafe fn set_debug_logging<M: Model>(
         h.inst.set_debug_logging(on, &names)
     })
 }
+
+/// Declares the exports that take only the instance (for [`crate::export_fmi2!`] and
+/// [`crate::export_fmi3!`]): `name => |c| body`, the body run with `c` the instance pointer.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! instance_exports {
+    ($($name:ident => |$c:ident| $body:expr),* $(,)?) => {
+        $(
+            #[no_mangle]
+            pub unsafe extern "C" fn $name($c: *mut std::ffi::c_void) -> std::ffi::c_int {
+                unsafe { $body }
+            }
+        )*
+    };
+}

@@ -419,6 +419,15 @@ macro_rules! export_fmi2 {
                 fmi2FMUstate, fmi2Status, fmi2String,
             };
             type M = $m;
+            $crate::instance_exports!(
+                fmi2EnterInitializationMode => |c| f::enter_initialization_mode::<M>(c),
+                fmi2ExitInitializationMode => |c| f::exit_initialization_mode::<M>(c),
+                fmi2Terminate => |c| f::terminate::<M>(c),
+                fmi2Reset => |c| f::reset::<M>(c),
+                fmi2CancelStep => |c| f::cancel_step::<M>(c),
+                fmi2EnterEventMode => |c| f::enter_event_mode::<M>(c),
+                fmi2EnterContinuousTimeMode => |c| f::enter_continuous_time_mode::<M>(c),
+            );
 
             #[no_mangle]
             pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
@@ -463,22 +472,6 @@ macro_rules! export_fmi2 {
                 stop: f64,
             ) -> fmi2Status {
                 unsafe { f::setup_experiment::<M>(c, td, tol, start, sd, stop) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-                unsafe { f::enter_initialization_mode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-                unsafe { f::exit_initialization_mode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-                unsafe { f::terminate::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-                unsafe { f::reset::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetReal(
@@ -641,10 +634,6 @@ macro_rules! export_fmi2 {
                 unsafe { f::do_step::<M>(c, t, h, np) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-                unsafe { f::cancel_step::<M>(c) }
-            }
-            #[no_mangle]
             pub unsafe extern "C" fn fmi2GetStatus(
                 c: fmi2Component,
                 k: c_int,
@@ -685,19 +674,11 @@ macro_rules! export_fmi2 {
                 unsafe { f::get_string_status::<M>(c, k, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-                unsafe { f::enter_event_mode::<M>(c) }
-            }
-            #[no_mangle]
             pub unsafe extern "C" fn fmi2NewDiscreteStates(
                 c: fmi2Component,
                 info: *mut fmi2EventInfo,
             ) -> fmi2Status {
                 unsafe { f::new_discrete_states::<M>(c, info) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-                unsafe { f::enter_continuous_time_mode::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2CompletedIntegratorStep(

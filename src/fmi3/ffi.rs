@@ -666,6 +666,17 @@ macro_rules! export_fmi3 {
             };
             type M = $m;
             type Vr = *const u32;
+            $crate::instance_exports!(
+                fmi3ExitInitializationMode => |c| b::exit_initialization_mode::<M>(c),
+                fmi3EnterEventMode => |c| b::enter_event_mode::<M>(c),
+                fmi3Terminate => |c| b::terminate::<M>(c),
+                fmi3Reset => |c| b::reset::<M>(c),
+                fmi3EnterConfigurationMode => |c| f::configuration_mode::<M>(c, "fmi3EnterConfigurationMode"),
+                fmi3ExitConfigurationMode => |c| f::configuration_mode::<M>(c, "fmi3ExitConfigurationMode"),
+                fmi3EvaluateDiscreteStates => |c| f::evaluate_discrete_states::<M>(c),
+                fmi3EnterContinuousTimeMode => |c| b::enter_continuous_time_mode::<M>(c),
+                fmi3EnterStepMode => |c| f::enter_step_mode::<M>(c),
+            );
 
             #[no_mangle]
             pub extern "C" fn fmi3GetVersion() -> *const c_char {
@@ -756,22 +767,6 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { f::enter_initialization_mode::<M>(c, td, tol, start, sd, stop) }
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Status {
-                unsafe { b::exit_initialization_mode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status {
-                unsafe { b::enter_event_mode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3Terminate(c: fmi3Instance) -> fmi3Status {
-                unsafe { b::terminate::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3Reset(c: fmi3Instance) -> fmi3Status {
-                unsafe { b::reset::<M>(c) }
-            }
             $crate::fmi3_accessors!(
                 fmi3GetFloat64 fmi3SetFloat64 get_float64 set_float64 f64,
                 fmi3GetFloat32 fmi3SetFloat32 get_float32 set_float32 f32,
@@ -826,92 +821,17 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { f::clock::<M>(c, "fmi3SetClock", vr, nvr) }
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetIntervalDecimal(
-                c: fmi3Instance,
-                _vr: Vr,
-                _nvr: usize,
-                _a: *mut f64,
-                _q: *mut c_int,
-            ) -> fmi3Status {
-                unsafe { f::clock_timing::<M>(c, "fmi3GetIntervalDecimal") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetIntervalFraction(
-                c: fmi3Instance,
-                _vr: Vr,
-                _nvr: usize,
-                _a: *mut u64,
-                _r: *mut u64,
-                _q: *mut c_int,
-            ) -> fmi3Status {
-                unsafe { f::clock_timing::<M>(c, "fmi3GetIntervalFraction") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetShiftDecimal(
-                c: fmi3Instance,
-                _vr: Vr,
-                _nvr: usize,
-                _a: *mut f64,
-            ) -> fmi3Status {
-                unsafe { f::clock_timing::<M>(c, "fmi3GetShiftDecimal") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetShiftFraction(
-                c: fmi3Instance,
-                _vr: Vr,
-                _nvr: usize,
-                _a: *mut u64,
-                _r: *mut u64,
-            ) -> fmi3Status {
-                unsafe { f::clock_timing::<M>(c, "fmi3GetShiftFraction") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetIntervalDecimal(
-                c: fmi3Instance,
-                _vr: Vr,
-                _nvr: usize,
-                _a: *const f64,
-            ) -> fmi3Status {
-                unsafe { f::clock_timing::<M>(c, "fmi3SetIntervalDecimal") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetIntervalFraction(
-                c: fmi3Instance,
-                _vr: Vr,
-                _nvr: usize,
-                _a: *const u64,
-                _r: *const u64,
-            ) -> fmi3Status {
-                unsafe { f::clock_timing::<M>(c, "fmi3SetIntervalFraction") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetShiftDecimal(
-                c: fmi3Instance,
-                _vr: Vr,
-                _nvr: usize,
-                _a: *const f64,
-            ) -> fmi3Status {
-                unsafe { f::clock_timing::<M>(c, "fmi3SetShiftDecimal") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetShiftFraction(
-                c: fmi3Instance,
-                _vr: Vr,
-                _nvr: usize,
-                _a: *const u64,
-                _r: *const u64,
-            ) -> fmi3Status {
-                unsafe { f::clock_timing::<M>(c, "fmi3SetShiftFraction") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3ActivateModelPartition(
-                c: fmi3Instance,
-                _clock: u32,
-                _t: f64,
-            ) -> fmi3Status {
-                unsafe { f::clock_timing::<M>(c, "fmi3ActivateModelPartition") }
-            }
+            $crate::fmi3_clock_exports!(
+                fmi3GetIntervalDecimal(Vr, usize, *mut f64, *mut c_int),
+                fmi3GetIntervalFraction(Vr, usize, *mut u64, *mut u64, *mut c_int),
+                fmi3GetShiftDecimal(Vr, usize, *mut f64),
+                fmi3GetShiftFraction(Vr, usize, *mut u64, *mut u64),
+                fmi3SetIntervalDecimal(Vr, usize, *const f64),
+                fmi3SetIntervalFraction(Vr, usize, *const u64, *const u64),
+                fmi3SetShiftDecimal(Vr, usize, *const f64),
+                fmi3SetShiftFraction(Vr, usize, *const u64, *const u64),
+                fmi3ActivateModelPartition(u32, f64),
+            );
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
                 c: fmi3Instance,
@@ -1008,18 +928,6 @@ macro_rules! export_fmi3 {
                 unsafe { f::jacobian::<M>(c, true, u, nu, k, nk, seed, ns, out, no) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status {
-                unsafe { f::configuration_mode::<M>(c, "fmi3EnterConfigurationMode") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: fmi3Instance) -> fmi3Status {
-                unsafe { f::configuration_mode::<M>(c, "fmi3ExitConfigurationMode") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status {
-                unsafe { f::evaluate_discrete_states::<M>(c) }
-            }
-            #[no_mangle]
             pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
                 c: fmi3Instance,
                 needs_update: *mut fmi3Boolean,
@@ -1040,10 +948,6 @@ macro_rules! export_fmi3 {
                         next,
                     )
                 }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status {
-                unsafe { b::enter_continuous_time_mode::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
@@ -1113,10 +1017,6 @@ macro_rules! export_fmi3 {
                 unsafe { f::get_number_of::<M>(c, true, n) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status {
-                unsafe { f::enter_step_mode::<M>(c) }
-            }
-            #[no_mangle]
             pub unsafe extern "C" fn fmi3GetOutputDerivatives(
                 c: fmi3Instance,
                 vr: Vr,
@@ -1170,6 +1070,21 @@ macro_rules! fmi3_accessors {
                 nv: usize,
             ) -> fmi3Status {
                 unsafe { f::$sf::<M>(c, vr, nvr, v, nv) }
+            }
+        )*
+    };
+}
+
+/// The clock and model-partition functions of [`crate::export_fmi3!`] (the model has no clocks):
+/// each refused with the reason, its other arguments unused.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! fmi3_clock_exports {
+    ($($name:ident($($t:ty),*)),* $(,)?) => {
+        $(
+            #[no_mangle]
+            pub unsafe extern "C" fn $name(c: fmi3Instance, $(_: $t),*) -> fmi3Status {
+                unsafe { f::clock_timing::<M>(c, stringify!($name)) }
             }
         )*
     };
