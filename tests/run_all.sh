@@ -119,6 +119,15 @@ MARS_ROVER_FMU="$root/$fmu" MARS_ROVER_TERRAIN_FMU="$root/target/fmu/Terrain.fmu
   MARS_ROVER_TERRAIN_FMU3="$root/target/fmu/Terrain-fmi3.fmu" \
   .venv/bin/python -m pytest -q -p no:cacheprovider tests/python
 
+# The identities (GUID, instantiation token) of the built FMUs, for the builds below that
+# should embed them as fmu_build's do.
+export_identities() {
+  export MARSROVER_GUID=$(sed -n 's/.* guid="\([^"]*\)".*/\1/p' target/fmu/MarsRover/modelDescription.xml | head -1)
+  export TERRAIN_GUID=$(sed -n 's/.* guid="\([^"]*\)".*/\1/p' target/fmu/Terrain/modelDescription.xml | head -1)
+  export MARSROVER_TOKEN=$(sed -n 's/.* instantiationToken="\([^"]*\)".*/\1/p' target/fmu/MarsRover-fmi3/modelDescription.xml | head -1)
+  export TERRAIN_TOKEN=$(sed -n 's/.* instantiationToken="\([^"]*\)".*/\1/p' target/fmu/Terrain-fmi3/modelDescription.xml | head -1)
+}
+
 # Coverage-guided fuzzing and AddressSanitizer need the nightly toolchain. Without it these two
 # stages are skipped, and the line below says so: they never pass silently.
 if ! cargo +nightly --version > /dev/null 2>&1; then
@@ -130,7 +139,11 @@ else
   if ! cargo fuzz --version 2> /dev/null | grep -q " $fuzz_version\$"; then
     cargo install --locked cargo-fuzz --version "$fuzz_version"
   fi
+  # The fuzz build embeds the FMUs' GUIDs as fmu_build's builds do (else each target computes
+  # them from the description first, which instrumented takes most of its minute).
+  export_identities
   (cd fuzz && cargo fmt -- --check && cargo +nightly fuzz build -O)
+  unset MARSROVER_GUID TERRAIN_GUID MARSROVER_TOKEN TERRAIN_TOKEN
   work=target/fuzz
   mkdir -p "$work"
   for t in fmu_state call_sequence string_args; do
@@ -166,11 +179,8 @@ else
     rm -rf "${asan:?}/fmu/$m"
     cp -r "target/fmu/$m" "$asan/fmu/$m"
   done
-  # (Each build embeds the identities fmu_build gives the shipped ones: the unpacked FMUs'.)
-  export MARSROVER_GUID=$(sed -n 's/.* guid="\([^"]*\)".*/\1/p' target/fmu/MarsRover/modelDescription.xml | head -1)
-  export TERRAIN_GUID=$(sed -n 's/.* guid="\([^"]*\)".*/\1/p' target/fmu/Terrain/modelDescription.xml | head -1)
-  export MARSROVER_TOKEN=$(sed -n 's/.* instantiationToken="\([^"]*\)".*/\1/p' target/fmu/MarsRover-fmi3/modelDescription.xml | head -1)
-  export TERRAIN_TOKEN=$(sed -n 's/.* instantiationToken="\([^"]*\)".*/\1/p' target/fmu/Terrain-fmi3/modelDescription.xml | head -1)
+  # (Each build embeds the identities fmu_build gives the shipped ones.)
+  export_identities
   cargo +nightly build --release --lib --target "$triple" --features terrain-fmu
   cp "$lib" "$asan/fmu/Terrain/binaries/linux64/Terrain.so"
   cargo +nightly build --release --lib --target "$triple" --features terrain-fmu,fmi3

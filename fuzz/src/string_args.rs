@@ -129,6 +129,10 @@ impl Harness for Target {
                         "{msg}"
                     ),
                 },
+                Some(Err(_)) => assert!(
+                    msg.contains("resourceLocation is not UTF-8 (ignored"),
+                    "{msg}"
+                ),
                 _ => assert!(msg.contains("no resourceLocation"), "{msg}"),
             }
         }

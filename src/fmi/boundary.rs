@@ -715,6 +715,10 @@ pub unsafe fn instantiate<M: Model>(
             None => return fail(format!("{what} is NULL")),
         }
         // The model needs no resources: a location is checked for form and otherwise unused.
+        let argument = match a.api {
+            Api::Fmi2 => "resourceLocation",
+            Api::Fmi3 => "resourcePath",
+        };
         let resources = match (a.api, unsafe { c_str(a.resources) }) {
             (Api::Fmi2, Some(Ok(uri))) if !uri.is_empty() => match resource_path(uri) {
                 Ok(p) => format!("resources at {p}"),
@@ -722,9 +726,9 @@ pub unsafe fn instantiate<M: Model>(
             },
             (Api::Fmi3, Some(Ok(path))) if !path.is_empty() => format!("resources at {path}"),
             (_, Some(Err(_))) => {
-                "the resource location is not UTF-8 (ignored: the model needs no resources)".into()
+                format!("{argument} is not UTF-8 (ignored: the model needs no resources)")
             }
-            _ => "no resource location given (the model needs no resources)".into(),
+            _ => format!("no {argument} given (the model needs no resources)"),
         };
         let logger = std::sync::Arc::new(logger);
         let sink_logger = logger.clone();
