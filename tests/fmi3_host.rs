@@ -794,3 +794,56 @@ fn states_are_settable_one_by_one_in_continuous_time_mode_and_declared_reinit() 
     assert_eq!(a.set(&[("y", 0.001)]), ERROR);
     assert!(a.last_error().contains("'y'"), "{}", a.last_error());
 }
+
+#[test]
+fn output_derivatives_equal_fmi2s() {
+    let (f2, f3) = (rover2(), rover3());
+    let a = f2.instantiate("od2", false).unwrap();
+    let b = f3.cs("od3", false, false).unwrap();
+    assert_eq!(a.init(0.0), OK);
+    assert_eq!(b.init(0.0), OK);
+    assert_eq!(a.set_real(&["z_fl"], &[0.02]), OK);
+    assert_eq!(b.set(&[("z_fl", 0.02)]), OK);
+    assert_eq!(a.do_step(0.0, 0.013), OK);
+    assert_eq!(b.step(0.0, 0.013).0, OK);
+    let names = ["y", "y_dot", "theta_z", "F_fl", "N_rr"];
+    let (s, d2) = a.output_derivatives(&names);
+    assert_eq!(s, OK);
+    let vrs: Vec<u32> = names.iter().map(|n| f3.vr(n)).collect();
+    let orders = vec![1i32; names.len()];
+    let mut d3 = vec![0.0; names.len()];
+    type OD =
+        unsafe extern "C" fn(*mut c_void, *const u32, usize, *const i32, *mut f64, usize) -> i32;
+    let od: OD = f3.sym("fmi3GetOutputDerivatives");
+    let s = unsafe {
+        od(
+            b.c,
+            vrs.as_ptr(),
+            vrs.len(),
+            orders.as_ptr(),
+            d3.as_mut_ptr(),
+            d3.len(),
+        )
+    };
+    assert_eq!(s, OK, "{:?}", b.messages());
+    assert!(d2.iter().any(|v| v.abs() > 1e-6));
+    assert_eq!(d2, d3);
+    // Order 2 is refused, naming the variable.
+    let orders2 = vec![2i32; names.len()];
+    let s = unsafe {
+        od(
+            b.c,
+            vrs.as_ptr(),
+            vrs.len(),
+            orders2.as_ptr(),
+            d3.as_mut_ptr(),
+            d3.len(),
+        )
+    };
+    assert_eq!(s, ERROR);
+    assert!(
+        b.last_error().contains("order 2 for 'y'"),
+        "{}",
+        b.last_error()
+    );
+}
