@@ -11,7 +11,7 @@ mod random;
 
 use fsm::{Call, Clock, Description, Kind, Query, Var, S};
 use host::{Fmu, Instance, ERROR, FATAL, OK};
-use random::{fnv1a64, mutate, value_for, Rng};
+use random::{fnv1a64, value_for, Rng};
 use std::ffi::c_void;
 
 fn fmu() -> Fmu {
@@ -525,30 +525,14 @@ fn mutations(
     seed: u64,
 ) -> (usize, usize) {
     let reference = continuation(inst);
-    let mut rng = Rng(seed);
-    let (mut refused, mut intact) = (0, 0);
-    for n in 0..100_000 {
-        assert_eq!(inst.set_state(before), OK, "case {n}");
-        let b = mutate(good, &mut rng);
-        let (st, s) = inst.deserialize(&b);
-        if b == good {
-            assert_eq!(st, OK, "case {n}: the intact buffer was refused");
-            intact += 1;
-            assert_eq!(inst.free_state(s), OK);
-        } else {
-            assert_eq!(
-                st,
-                ERROR,
-                "case {n}: a damaged buffer ({} bytes) was accepted",
-                b.len()
-            );
-            assert!(
-                s.is_null(),
-                "case {n}: a state was handed out for a refused buffer"
-            );
-            refused += 1;
-        }
-    }
+    let (refused, intact) = random::deserialize_mutations(
+        good,
+        seed,
+        (OK, ERROR),
+        |n| assert_eq!(inst.set_state(before), OK, "case {n}"),
+        |b| inst.deserialize(b),
+        |s| assert_eq!(inst.free_state(s), OK),
+    );
     // The instance still continues exactly as before any of it (the standard's way on after
     // fmi2Error: restore the state saved before).
     assert_eq!(inst.set_state(before), OK);

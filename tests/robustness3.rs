@@ -15,7 +15,7 @@ mod random;
 
 use fsm::{Call3, Clock3, Description, Iface, Ty, Var, S};
 use host3::{default_dir3, Fmu3, Inst3, ERROR, FATAL, OK};
-use random::{fnv1a64, mutate, value_for, Rng};
+use random::{fnv1a64, value_for, Rng};
 use std::ffi::{c_char, c_int, c_void};
 
 type Unary = unsafe extern "C" fn(*mut c_void) -> c_int;
@@ -871,29 +871,14 @@ fn mutations(
         inst.fmu.sym("fmi3FreeFMUState");
     assert_eq!(inst.restore(before), OK);
     let reference = continuation(inst);
-    let mut rng = Rng(seed);
-    let (mut refused, mut intact) = (0, 0);
-    for n in 0..100_000 {
-        let b = mutate(good, &mut rng);
-        let (st, mut s) = inst.deserialize(&b);
-        if b == good {
-            assert_eq!(st, OK, "case {n}: the intact buffer was refused");
-            intact += 1;
-            assert_eq!(unsafe { free(inst.c, &mut s) }, OK);
-        } else {
-            assert_eq!(
-                st,
-                ERROR,
-                "case {n}: a damaged buffer ({} bytes) was accepted",
-                b.len()
-            );
-            assert!(
-                s.is_null(),
-                "case {n}: a state was handed out for a refused buffer"
-            );
-            refused += 1;
-        }
-    }
+    let (refused, intact) = random::deserialize_mutations(
+        good,
+        seed,
+        (OK, ERROR),
+        |_| {},
+        |b| inst.deserialize(b),
+        |mut s| assert_eq!(unsafe { free(inst.c, &mut s) }, OK),
+    );
     // fmi3Error put the instance in Terminated; the standard's way on is to restore a state.
     assert_eq!(inst.restore(before), OK);
     assert_eq!(continuation(inst), reference);

@@ -90,3 +90,42 @@ pub fn fnv1a64(data: &[u8]) -> u64 {
         (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
     })
 }
+
+/// Deserializes 100,000 damaged copies of the serialized state `good` (from the generator seeded
+/// with `seed`; `before_each` runs before each case): every damaged one must be refused with
+/// status `error` and hand out no state, the intact one accepted with `ok` (its state then
+/// freed by `free`). Returns (refused, intact).
+pub fn deserialize_mutations(
+    good: &[u8],
+    seed: u64,
+    (ok, error): (i32, i32),
+    mut before_each: impl FnMut(usize),
+    mut deserialize: impl FnMut(&[u8]) -> (i32, *mut std::ffi::c_void),
+    mut free: impl FnMut(*mut std::ffi::c_void),
+) -> (usize, usize) {
+    let mut rng = Rng(seed);
+    let (mut refused, mut intact) = (0, 0);
+    for n in 0..100_000 {
+        before_each(n);
+        let b = mutate(good, &mut rng);
+        let (st, s) = deserialize(&b);
+        if b == good {
+            assert_eq!(st, ok, "case {n}: the intact buffer was refused");
+            intact += 1;
+            free(s);
+        } else {
+            assert_eq!(
+                st,
+                error,
+                "case {n}: a damaged buffer ({} bytes) was accepted",
+                b.len()
+            );
+            assert!(
+                s.is_null(),
+                "case {n}: a state was handed out for a refused buffer"
+            );
+            refused += 1;
+        }
+    }
+    (refused, intact)
+}

@@ -41,6 +41,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
 import reference as ref  # noqa: E402
 import rover_cosim as rc  # noqa: E402
 import test_model_exchange as me2  # noqa: E402
+from test_fmu_fmpy import Slave as FmpySlave  # noqa: E402
 from test_fmu_fmpy import (  # noqa: E402
     COMPLIANT,
     ENUMS,
@@ -180,22 +181,9 @@ class Slave2(Slave3):
         self.t = 0.0
         self.freed = False
 
-    def set(self, **values):
-        for name, value in values.items():
-            v = self.vars[name]
-            if v.type in ("Enumeration", "Integer"):
-                if isinstance(value, str):
-                    value = ENUMS[name][value]
-                self.fmu.setInteger([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
-                self.fmu.setBoolean([v.valueReference], [bool(value)])
-            else:
-                self.fmu.setReal([v.valueReference], [float(value)])
-
-    def set_slopes(self, **slopes):
-        names = list(slopes)
-        self.fmu.setRealInputDerivatives(self.vr(names), [1] * len(names),
-                                         [float(slopes[n]) for n in names])
+    # The FMI 2.0 tests' setters (by type; the slope through fmi2SetRealInputDerivatives).
+    set = FmpySlave.set
+    set_slopes = FmpySlave.set_derivatives
 
     def initialize(self, params=None, inputs=None, start_time=0.0, stop_time=None):
         self.fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
