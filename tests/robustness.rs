@@ -738,19 +738,7 @@ fn eight_instances_on_eight_threads_equal_sequential_runs() {
 
 /// The test build with the panic-injection feature (tests/run_all.sh builds it).
 fn panic_fmu() -> Fmu {
-    let lib = std::env::var("MARS_ROVER_PANIC_SO").unwrap_or_else(|_| {
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/target/panic-injection/release/libmars_rover.so"
-        )
-        .into()
-    });
-    let lib = std::path::PathBuf::from(lib);
-    assert!(
-        lib.exists(),
-        "{} is missing: build it with CARGO_TARGET_DIR=target/panic-injection cargo build --release --lib --features panic-injection",
-        lib.display()
-    );
+    let lib = random::panic_library("MARS_ROVER_PANIC_SO", "panic-injection", "panic-injection");
     Fmu::load_with(&host::default_dir(), Some(&lib)).unwrap()
 }
 

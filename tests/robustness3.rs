@@ -1046,18 +1046,10 @@ fn a_re_summed_fmi3_state_with_an_invalid_machine_state_is_refused() {
 
 /// The test build with panic injection and FMI 3.0 (tests/run_all.sh builds it).
 fn panic_fmu() -> Fmu3 {
-    let lib = std::env::var("MARS_ROVER_PANIC3_SO").unwrap_or_else(|_| {
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/target/panic-injection-fmi3/release/libmars_rover.so"
-        )
-        .into()
-    });
-    let lib = std::path::PathBuf::from(lib);
-    assert!(
-        lib.exists(),
-        "{} is missing: build it with CARGO_TARGET_DIR=target/panic-injection-fmi3 cargo build --release --lib --features panic-injection,fmi3",
-        lib.display()
+    let lib = random::panic_library(
+        "MARS_ROVER_PANIC3_SO",
+        "panic-injection-fmi3",
+        "panic-injection,fmi3",
     );
     Fmu3::load_with(&default_dir3("MarsRover"), Some(&lib)).unwrap()
 }

@@ -72,8 +72,8 @@ shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/b
   target/fmu/MarsRover-fmi3/binaries/x86_64-linux/MarsRover.so target/fmu/Terrain-fmi3/binaries/x86_64-linux/Terrain.so)
 bash tests/portability/audit_libs.sh "${shipped[@]}"
 # The size guard, zipped: 340,000 bytes (FMI 2.0), 360,000 (FMI 3.0, whose library also
-# carries the dependency table and 75 exports). The goal is 300,000; the FMUs are about 330 and
-# 349 kB (BENCHMARKS.md, "FMU size"), so the guard catches growth.
+# carries the dependency table and 75 exports). The goal is 300,000; the FMUs are about 328 and
+# 346 kB (BENCHMARKS.md, "FMU size"), so the guard catches growth.
 for a in "${archives[@]}"; do
   bytes=$(stat -c %s "$a")
   guard=340000

@@ -129,3 +129,22 @@ pub fn deserialize_mutations(
     }
     (refused, intact)
 }
+
+/// A test-only library with panic injection: `$var`, or `target/<dir>/release/libmars_rover.so`
+/// of the workspace (tests/run_all.sh builds it with `features`).
+pub fn panic_library(var: &str, dir: &str, features: &str) -> std::path::PathBuf {
+    let lib = std::env::var(var)
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|_| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("target")
+                .join(dir)
+                .join("release/libmars_rover.so")
+        });
+    assert!(
+        lib.exists(),
+        "{} is missing: build it with CARGO_TARGET_DIR=target/{dir} cargo build --release --lib --features {features}",
+        lib.display()
+    );
+    lib
+}
