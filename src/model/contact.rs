@@ -17,6 +17,7 @@ use super::discrete::{Cache, Discretisation};
 use super::params::{FrontMount, Params, Solver};
 use super::system::{input, support, System, VecU, VecX, NU, NX, YA};
 use super::StepError;
+use mars_rover_cold::settle::Settled;
 
 /// Number of supports.
 pub const NS: usize = 3;
@@ -444,6 +445,8 @@ struct Quiet {
     mu: f64,
     rate: [f64; 2 * NS],
     size: [f64; 2 * NS],
+    // The bound for all time under held inputs, where one is verified (see Settled).
+    settled: Option<Settled<NX, NU, { 2 * NS }>>,
 }
 
 /// Columns of the six switching functions, 16-byte aligned (a column is three pairs), so that
@@ -570,7 +573,19 @@ impl Quiet {
         {
             best = f64::INFINITY;
         }
+        // The same functions' bound for all time under held inputs (none without a finite mu:
+        // then there is constant forcing, or the scaling failed).
+        let settled = best.is_finite().then(|| {
+            let a = std::array::from_fn(|i| std::array::from_fn(|j| sys.a[(i, j)]));
+            let b = std::array::from_fn(|i| std::array::from_fn(|j| sys.b[(i, j)]));
+            let sx = std::array::from_fn(|f| std::array::from_fn(|j| s[f][j]));
+            let su = std::array::from_fn(|f| std::array::from_fn(|j| s[f][NX + j]));
+            let dx = std::array::from_fn(|j| dz[j]);
+            let du = std::array::from_fn(|j| dz[NX + j]);
+            Settled::new(&a, &b, &sx, &su, &w, (&dx, &du))
+        });
         Quiet {
+            settled: settled.flatten(),
             sx: Cols(std::array::from_fn(|j| std::array::from_fn(|f| s[f][j]))),
             su: Cols(cols(NX)),
             sd: Cols(cols(NX + NU)),
@@ -589,9 +604,6 @@ impl Quiet {
     #[inline]
     fn horizon(&self, xi: &VecX, u: &VecU, ud: &VecU, ramp: bool) -> f64 {
         let (x, u, ud) = (&xi.data.0[0], &u.data.0[0], &ud.data.0[0]);
-        let mut g = self.w;
-        axpy(&mut g, &self.sx.0, x);
-        axpy(&mut g, &self.su.0, u);
         // z = max_j |z_j| / D_j by a plain comparison (one instruction, where f64::max also
         // handles NaN): a NaN in the state or inputs makes every g NaN whatever z is.
         let wider = |a: f64, b: f64| if b > a { b } else { a };
@@ -602,6 +614,18 @@ impl Quiet {
         for j in 0..NU {
             z = wider(z, u[j].abs() * self.inv_u[j]);
         }
+        // Held inputs and a motion settled enough that no load can reach zero however long
+        // they are held: the longest stretch at once.
+        if !ramp {
+            if let Some(s) = &self.settled {
+                if s.holds(x, u, z) {
+                    return QUIET_MAX;
+                }
+            }
+        }
+        let mut g = self.w;
+        axpy(&mut g, &self.sx.0, x);
+        axpy(&mut g, &self.su.0, u);
         if ramp {
             axpy(&mut g, &self.sd.0, ud);
             for j in 0..NU {
@@ -849,14 +873,68 @@ mod tests {
         );
     }
 
-    // Without a finite mu (no bound) nothing is proven, however still the state.
+    // Without a finite mu and a settling bound (no bound) nothing is proven, however still the
+    // state; with the settling bound alone a state at rest is proven for the longest stretch.
     #[test]
     fn no_bound_proves_nothing() {
         let mut c = ContactModel::new(&Params::default());
         let (xi, u) = (VecX::repeat(1e-6), VecU::repeat(1e-6));
-        assert!(c.quiet_for(&xi, &u, &VecU::zeros(), false) > 0.0);
+        assert_eq!(c.quiet_for(&xi, &u, &VecU::zeros(), false), QUIET_MAX);
         c.quiet.mu = f64::INFINITY;
+        assert_eq!(c.quiet_for(&xi, &u, &VecU::zeros(), false), QUIET_MAX);
+        c.quiet.settled = None;
         assert_eq!(c.quiet_for(&xi, &u, &VecU::zeros(), false), 0.0);
+    }
+
+    // The settling bound: every model has one; a state it proves keeps all six switching
+    // functions positive along the exact motion under the held inputs (sampled every 1 ms for
+    // 5 s, five times the longest stretch), and it proves states that come close to zero.
+    #[test]
+    fn the_settling_bound_holds_for_ever() {
+        let mut r = Lcg(23);
+        let (mut proven, mut refused, mut closest) = (0, 0, f64::INFINITY);
+        for c in models() {
+            assert!(c.quiet.settled.is_some());
+            let sys = c.system(support::ALL);
+            let w: Vec<f64> = c.supports.iter().map(|s| s.w).collect();
+            let step = Discretisation::new(sys, 1e-3);
+            for case in 0..60 {
+                // Displacements from the equilibrium of the held inputs, small to large.
+                let a = 10f64.powf(-5.0 + 3.0 * (case % 20) as f64 / 20.0);
+                let u = VecU::from_fn(|i, _| if i < 4 { 0.02 * r.next() } else { 0.0 });
+                // At rest on them (30 s of motion from the initial state), then displaced.
+                let mut xi = sys.shifted(&sys.initial_state(&u), &u);
+                for _ in 0..30_000 {
+                    assert!(step.advance_held(&mut xi, &u));
+                }
+                xi += VecX::from_fn(|i, _| a * r.next() * if i >= 3 { 10.0 } else { 1.0 });
+                if c.quiet_for(&xi, &u, &VecU::zeros(), false) < QUIET_MAX {
+                    refused += 1;
+                    continue;
+                }
+                proven += 1;
+                for _ in 0..5000 {
+                    assert!(step.advance_held(&mut xi, &u));
+                    let x = sys.physical(&xi, &u);
+                    let (g, _) = c.switching(support::ALL, &x, &u, &VecU::zeros());
+                    for (s, pair) in g.iter().enumerate() {
+                        for &v in pair {
+                            assert!(v > 0.0, "case {case}: a switching function at {v}");
+                            closest = closest.min(v / w[s]);
+                        }
+                    }
+                }
+            }
+        }
+        // (Measured: 360 of 480 proven; the closest approach 0.19 of a static load.)
+        assert!(
+            proven > 250 && refused > 60,
+            "{proven} proven, {refused} refused"
+        );
+        assert!(
+            closest < 0.4,
+            "closest approach {closest} of the static load"
+        );
     }
 
     // A quiet step is the piecewise exact step (no switch in either), to rounding: at 1 ms on
