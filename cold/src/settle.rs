@@ -15,6 +15,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::columns::{axpy, product};
+use crate::system::{MatX, MatXU};
 
 /// The settling bound of `F` functions of a state of `N` components and `M` inputs.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,132 +37,169 @@ pub struct Settled<const N: usize, const M: usize, const F: usize> {
 
 // Not generic: compiled here, for size (it runs once per parameter set).
 impl Settled<7, 7, 6> {
-    /// The bound of functions w + sx . xi + su . u (rows of sx and su) of the motion
-    /// xi' = A xi + B u, with the state and input scales D and D_u of the caller's z; None
-    /// where A has no Lyapunov function that can be verified (not stable, or too close to
-    /// undamped for the rounding of its equation).
+    /// The bound of functions w + s . [xi, u, u'] (rows of s; the slopes' columns unused) of
+    /// the motion xi' = A xi + B u, with the scales dz of xi and u (the caller's z); None where A
+    /// has no Lyapunov function that can be verified (not stable, or too close to undamped for
+    /// the rounding of its equation).
     #[inline(never)]
     pub fn new(
-        a: &[[f64; 7]; 7],
-        b: &[[f64; 7]; 7],
-        sx: &[[f64; 7]; 6],
-        su: &[[f64; 7]; 6],
+        am: &MatX,
+        bm: &MatXU,
+        s: &[[f64; 21]; 6],
         w: &[f64; 6],
-        (dx, du): (&[f64; 7], &[f64; 7]),
+        dz: &[f64; 21],
     ) -> Option<Self> {
         const N: usize = 7;
         const M: usize = 7;
         const F: usize = 6;
-        let active: Vec<usize> = (0..N)
-            .filter(|&i| (0..N).any(|j| a[i][j] != 0.0 || a[j][i] != 0.0))
-            .collect();
-        let n = active.len();
-        if n == 0 {
-            return None;
-        }
-        // K on the active states (the others are constant: their rows of B must be zero).
-        if (0..N).any(|i| !active.contains(&i) && b[i].iter().any(|&v| v != 0.0)) {
-            return None;
-        }
-        let mut sys: Vec<Vec<f64>> = active
-            .iter()
-            .map(|&i| {
-                let mut row: Vec<f64> = active.iter().map(|&j| a[i][j]).collect();
-                row.extend_from_slice(&b[i]);
-                row
-            })
-            .collect();
-        let sol = solve(&mut sys, n)?;
-        let mut k = [[0.0; N]; M];
-        for (ii, &i) in active.iter().enumerate() {
-            for j in 0..M {
-                k[j][i] = sol[ii][j];
+        let a: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| am[(i, j)]));
+        let b: [[f64; M]; N] = std::array::from_fn(|i| std::array::from_fn(|j| bm[(i, j)]));
+        let sx: [[f64; N]; F] = std::array::from_fn(|f| std::array::from_fn(|j| s[f][j]));
+        let su: [[f64; M]; F] = std::array::from_fn(|f| std::array::from_fn(|j| s[f][N + j]));
+        let (dx, du) = (&dz[..N], &dz[N..N + M]);
+        // The active states (act[..n]); an inactive one is constant: its row of B must be zero
+        // and no function may read it.
+        let mut act = [0usize; N];
+        let mut n = 0;
+        for i in 0..N {
+            let mut used = false;
+            for j in 0..N {
+                used |= a[i][j] != 0.0 || a[j][i] != 0.0;
+            }
+            if used {
+                act[n] = i;
+                n += 1;
+            } else {
+                for j in 0..M {
+                    if b[i][j] != 0.0 {
+                        return None;
+                    }
+                }
+                for row in &sx {
+                    if row[i] != 0.0 {
+                        return None;
+                    }
+                }
             }
         }
-        // The Lyapunov equation A^T P + P A = -Q over the upper triangle of P, Q = diag(1/D^2).
+        // K = A^-1 B on the active states.
+        let mut m = [[0.0; LU]; LN];
+        for ii in 0..n {
+            for jj in 0..n {
+                m[ii][jj] = a[act[ii]][act[jj]];
+            }
+            for j in 0..M {
+                m[ii][n + j] = b[act[ii]][j];
+            }
+        }
+        solve(&mut m, n, n + M)?;
+        let mut k = [[0.0; N]; M];
+        for ii in 0..n {
+            for j in 0..M {
+                k[j][act[ii]] = m[ii][n + j];
+            }
+        }
+        // The Lyapunov equation A^T P + P A = -Q over the upper triangle of P, Q = diag(1/D^2):
+        // (A^T P + P A)_ij = sum_m A_mi P_mj + P_im A_mj.
         let idx = |i: usize, j: usize| {
-            let (i, j) = (i.min(j), i.max(j));
+            let (i, j) = if i <= j { (i, j) } else { (j, i) };
             i * n - i * (i + 1) / 2 + j
         };
         let nu = n * (n + 1) / 2;
-        let q: Vec<f64> = active.iter().map(|&i| 1.0 / (dx[i] * dx[i])).collect();
-        let mut eq = vec![vec![0.0; nu + 1]; nu];
+        let mut q = [0.0; N];
+        for ii in 0..n {
+            q[ii] = 1.0 / (dx[act[ii]] * dx[act[ii]]);
+        }
+        let mut eq = [[0.0; LU]; LN];
         for i in 0..n {
             for j in i..n {
                 let row = &mut eq[idx(i, j)];
-                for m in 0..n {
-                    // (A^T P)_ij = sum_m A_mi P_mj, (P A)_ij = sum_m P_im A_mj.
-                    row[idx(m, j)] += a[active[m]][active[i]];
-                    row[idx(i, m)] += a[active[m]][active[j]];
+                for mm in 0..n {
+                    row[idx(mm, j)] += a[act[mm]][act[i]];
+                    row[idx(i, mm)] += a[act[mm]][act[j]];
                 }
                 row[nu] = if i == j { -q[i] } else { 0.0 };
             }
         }
-        let p_up = solve(&mut eq, nu)?;
-        let p = |i: usize, j: usize| p_up[idx(i, j)][0];
-        let pm: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| p(i, j)).collect()).collect();
-        let rm = cholesky(&pm)?;
+        solve(&mut eq, nu, nu + 1)?;
+        let mut p = [[0.0; N]; N];
+        for i in 0..n {
+            for j in 0..n {
+                p[i][j] = eq[idx(i, j)][nu];
+            }
+        }
+        let rm = cholesky(&p, n)?;
         // Verified as computed: -(A^T P + P A) - Q / 2 must be positive definite.
-        let d: Vec<Vec<f64>> = (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| {
-                        let lie: f64 = (0..n)
-                            .map(|m| {
-                                a[active[m]][active[i]] * pm[m][j]
-                                    + pm[i][m] * a[active[m]][active[j]]
-                            })
-                            .sum();
-                        -lie - if i == j { 0.5 * q[i] } else { 0.0 }
-                    })
-                    .collect()
-            })
-            .collect();
-        cholesky(&d)?;
+        let mut d = [[0.0; N]; N];
+        for i in 0..n {
+            for j in 0..n {
+                let mut lie = 0.0;
+                for mm in 0..n {
+                    lie += a[act[mm]][act[i]] * p[mm][j] + p[i][mm] * a[act[mm]][act[j]];
+                }
+                d[i][j] = -lie - if i == j { 0.5 * q[i] } else { 0.0 };
+            }
+        }
+        cholesky(&d, n)?;
         let mut r = [[0.0; N]; N];
         for ii in 0..n {
             for jj in ii..n {
-                r[active[jj]][active[ii]] = rm[ii][jj];
+                r[act[jj]][act[ii]] = rm[ii][jj];
             }
         }
+        // The rounding of e = xi + K u: at most 1e-13 (D_j + sum |K_jm| D_u_m) of z per
+        // component; |R de| bounds what it can add to |R e|.
+        let mut de = [0.0; N];
+        for ii in 0..n {
+            let mut v = dx[act[ii]];
+            for j in 0..M {
+                v += k[j][act[ii]].abs() * du[j];
+            }
+            de[ii] = 1e-13 * v;
+        }
+        let mut rde = 0.0;
+        for i in 0..n {
+            let mut v = 0.0;
+            for j in i..n {
+                v += rm[i][j].abs() * de[j];
+            }
+            rde += v * v;
+        }
+        let rde = rde.sqrt();
         // G = su - sx K, and the reach |R^-T s| (R^T y = s, forward) of each function.
         let mut g = [[0.0; F]; M];
         let mut reach = [0.0; F];
         let mut margin = [0.0; F];
-        // The rounding of e = xi + K u: at most 1e-13 (D_j + sum |K_jm| D_u_m) of z per component.
-        let de: Vec<f64> = active
-            .iter()
-            .map(|&i| 1e-13 * (dx[i] + (0..M).map(|m| k[m][i].abs() * du[m]).sum::<f64>()))
-            .collect();
-        // |R de| bounds what it can add to |R e|.
-        let rde = (0..n)
-            .map(|i| (i..n).map(|j| rm[i][j].abs() * de[j]).sum::<f64>().powi(2))
-            .sum::<f64>()
-            .sqrt();
         for f in 0..F {
-            if (0..N).any(|i| !active.contains(&i) && sx[f][i] != 0.0) {
+            let mut size = 0.0;
+            for j in 0..M {
+                let mut v = su[f][j];
+                for i in 0..N {
+                    v -= sx[f][i] * k[j][i];
+                }
+                g[j][f] = v;
+                size += (v.abs() + su[f][j].abs()) * du[j];
+            }
+            for i in 0..N {
+                size += sx[f][i].abs() * dx[i];
+            }
+            let mut y = [0.0; N];
+            let mut len = 0.0;
+            for i in 0..n {
+                let mut acc = sx[f][act[i]];
+                for mm in 0..i {
+                    acc -= rm[mm][i] * y[mm];
+                }
+                y[i] = acc / rm[i][i];
+                len += y[i] * y[i];
+            }
+            reach[f] = len.sqrt() * (1.0 + 1e-6);
+            margin[f] = 1e-12 * size + reach[f] * rde;
+            if !(reach[f].is_finite() && margin[f].is_finite()) {
                 return None;
             }
-            for m in 0..M {
-                g[m][f] = su[f][m] - (0..N).map(|i| sx[f][i] * k[m][i]).sum::<f64>();
-            }
-            let mut y = vec![0.0; n];
-            for i in 0..n {
-                let acc: f64 = (0..i).map(|m| rm[m][i] * y[m]).sum();
-                y[i] = (sx[f][active[i]] - acc) / rm[i][i];
-            }
-            reach[f] = y.iter().map(|v| v * v).sum::<f64>().sqrt() * (1.0 + 1e-6);
-            let gsize: f64 = (0..M).map(|m| g[m][f].abs() * du[m]).sum();
-            let ssize: f64 = (0..N).map(|i| sx[f][i].abs() * dx[i]).sum::<f64>()
-                + (0..M).map(|m| su[f][m].abs() * du[m]).sum::<f64>();
-            margin[f] = 1e-12 * (gsize + ssize) + reach[f] * rde;
         }
-        let all_finite = reach.iter().chain(&margin).all(|v| v.is_finite())
-            && g.iter()
-                .flatten()
-                .chain(k.iter().flatten())
-                .all(|v| v.is_finite());
-        all_finite.then(|| Settled {
+        Some(Settled {
             k,
             r,
             g,
@@ -181,7 +219,11 @@ impl<const N: usize, const M: usize, const F: usize> Settled<N, M, F> {
         let mut e = *xi;
         axpy(&mut e, &self.k, u);
         let re = product(&self.r, &e);
-        let dist = re.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let mut dist = 0.0;
+        for v in re {
+            dist += v * v;
+        }
+        let dist = dist.sqrt();
         let mut g = self.w;
         axpy(&mut g, &self.g, u);
         let mut holds = true;
@@ -193,47 +235,67 @@ impl<const N: usize, const M: usize, const F: usize> Settled<N, M, F> {
     }
 }
 
-/// Solves the n x n system in the first n columns of `m` for its further columns (Gaussian
-/// elimination with partial pivoting); None if singular.
-fn solve(m: &mut [Vec<f64>], n: usize) -> Option<Vec<Vec<f64>>> {
-    let cols = m[0].len();
+// The work arrays: the Lyapunov equation's 28 unknowns (7 states) and its right-hand side.
+const LN: usize = 28;
+const LU: usize = 29;
+
+/// Solves the n x n system in the first n columns of `m` for its columns n..cols (Gaussian
+/// elimination with partial pivoting), leaving the solution there; None if singular or not
+/// finite.
+fn solve(m: &mut [[f64; LU]; LN], n: usize, cols: usize) -> Option<()> {
     for c in 0..n {
-        let piv = (c..n).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
+        let mut piv = c;
+        for i in c + 1..n {
+            if m[i][c].abs() > m[piv][c].abs() {
+                piv = i;
+            }
+        }
         if m[piv][c] == 0.0 || m[piv][c].is_nan() {
             return None;
         }
         m.swap(c, piv);
         for i in c + 1..n {
             let f = m[i][c] / m[c][c];
-            if f != 0.0 {
-                for j in c..cols {
-                    m[i][j] -= f * m[c][j];
-                }
+            for j in c..cols {
+                m[i][j] -= f * m[c][j];
             }
         }
     }
-    let mut x = vec![vec![0.0; cols - n]; n];
     for i in (0..n).rev() {
         for j in n..cols {
-            let acc: f64 = (i + 1..n).map(|k| m[i][k] * x[k][j - n]).sum();
-            x[i][j - n] = (m[i][j] - acc) / m[i][i];
+            let mut v = m[i][j];
+            for kk in i + 1..n {
+                v -= m[i][kk] * m[kk][j];
+            }
+            v /= m[i][i];
+            if !v.is_finite() {
+                return None;
+            }
+            m[i][j] = v;
         }
     }
-    x.iter().flatten().all(|v| v.is_finite()).then_some(x)
+    Some(())
 }
 
-/// The upper-triangular R with R^T R = p; None unless p is (numerically) positive definite.
-fn cholesky(p: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
-    let n = p.len();
-    let mut r = vec![vec![0.0; n]; n];
+/// The upper-triangular R with R^T R = p (its leading n x n block); None unless p is
+/// (numerically) positive definite.
+fn cholesky(p: &[[f64; 7]; 7], n: usize) -> Option<[[f64; 7]; 7]> {
+    let mut r = [[0.0; 7]; 7];
     for i in 0..n {
-        let d = p[i][i] - (0..i).map(|k| r[k][i] * r[k][i]).sum::<f64>();
+        let mut d = p[i][i];
+        for kk in 0..i {
+            d -= r[kk][i] * r[kk][i];
+        }
         if d.is_nan() || d <= 0.0 {
             return None;
         }
         r[i][i] = d.sqrt();
         for j in i + 1..n {
-            r[i][j] = (p[i][j] - (0..i).map(|k| r[k][i] * r[k][j]).sum::<f64>()) / r[i][i];
+            let mut v = p[i][j];
+            for kk in 0..i {
+                v -= r[kk][i] * r[kk][j];
+            }
+            r[i][j] = v / r[i][i];
         }
     }
     Some(r)

@@ -575,17 +575,13 @@ impl Quiet {
         }
         // The same functions' bound for all time under held inputs (none without a finite mu:
         // then there is constant forcing, or the scaling failed).
-        let settled = best.is_finite().then(|| {
-            let a = std::array::from_fn(|i| std::array::from_fn(|j| sys.a[(i, j)]));
-            let b = std::array::from_fn(|i| std::array::from_fn(|j| sys.b[(i, j)]));
-            let sx = std::array::from_fn(|f| std::array::from_fn(|j| s[f][j]));
-            let su = std::array::from_fn(|f| std::array::from_fn(|j| s[f][NX + j]));
-            let dx = std::array::from_fn(|j| dz[j]);
-            let du = std::array::from_fn(|j| dz[NX + j]);
-            Settled::new(&a, &b, &sx, &su, &w, (&dx, &du))
-        });
+        let settled = if best.is_finite() {
+            Settled::new(&sys.a, &sys.b, &s, &w, &dz)
+        } else {
+            None
+        };
         Quiet {
-            settled: settled.flatten(),
+            settled,
             sx: Cols(std::array::from_fn(|j| std::array::from_fn(|f| s[f][j]))),
             su: Cols(cols(NX)),
             sd: Cols(cols(NX + NU)),

@@ -6,8 +6,6 @@ use super::system::{MatX, MatXU, System, VecU, VecX, NU, NX};
 use nalgebra::SMatrix;
 use std::sync::Arc;
 
-const NAUG: usize = NX + 2 * NU;
-
 /// Rows of a stored column: NX padded to whole pairs of f64, so that every column operation is
 /// packed SSE2 arithmetic (a 7-row column leaves a scalar tail and costs shuffles).
 const ROWS: usize = 8;
@@ -19,12 +17,6 @@ const ROWS: usize = 8;
 struct Columns<const C: usize>([[f64; ROWS]; C]);
 
 impl<const C: usize> Columns<C> {
-    fn of(m: &SMatrix<f64, NX, C>) -> Self {
-        Columns(std::array::from_fn(|j| {
-            std::array::from_fn(|i| if i < NX { m[(i, j)] } else { 0.0 })
-        }))
-    }
-
     fn matrix(&self) -> SMatrix<f64, NX, C> {
         SMatrix::from_fn(|i, j| self.0[j][i])
     }
@@ -40,29 +32,82 @@ pub struct Discretisation {
 }
 
 impl Discretisation {
-    /// One matrix exponential of the augmented block matrix [[A h, B h, 0], [0, 0, I h], [0, 0, 0]].
-    // Out of line: called from several places, and large (the library stays small).
+    /// The exponential of the augmented block matrix M = [[A h, B h, 0], [0, 0, I h], [0, 0, 0]],
+    /// [[phi, gamma0, gamma1], [0, I, I h], [0, 0, I]], computed by its blocks: scaling and
+    /// squaring, with the blocks at h / 2^s (|A h|_1 / 2^s <= 1/2) from their Taylor series
+    /// (truncated below 1e-19 of their size), then s squarings of the block matrix.
+    // Out of line: called from several places (the library stays small). The block algebra
+    // reads best with explicit indices.
     #[inline(never)]
+    #[allow(clippy::needless_range_loop)]
     pub fn new(sys: &System, h: f64) -> Self {
-        let mut m = SMatrix::<f64, NAUG, NAUG>::zeros();
-        m.fixed_view_mut::<NX, NX>(0, 0).copy_from(&(sys.a * h));
-        m.fixed_view_mut::<NX, NU>(0, NX).copy_from(&(sys.b * h));
-        for i in 0..NU {
-            m[(NX + i, NX + NU + i)] = h;
+        let a: Square = std::array::from_fn(|j| pad(|i| sys.a[(i, j)] * h));
+        let b: [[f64; ROWS]; NU] = std::array::from_fn(|j| pad(|i| sys.b[(i, j)] * h));
+        // A power that overflows (parameters many orders of magnitude off) would take many
+        // squarings for nothing: such a map is all NaN instead, and the step that uses it is
+        // refused as not finite. Real vehicles stay below |A h| = 1e12 or so.
+        let frob = a.iter().chain(&b).flatten().map(|v| v * v).sum::<f64>() + (NU as f64) * h * h;
+        if frob.is_nan() || frob >= 1e60 {
+            let nan = Columns([[f64::NAN; ROWS]; NU]);
+            return Discretisation {
+                phi: Columns([[f64::NAN; ROWS]; NX]),
+                gamma0: nan,
+                gamma1: nan,
+            };
         }
-        // nalgebra's exp squares ceil(log2 |m^k|) times (k up to 10): a power that overflows
-        // (parameters many orders of magnitude off) would make that never end. Such a map is
-        // all NaN instead, and the step that uses it is refused as not finite. Real vehicles
-        // stay below |A h| = 1e12 or so.
-        let e = if m.norm() < 1e30 {
-            m.exp()
-        } else {
-            SMatrix::<f64, NAUG, NAUG>::from_element(f64::NAN)
-        };
+        let norm = a
+            .iter()
+            .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let (mut squarings, mut scale) = (0u32, 1.0);
+        while norm * scale > 0.5 {
+            scale *= 0.5;
+            squarings += 1;
+        }
+        let x: Square = a.map(|c| c.map(|v| v * scale));
+        let mut g0: [[f64; ROWS]; NU] = b.map(|c| c.map(|v| v * scale));
+        let mut tau = h * scale;
+        // s2 = sum_k X^k / (k + 2)!, s1 = I + X s2, phi = I + X s1 (|X| <= 1/2: the terms past
+        // k = 14 are below 0.5^15 / 17! = 1e-19).
+        const DEGREE: usize = 14;
+        let mut inv_fact = [1.0; DEGREE + 3];
+        for k in 1..DEGREE + 3 {
+            inv_fact[k] = inv_fact[k - 1] / k as f64;
+        }
+        let mut s2 = identity(inv_fact[DEGREE + 2]);
+        for k in (0..DEGREE).rev() {
+            s2 = mul(&x, &s2);
+            for j in 0..NX {
+                s2[j][j] += inv_fact[k + 2];
+            }
+        }
+        let mut s1 = mul(&x, &s2);
+        for j in 0..NX {
+            s1[j][j] += 1.0;
+        }
+        let mut phi = mul(&x, &s1);
+        for j in 0..NX {
+            phi[j][j] += 1.0;
+        }
+        let mut g1 = mul_rect(&s2, &g0).map(|c| c.map(|v| v * tau));
+        g0 = mul_rect(&s1, &g0);
+        for _ in 0..squarings {
+            // E(2 tau) = E(tau)^2: phi^2, phi g0 + g0, phi g1 + tau g0 + g1.
+            let pg1 = mul_rect(&phi, &g1);
+            let pg0 = mul_rect(&phi, &g0);
+            for j in 0..NU {
+                for i in 0..ROWS {
+                    g1[j][i] += pg1[j][i] + tau * g0[j][i];
+                    g0[j][i] += pg0[j][i];
+                }
+            }
+            phi = mul(&phi, &phi);
+            tau *= 2.0;
+        }
         Discretisation {
-            phi: Columns::of(&e.fixed_view::<NX, NX>(0, 0).into_owned()),
-            gamma0: Columns::of(&e.fixed_view::<NX, NU>(0, NX).into_owned()),
-            gamma1: Columns::of(&e.fixed_view::<NX, NU>(0, NX + NU).into_owned()),
+            phi: Columns(phi),
+            gamma0: Columns(g0),
+            gamma1: Columns(g1),
         }
     }
 
@@ -116,6 +161,43 @@ impl Discretisation {
         }
         finite
     }
+}
+
+/// A state-sized square matrix by padded columns.
+type Square = [[f64; ROWS]; NX];
+
+/// A padded column from its entries.
+fn pad(f: impl Fn(usize) -> f64) -> [f64; ROWS] {
+    std::array::from_fn(|i| if i < NX { f(i) } else { 0.0 })
+}
+
+/// v I.
+fn identity(v: f64) -> Square {
+    std::array::from_fn(|j| pad(|i| if i == j { v } else { 0.0 }))
+}
+
+/// a b of a square a and C padded columns b.
+#[inline(never)]
+fn mul_cols<const C: usize>(a: &Square, b: &[[f64; ROWS]; C]) -> [[f64; ROWS]; C] {
+    let mut c = [[0.0; ROWS]; C];
+    for j in 0..C {
+        for k in 0..NX {
+            for i in 0..ROWS {
+                c[j][i] += a[k][i] * b[j][k];
+            }
+        }
+    }
+    c
+}
+
+/// a b of two squares.
+fn mul(a: &Square, b: &Square) -> Square {
+    mul_cols(a, b)
+}
+
+/// a b of a square and a state-by-input matrix.
+fn mul_rect(a: &Square, b: &[[f64; ROWS]; NU]) -> [[f64; ROWS]; NU] {
+    mul_cols(a, b)
 }
 
 /// How many step sizes the cache keeps: enough for a master that alternates between a regular
@@ -199,5 +281,72 @@ impl Cache {
     /// How many matrix exponentials the cache has computed so far.
     pub fn misses(&self) -> u64 {
         self.misses
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::{Coupling, FrontMount, Params};
+
+    // The block exponential equals nalgebra's Pade exponential of the whole augmented matrix
+    // (a second algorithm) in every variant, from steps far below the vehicle's periods to
+    // far above them (many squarings), to rounding: 2e-15 (1 + h / 1 ms) of each block's size.
+    #[test]
+    fn the_block_exponential_is_the_augmented_matrix_exponential() {
+        const NAUG: usize = NX + 2 * NU;
+        for front_mount in [FrontMount::Pinned, FrontMount::Compliant] {
+            for coupling in [Coupling::Thesis, Coupling::Full] {
+                let p = Params {
+                    front_mount,
+                    coupling,
+                    ..Params::default()
+                };
+                let sys = System::new(&p);
+                for h in [1e-6, 1e-4, 1e-3, 0.01, 0.1, 1.0, 10.0] {
+                    let mut m = SMatrix::<f64, NAUG, NAUG>::zeros();
+                    m.fixed_view_mut::<NX, NX>(0, 0).copy_from(&(sys.a * h));
+                    m.fixed_view_mut::<NX, NU>(0, NX).copy_from(&(sys.b * h));
+                    for i in 0..NU {
+                        m[(NX + i, NX + NU + i)] = h;
+                    }
+                    let e = m.exp();
+                    let d = Discretisation::new(&sys, h);
+                    let blocks = [
+                        (
+                            d.phi().as_slice().to_vec(),
+                            e.fixed_view::<NX, NX>(0, 0)
+                                .into_owned()
+                                .as_slice()
+                                .to_vec(),
+                        ),
+                        (
+                            d.gamma0().as_slice().to_vec(),
+                            e.fixed_view::<NX, NU>(0, NX)
+                                .into_owned()
+                                .as_slice()
+                                .to_vec(),
+                        ),
+                        (
+                            d.gamma1().as_slice().to_vec(),
+                            e.fixed_view::<NX, NU>(0, NX + NU)
+                                .into_owned()
+                                .as_slice()
+                                .to_vec(),
+                        ),
+                    ];
+                    for (k, (ours, pade)) in blocks.iter().enumerate() {
+                        let size = pade.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                        let err = ours
+                            .iter()
+                            .zip(pade)
+                            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                        // Both squarings' rounding grows with h: at 1 ms they agree to 5e-16.
+                        let tol = 2e-15 * (1.0 + h / 1e-3);
+                        assert!(err <= tol * size, "{front_mount:?} {coupling:?} h {h}: block {k} off by {err:e} of {size:e}");
+                    }
+                }
+            }
+        }
     }
 }
