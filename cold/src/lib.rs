@@ -22,6 +22,7 @@ mod columns;
 pub mod num;
 #[path = "../../src/model/params.rs"]
 pub mod params;
+pub mod quiet;
 pub mod settle;
 #[path = "../../src/model/system.rs"]
 pub mod system;
