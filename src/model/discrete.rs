@@ -41,12 +41,20 @@ impl Discretisation {
     #[inline(never)]
     #[allow(clippy::needless_range_loop)]
     pub fn new(sys: &System, h: f64) -> Self {
-        let a: Square = std::array::from_fn(|j| pad(|i| sys.a[(i, j)] * h));
-        let b: [[f64; ROWS]; NU] = std::array::from_fn(|j| pad(|i| sys.b[(i, j)] * h));
+        let mut x: Square = std::array::from_fn(|j| pad(|i| sys.a[(i, j)] * h));
+        let mut g0: [[f64; ROWS]; NU] = std::array::from_fn(|j| pad(|i| sys.b[(i, j)] * h));
         // A power that overflows (parameters many orders of magnitude off) would take many
         // squarings for nothing: such a map is all NaN instead, and the step that uses it is
         // refused as not finite. Real vehicles stay below |A h| = 1e12 or so.
-        let frob = a.iter().chain(&b).flatten().map(|v| v * v).sum::<f64>() + (NU as f64) * h * h;
+        let (mut frob, mut norm) = ((NU as f64) * h * h, 0.0f64);
+        for j in 0..NX {
+            let mut col = 0.0;
+            for i in 0..NX {
+                frob += x[j][i] * x[j][i] + g0[j][i] * g0[j][i];
+                col += x[j][i].abs();
+            }
+            norm = norm.max(col);
+        }
         if frob.is_nan() || frob >= 1e60 {
             let nan = Columns([[f64::NAN; ROWS]; NU]);
             return Discretisation {
@@ -55,18 +63,18 @@ impl Discretisation {
                 gamma1: nan,
             };
         }
-        let norm = a
-            .iter()
-            .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0, f64::max);
         let (mut squarings, mut scale) = (0u32, 1.0);
         while norm * scale > 0.5 {
             scale *= 0.5;
             squarings += 1;
         }
-        let x: Square = a.map(|c| c.map(|v| v * scale));
-        let mut g0: [[f64; ROWS]; NU] = b.map(|c| c.map(|v| v * scale));
         let mut tau = h * scale;
+        for j in 0..NX {
+            for i in 0..ROWS {
+                x[j][i] *= scale;
+                g0[j][i] *= scale;
+            }
+        }
         // s2 = sum_k X^k / (k + 2)!, s1 = I + X s2, phi = I + X s1 (|X| <= 1/2: the terms past
         // k = 14 are below 0.5^15 / 17! = 1e-19).
         const DEGREE: usize = 14;
@@ -74,34 +82,36 @@ impl Discretisation {
         for k in 1..DEGREE + 3 {
             inv_fact[k] = inv_fact[k - 1] / k as f64;
         }
-        let mut s2 = identity(inv_fact[DEGREE + 2]);
+        let mut s2 = [[0.0; ROWS]; NX];
+        lmul(&x, &mut s2, inv_fact[DEGREE + 2]);
         for k in (0..DEGREE).rev() {
-            s2 = mul(&x, &s2);
-            for j in 0..NX {
-                s2[j][j] += inv_fact[k + 2];
+            lmul(&x, &mut s2, inv_fact[k + 2]);
+        }
+        let mut s1 = s2;
+        lmul(&x, &mut s1, 1.0);
+        let mut phi = s1;
+        lmul(&x, &mut phi, 1.0);
+        let mut g1 = g0;
+        lmul(&s2, &mut g1, 0.0);
+        lmul(&s1, &mut g0, 0.0);
+        for j in 0..NU {
+            for i in 0..ROWS {
+                g1[j][i] *= tau;
             }
         }
-        let mut s1 = mul(&x, &s2);
-        for j in 0..NX {
-            s1[j][j] += 1.0;
-        }
-        let mut phi = mul(&x, &s1);
-        for j in 0..NX {
-            phi[j][j] += 1.0;
-        }
-        let mut g1 = mul_rect(&s2, &g0).map(|c| c.map(|v| v * tau));
-        g0 = mul_rect(&s1, &g0);
         for _ in 0..squarings {
             // E(2 tau) = E(tau)^2: phi^2, phi g0 + g0, phi g1 + tau g0 + g1.
-            let pg1 = mul_rect(&phi, &g1);
-            let pg0 = mul_rect(&phi, &g0);
+            let (mut pg0, mut pg1, mut p2) = (g0, g1, phi);
+            lmul(&phi, &mut pg1, 0.0);
+            lmul(&phi, &mut pg0, 0.0);
+            lmul(&phi, &mut p2, 0.0);
             for j in 0..NU {
                 for i in 0..ROWS {
                     g1[j][i] += pg1[j][i] + tau * g0[j][i];
                     g0[j][i] += pg0[j][i];
                 }
             }
-            phi = mul(&phi, &phi);
+            phi = p2;
             tau *= 2.0;
         }
         Discretisation {
@@ -166,38 +176,29 @@ impl Discretisation {
 /// A state-sized square matrix by padded columns.
 type Square = [[f64; ROWS]; NX];
 
+// The step's input matrices are square too (lmul takes both).
+const _: () = assert!(NU == NX);
+
 /// A padded column from its entries.
 fn pad(f: impl Fn(usize) -> f64) -> [f64; ROWS] {
     std::array::from_fn(|i| if i < NX { f(i) } else { 0.0 })
 }
 
-/// v I.
-fn identity(v: f64) -> Square {
-    std::array::from_fn(|j| pad(|i| if i == j { v } else { 0.0 }))
-}
-
-/// a b of a square a and C padded columns b.
+/// b = a b + d I of a square a and a state-sized square b (the matrices of a step are NX
+/// by NX = NU).
 #[inline(never)]
-fn mul_cols<const C: usize>(a: &Square, b: &[[f64; ROWS]; C]) -> [[f64; ROWS]; C] {
-    let mut c = [[0.0; ROWS]; C];
-    for j in 0..C {
+#[allow(clippy::needless_range_loop)]
+fn lmul(a: &Square, b: &mut Square, d: f64) {
+    let mut c = [[0.0; ROWS]; NX];
+    for j in 0..NX {
         for k in 0..NX {
             for i in 0..ROWS {
                 c[j][i] += a[k][i] * b[j][k];
             }
         }
+        c[j][j] += d;
     }
-    c
-}
-
-/// a b of two squares.
-fn mul(a: &Square, b: &Square) -> Square {
-    mul_cols(a, b)
-}
-
-/// a b of a square and a state-by-input matrix.
-fn mul_rect(a: &Square, b: &[[f64; ROWS]; NU]) -> [[f64; ROWS]; NU] {
-    mul_cols(a, b)
+    *b = c;
 }
 
 /// How many step sizes the cache keeps: enough for a master that alternates between a regular
