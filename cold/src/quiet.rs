@@ -142,12 +142,12 @@ impl Quiet {
                 })
                 .fold(0.0, f64::max)
         };
+        // |s M| of each function, once for every scaling tried.
+        let sm: [[f64; NZ]; 2 * NS] = std::array::from_fn(|f| {
+            std::array::from_fn(|j| (0..NZ).map(|i| s[f][i] * m[i][j]).sum::<f64>().abs())
+        });
         let rates = |dz: &[f64; NZ]| -> [f64; 2 * NS] {
-            std::array::from_fn(|f| {
-                (0..NZ)
-                    .map(|j| (0..NZ).map(|i| s[f][i] * m[i][j]).sum::<f64>().abs() * dz[j])
-                    .sum()
-            })
+            std::array::from_fn(|f| (0..NZ).map(|j| sm[f][j] * dz[j]).sum())
         };
         let (mut tightest, mut best, mut dz) = (f64::INFINITY, f64::INFINITY, [1.0; NZ]);
         for e in -40..=80 {

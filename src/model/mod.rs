@@ -448,30 +448,39 @@ impl Rover {
         self.step_pieces(h)
     }
 
-    /// Starts a quiet stretch with this step if the bound proves one from here (exact solver,
-    /// no input step to pass on); false, nothing changed, if not.
+    /// Starts a quiet stretch with this step if the bound proves one from here (exact solver;
+    /// after an input step, from the state its impulse leaves); false, nothing changed, if not.
     #[inline(always)]
     fn start_stretch(&mut self, h: f64) -> bool {
         let c = self.contact.as_deref().expect("unilateral");
-        if self.sys.params().solver != Solver::Exact || self.u != self.u_cp {
+        if self.sys.params().solver != Solver::Exact {
             return false;
         }
-        let left = c.quiet_for(&self.xi, &self.u, &self.ud, self.ramp);
+        // An input step since the last communication point: the stretch starts from the state
+        // after its impulse (a pushing step's damper impulse; a drop passes none), which every
+        // support then on the ground shares with the ground system.
+        let xi = if self.u == self.u_cp {
+            self.xi
+        } else {
+            self.sys.shifted(&self.settled(c), &self.u)
+        };
+        let left = c.quiet_for(&xi, &self.u, &self.ud, self.ramp);
         // (The bound is never NaN: 0 where it proves nothing.)
         if left < h {
             return false;
         }
-        let before = self.quiet;
+        let before = (self.quiet, self.xi, self.u_cp);
         self.quiet = Stretch {
             left,
             steps: QUIET_STEPS,
         };
+        (self.xi, self.u_cp) = (xi, self.u);
         if self.ground_step(h, true) {
             self.mask_end = Some(support::ALL);
             return true;
         }
         // A step refused leaves everything as it was.
-        self.quiet = before;
+        (self.quiet, self.xi, self.u_cp) = before;
         false
     }
 
