@@ -49,6 +49,8 @@ pub type Switching = [[f64; 2]; NS];
 pub struct ContactModel {
     systems: Vec<System>,
     supports: [Support; NS],
+    // Each support's row times B1 of the ground system (its deflection's share of the inputs).
+    row_b1: [[f64; NU]; NS],
     quiet: Quiet,
 }
 
@@ -89,9 +91,13 @@ impl ContactModel {
         f.sel[input::Z_FR] = 0.5;
         let supports = [rl, rr, f];
         let quiet = Quiet::new(&systems[support::ALL as usize], &supports);
+        let b1 = &systems[support::ALL as usize].b1;
+        let row_b1 = supports
+            .map(|sp| std::array::from_fn(|j| (0..NX).map(|i| sp.row[i] * b1[(i, j)]).sum()));
         ContactModel {
             systems,
             supports,
+            row_b1,
             quiet,
         }
     }
@@ -171,6 +177,43 @@ impl ContactModel {
             }
         }
         x + b1 * jump
+    }
+
+    /// The ground system's shifted state after an input step from `u_before` to `u` at shifted
+    /// state xi: [`ContactModel::impulse`]'s jump, without forming the physical state
+    /// (xi + B1 (u_before - u + jump)).
+    #[inline]
+    pub fn shifted_after_step(&self, xi: &VecX, u_before: &VecU, u: &VecU) -> VecX {
+        let sys = self.system(support::ALL);
+        let du = u - u_before;
+        let mut v = -du;
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
+        for (sp, rb1) in self.supports.iter().zip(&self.row_b1) {
+            let dz = dot(&sp.sel, du.as_slice());
+            // Only a pushing jump (NaN-safe: a NaN jump passes nothing).
+            if dz.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                continue;
+            }
+            // The compression after the jump, as impulse() reads it from x = xi + B1 u_before.
+            let d = dot(&sp.row, xi.as_slice()) + dot(rb1, u_before.as_slice());
+            let spring = sp.w - sp.k * (d - dot(&sp.sel, u.as_slice()));
+            let p_after = if sp.k > 0.0 {
+                spring / sp.k
+            } else if spring > 0.0 {
+                f64::INFINITY
+            } else {
+                0.0
+            };
+            if p_after > 0.0 {
+                let amount = dz.min(p_after);
+                for (j, &sel) in sp.sel.iter().enumerate() {
+                    if sel != 0.0 {
+                        v[j] += amount;
+                    }
+                }
+            }
+        }
+        xi + sys.b1 * v
     }
 
     /// Advances the physical state x by h with inputs u + ud t, switching supports on and off
@@ -627,6 +670,26 @@ mod tests {
         assert_eq!(c.quiet_for(&xi, &u, &VecU::zeros(), false), QUIET_MAX);
         c.quiet.drop_bounds(false, true);
         assert_eq!(c.quiet_for(&xi, &u, &VecU::zeros(), false), 0.0);
+    }
+
+    // The shifted state after an input step is that of the impulse's physical state, whether
+    // the step pushes, pulls, lands a support or not (to rounding).
+    #[test]
+    fn the_shift_after_an_input_step_is_the_impulse() {
+        let mut r = Lcg(5);
+        for c in models() {
+            let sys = c.system(support::ALL);
+            for _ in 0..200 {
+                let x = VecX::from_fn(|i, _| 0.01 * r.next() * if i >= 3 { 10.0 } else { 1.0 });
+                let u0 = VecU::from_fn(|i, _| if i < 4 { 0.02 * r.next() } else { 0.0 });
+                let u = u0 + VecU::from_fn(|i, _| if i < 4 { 0.01 * r.next() } else { 0.0 });
+                let xi = sys.shifted(&x, &u0);
+                let direct = c.shifted_after_step(&xi, &u0, &u);
+                let by_impulse = sys.shifted(&c.impulse(&sys.physical(&xi, &u0), &u0, &u), &u);
+                let err = (direct - by_impulse).amax();
+                assert!(err <= 1e-15 * (1.0 + by_impulse.amax()), "off by {err:e}");
+            }
+        }
     }
 
     // The settling bound: every model has one; a state it proves keeps all six switching

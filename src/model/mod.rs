@@ -462,7 +462,7 @@ impl Rover {
         let xi = if self.u == self.u_cp {
             self.xi
         } else {
-            self.sys.shifted(&self.settled(c), &self.u)
+            c.shifted_after_step(&self.xi, &self.u_cp, &self.u)
         };
         let left = c.quiet_for(&xi, &self.u, &self.ud, self.ramp);
         // (The bound is never NaN: 0 where it proves nothing.)
