@@ -874,4 +874,8 @@ impl Harness for Target {
             }
         }
     }
+
+    fn run3<M: Fmu>(kind: Kind, data: &[u8]) {
+        crate::call_sequence3::run::<M>(kind, data)
+    }
 }

@@ -9,7 +9,11 @@
 //! step of another structural variant. Its serialized state is the intact buffer. The edits damage a copy (truncate,
 //! flip, overwrite a float, insert, delete), or, with flag 4, the rest of the input is the
 //! buffer itself. With flag 2 the checksum is made right again (FNV-1a, written here from its
-//! definition), so that the fuzzer also reaches the payload's checks.
+//! definition), so that the fuzzer also reaches the payload's checks. With flag 8 the buffer
+//! edited is the FMI 3.0 state of the same scenario (framed with the instantiation token),
+//! which must be refused when intact.
+//!
+//! The FMI 3.0 run (mode bit 2) is in `fmu_state3.rs`.
 //!
 //! Properties: never a crash or leak; a refused buffer returns fmi2Error and no state, names
 //! the function, and leaves every variable as it was, and the instance continues exactly as
@@ -349,7 +353,7 @@ fn fnv1a64(data: &[u8]) -> u64 {
 }
 
 /// The buffer an input describes.
-fn buffer(good: &[u8], flags: u8, r: &mut Bytes) -> Vec<u8> {
+pub(crate) fn buffer(good: &[u8], flags: u8, r: &mut Bytes) -> Vec<u8> {
     let mut b = if flags & 4 != 0 {
         r.rest().to_vec()
     } else {
@@ -394,19 +398,34 @@ fn buffer(good: &[u8], flags: u8, r: &mut Bytes) -> Vec<u8> {
     b
 }
 
+/// The intact FMI 2.0 state of scenario k (for the FMI 3.0 run's flag 8).
+pub(crate) fn good<M: Fmu>(kind: Kind, k: u8) -> Vec<u8> {
+    with_original::<M, _>(kind, k, |o| o.good.clone())
+}
+
 impl Harness for Target {
     fn run<M: Fmu>(kind: Kind, data: &[u8]) {
         let mut r = Bytes(data);
         let flags = r.u8();
         let k = r.u8();
+        let other = (flags & 8 != 0).then(|| crate::fmu_state3::good::<M>(kind, k));
         with_original::<M, _>(kind, k, |o| {
-            let buf = buffer(&o.good, flags, &mut r);
-            check(o, &buf)
+            let base = other.as_deref().unwrap_or(&o.good);
+            let buf = buffer(base, flags, &mut r);
+            let refused = check(o, &buf);
+            if other.as_deref() == Some(&buf[..]) {
+                assert!(refused, "an FMI 3.0 state accepted by an FMI 2.0 instance");
+            }
         })
+    }
+
+    fn run3<M: Fmu>(kind: Kind, data: &[u8]) {
+        crate::fmu_state3::run::<M>(kind, data)
     }
 }
 
-fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) {
+/// The properties for one buffer; whether it was refused.
+fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) -> bool {
     let a = &o.a;
     a.log.lock().unwrap().clear();
     assert_eq!(a.set_state(o.saved), OK);
@@ -424,6 +443,7 @@ fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) {
         // The standard's way on: restore the saved state; it continues as the original.
         assert_eq!(a.set_state(o.saved), OK);
         assert_eq!(continuation(a, o.state, o.time), o.continuation);
+        true
     } else {
         assert!(!s.is_null());
         assert_eq!(a.set_state(s), OK);
@@ -451,13 +471,14 @@ fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) {
             "a restored state is incomplete"
         );
         assert_eq!(a.free_state(&mut s), OK);
+        false
     }
 }
 
 /// The machine state and time of a serialized state that the FMU accepted: the frame's
 /// payload starts with the state's bit, the interface and the time (see the FMU's state
 /// format).
-fn machine_state(bytes: &[u8]) -> (S, f64) {
+pub(crate) fn machine_state(bytes: &[u8]) -> (S, f64) {
     // The frame: magic (8), version (8), model identifier and GUID (each u64 length + bytes),
     // payload length (8), then the payload.
     let mut at = 16;

@@ -3,22 +3,27 @@
 //! and the string arguments ([`string_args`]).
 //!
 //! The crate links the FMU as a Rust library and calls the generic bodies of the exports
-//! (`mars_rover::fmi2::ffi`), which the shared library's `extern "C"` functions forward to one
-//! for one; so one binary reaches both models. The first byte of every input picks the
-//! interface and model ([`by_model`]): FMI 2.0 co-simulation or model exchange, the rover or
-//! the terrain. The component wrapper [`fmi2`] makes the calls of both interfaces (those of
-//! model exchange in [`exchange`]); a further interface (FMI 3.0) is a new mode and wrapper,
-//! with the same targets.
+//! (`mars_rover::fmi2::ffi`, `mars_rover::fmi3::ffi`, `mars_rover::fmi::boundary`), which the
+//! shared library's `extern "C"` functions forward to one for one; so one binary reaches both
+//! models in both FMI versions. The first byte of every input picks the version, interface
+//! and model ([`by_model`]): FMI 2.0 or FMI 3.0, co-simulation or model exchange, the rover or
+//! the terrain. The component wrapper [`fmi2`] makes the FMI 2.0 calls of both interfaces
+//! (those of model exchange in [`exchange`]), [`fmi3`] the FMI 3.0 ones.
 
 #[path = "../../tests/common/fsm.rs"]
 mod fsm;
 #[path = "../../tests/common/host.rs"]
 mod host;
+#[path = "../../tests/common/host3.rs"]
+mod host3;
 
 pub mod call_sequence;
+mod call_sequence3;
 mod exchange;
 mod fmi2;
+mod fmi3;
 pub mod fmu_state;
+mod fmu_state3;
 pub mod string_args;
 
 use fsm::{Description, Kind};
@@ -26,11 +31,16 @@ use mars_rover::fmi2::Model;
 use mars_rover::{rover::RoverFmu, terrain::TerrainFmu};
 use std::sync::OnceLock;
 
-/// A model as the fuzz targets see it: the FMI model plus its checked-in modelDescription.xml,
-/// which the reference reads (as a master would) instead of the FMU's own variable table.
+/// A model as the fuzz targets see it: the FMI model plus its checked-in modelDescription.xml
+/// files (FMI 2.0 and FMI 3.0), which the reference reads (as a master would) instead of the
+/// FMU's own variable table.
 pub trait Fmu: Model {
-    /// The parsed description.
+    /// The parsed FMI 2.0 description.
     fn description() -> &'static Description;
+    /// The parsed FMI 3.0 description (its instantiation token as `guid`).
+    fn description3() -> &'static Description;
+    /// The FMI 3.0 description's text (for its log categories).
+    fn xml3() -> &'static str;
 }
 
 impl Fmu for RoverFmu {
@@ -39,6 +49,13 @@ impl Fmu for RoverFmu {
         D.get_or_init(|| {
             Description::parse(include_str!("../../modelDescription/modelDescription.xml"))
         })
+    }
+    fn description3() -> &'static Description {
+        static D: OnceLock<Description> = OnceLock::new();
+        D.get_or_init(|| Description::parse3(Self::xml3()))
+    }
+    fn xml3() -> &'static str {
+        include_str!("../../modelDescription/fmi3/modelDescription.xml")
     }
 }
 
@@ -51,17 +68,28 @@ impl Fmu for TerrainFmu {
             ))
         })
     }
+    fn description3() -> &'static Description {
+        static D: OnceLock<Description> = OnceLock::new();
+        D.get_or_init(|| Description::parse3(Self::xml3()))
+    }
+    fn xml3() -> &'static str {
+        include_str!("../../modelDescription/fmi3/Terrain/modelDescription.xml")
+    }
 }
 
 /// A fuzz target, generic over the model.
 pub trait Harness {
-    /// Runs one input (without its mode byte) on instances of interface `kind`.
+    /// Runs one input (without its mode byte) on FMI 2.0 instances of interface `kind`.
     fn run<M: Fmu>(kind: Kind, data: &[u8]);
+    /// Runs one input (without its mode byte) on FMI 3.0 instances of interface `kind` (in
+    /// co-simulation the input chooses eventModeUsed and earlyReturnAllowed).
+    fn run3<M: Fmu>(kind: Kind, data: &[u8]);
 }
 
-/// Runs a target on the interface and model that the input's first byte selects: bit 0 the
-/// model (clear for the rover, set for the terrain), bit 1 the interface (clear for FMI 2.0
-/// co-simulation, set for model exchange).
+/// Runs a target on the FMI version, interface and model that the input's first byte selects:
+/// bit 0 the model (clear for the rover, set for the terrain), bit 1 the interface (clear for
+/// co-simulation, set for model exchange), bit 2 the version (clear for FMI 2.0, set for FMI
+/// 3.0); the higher bits are ignored.
 pub fn by_model<H: Harness>(data: &[u8]) {
     let Some((&mode, rest)) = data.split_first() else {
         return;
@@ -70,9 +98,11 @@ pub fn by_model<H: Harness>(data: &[u8]) {
         0 => Kind::CoSimulation,
         _ => Kind::ModelExchange,
     };
-    match mode & 1 {
-        0 => H::run::<RoverFmu>(kind, rest),
-        _ => H::run::<TerrainFmu>(kind, rest),
+    match (mode & 4 != 0, mode & 1) {
+        (false, 0) => H::run::<RoverFmu>(kind, rest),
+        (false, _) => H::run::<TerrainFmu>(kind, rest),
+        (true, 0) => H::run3::<RoverFmu>(kind, rest),
+        (true, _) => H::run3::<TerrainFmu>(kind, rest),
     }
 }
 

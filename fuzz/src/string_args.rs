@@ -11,12 +11,20 @@
 //! instance reports the resource path that a reference decoding of the file URI (RFC 8089
 //! forms, percent escapes) gives, or says why the location is unusable. Logging categories
 //! are accepted exactly when each is one of the description's LogCategories.
+//!
+//! In FMI 3.0 (fmi3InstantiateCoSimulation, fmi3InstantiateModelExchange) the same input gives
+//! instanceName, instantiationToken and resourcePath, which FMI 3.0 passes as a plain path,
+//! not a URI: the instance reports it as given, whatever its form, when it is non-empty UTF-8;
+//! the categories are the FMI 3.0 description's.
 
 use crate::fmi2::{assert_refusal_logged, Args, Callback, Component};
-use crate::fsm::Kind;
+use crate::fmi3;
+use crate::fsm::{Iface, Kind};
 use crate::host::{ERROR, OK};
 use crate::{Bytes, Fmu, Harness};
+use mars_rover::fmi::boundary as b;
 use mars_rover::fmi2::ffi as f;
+use mars_rover::fmi3::ffi as f3;
 use std::ffi::{c_char, CStr, CString};
 
 /// The target.
@@ -61,29 +69,67 @@ fn categories(xml: &str) -> Vec<String> {
         .collect()
 }
 
+/// The strings of an input: flags, name, GUID (or token), resource location, categories.
+struct Strings {
+    flags: u8,
+    name: CString,
+    guid: CString,
+    res: CString,
+    cats: Vec<CString>,
+}
+
+/// Decodes an input for a model whose identity (GUID or instantiation token) is `identity`.
+fn strings(data: &[u8], identity: &str) -> Strings {
+    let mut r = Bytes(data);
+    let flags = r.u8();
+    let repeat = 1 + r.u8() as usize;
+    let mut parts = r.rest().split(|&b| b == 0).map(|p| p.to_vec());
+    let mut next = || parts.next().unwrap_or_default();
+    let name = next();
+    let guid_part = next();
+    let mut res = next();
+    // A long location: the fuzzed one repeated (up to 64 KiB).
+    if flags & 0x40 != 0 {
+        res = res.repeat(repeat.min(65536 / res.len().max(1)));
+    }
+    let cats: Vec<Vec<u8>> = std::iter::from_fn(|| parts.next()).take(8).collect();
+    let guid: Vec<u8> = match flags & 3 {
+        0 => guid_part.clone(),
+        1 => [identity.as_bytes(), &guid_part].concat(),
+        _ => identity.as_bytes().to_vec(),
+    };
+    let cs = |v: &[u8]| CString::new(v).unwrap();
+    Strings {
+        flags,
+        name: cs(&name),
+        guid: cs(&guid),
+        res: cs(&res),
+        cats: cats.iter().map(|c| cs(c)).collect(),
+    }
+}
+
+/// The category pointers of an input (the first NULL with flag 0x80) and whether each is one
+/// of `known`.
+fn category_pointers(s: &Strings, known: &[String]) -> (Vec<*const c_char>, bool) {
+    let mut ptrs: Vec<*const c_char> = s.cats.iter().map(|c| c.as_ptr()).collect();
+    if s.flags & 0x80 != 0 && !ptrs.is_empty() {
+        ptrs[0] = std::ptr::null();
+    }
+    let valid = ptrs.iter().all(|&p| {
+        !p.is_null()
+            && unsafe { CStr::from_ptr(p) }
+                .to_str()
+                .is_ok_and(|s| known.iter().any(|k| k == s))
+    });
+    (ptrs, valid)
+}
+
 impl Harness for Target {
     fn run<M: Fmu>(kind: Kind, data: &[u8]) {
         let d = M::description();
-        let mut r = Bytes(data);
-        let flags = r.u8();
-        let repeat = 1 + r.u8() as usize;
-        let mut parts = r.rest().split(|&b| b == 0).map(|p| p.to_vec());
-        let mut next = || parts.next().unwrap_or_default();
-        let name = next();
-        let guid_part = next();
-        let mut res = next();
-        // A long location: the fuzzed one repeated (up to 64 KiB).
-        if flags & 0x40 != 0 {
-            res = res.repeat(repeat.min(65536 / res.len().max(1)));
-        }
-        let cats: Vec<Vec<u8>> = std::iter::from_fn(|| parts.next()).take(8).collect();
-        let guid: Vec<u8> = match flags & 3 {
-            0 => guid_part.clone(),
-            1 => [d.guid.as_bytes(), &guid_part].concat(),
-            _ => d.guid.as_bytes().to_vec(),
-        };
-        let cs = |v: &[u8]| CString::new(v).unwrap();
-        let (name_c, guid_c, res_c) = (cs(&name), cs(&guid), cs(&res));
+        let s = strings(data, &d.guid);
+        let flags = s.flags;
+        let (name_c, guid_c, res_c) = (&s.name, &s.guid, &s.res);
         let logging = flags & 4 != 0;
         let args = Args {
             name: (flags & 8 == 0).then_some(name_c.as_c_str()),
@@ -138,17 +184,7 @@ impl Harness for Target {
         }
         // Logging categories: each must be one of the description's.
         let known = categories(include_str!("../../modelDescription/modelDescription.xml"));
-        let cstrs: Vec<CString> = cats.iter().map(|c| cs(c)).collect();
-        let mut ptrs: Vec<*const c_char> = cstrs.iter().map(|c| c.as_ptr()).collect();
-        if flags & 0x80 != 0 && !ptrs.is_empty() {
-            ptrs[0] = std::ptr::null();
-        }
-        let valid = ptrs.iter().all(|&p| {
-            !p.is_null()
-                && unsafe { CStr::from_ptr(p) }
-                    .to_str()
-                    .is_ok_and(|s| known.iter().any(|k| k == s))
-        });
+        let (ptrs, valid) = category_pointers(&s, &known);
         let got = unsafe { f::set_debug_logging::<M>(c.c, 1, ptrs.len(), ptrs.as_ptr()) };
         assert_eq!(got, if valid { OK } else { ERROR }, "{}", c.last_message());
         assert_refusal_logged(&c, "fmi2SetDebugLogging", got);
@@ -159,6 +195,103 @@ impl Harness for Target {
             let got = unsafe { f::set_string::<M>(c.c, vr.as_ptr(), 1, first) };
             assert_eq!(got, ERROR);
             assert!(c.last_message().contains("no String variables"));
+        }
+    }
+
+    fn run3<M: Fmu>(kind: Kind, data: &[u8]) {
+        Target::fmi3::<M>(kind, data)
+    }
+}
+
+impl Target {
+    /// The FMI 3.0 run of an input: see the module documentation.
+    fn fmi3<M: Fmu>(kind: Kind, data: &[u8]) {
+        let d = M::description3();
+        let s = strings(data, &d.guid);
+        let flags = s.flags;
+        let iface = match kind {
+            Kind::ModelExchange => Iface::ModelExchange,
+            Kind::CoSimulation => Iface::CoSimulation { event_mode: false },
+        };
+        let function = match iface {
+            Iface::ModelExchange => "fmi3InstantiateModelExchange",
+            Iface::CoSimulation { .. } => "fmi3InstantiateCoSimulation",
+        };
+        let logging = flags & 4 != 0;
+        let args = fmi3::Args {
+            name: (flags & 8 == 0).then_some(s.name.as_c_str()),
+            token: (flags & 0x10 == 0).then_some(s.guid.as_c_str()),
+            resources: (flags & 0x20 == 0).then_some(s.res.as_c_str()),
+            iface,
+            early_return: false,
+            required: 0,
+            logger: true,
+            logging,
+        };
+        let name_ok = args
+            .name
+            .is_some_and(|n| n.to_str().is_ok_and(|s| !s.is_empty()));
+        let token_ok = args
+            .token
+            .is_some_and(|g| g.to_bytes() == d.guid.as_bytes());
+        let c = match fmi3::Component::<M>::instantiate(&args) {
+            Err(log) => {
+                assert!(!(name_ok && token_ok), "refused: {:?}", log.lock().unwrap());
+                let log = log.lock().unwrap();
+                assert_eq!(log.len(), 1, "{log:?}");
+                let (status, cat, msg) = &log[0];
+                assert_eq!((*status, cat.as_str()), (ERROR, "logStatusError"));
+                assert!(msg.starts_with(&format!("{function}: ")), "{msg}");
+                let names = if !name_ok {
+                    "instanceName"
+                } else {
+                    "instantiationToken"
+                };
+                assert!(msg.contains(names), "{msg}");
+                return;
+            }
+            Ok(c) => {
+                assert!(name_ok && token_ok, "an instance for invalid arguments");
+                c
+            }
+        };
+        if logging {
+            // A plain path: reported as given (no URI decoding), or why it is unusable.
+            let log = c.log.lock().unwrap();
+            let msg = &log.first().expect("the instantiation traced").2;
+            match args.resources.map(|r| r.to_str()) {
+                Some(Ok(p)) if !p.is_empty() => {
+                    assert_eq!(msg, &format!("{function}: resources at {p}"))
+                }
+                Some(Err(_)) => assert_eq!(
+                    msg,
+                    &format!(
+                        "{function}: resourcePath is not UTF-8 (ignored: the model needs no resources)"
+                    )
+                ),
+                _ => assert_eq!(
+                    msg,
+                    &format!("{function}: no resourcePath given (the model needs no resources)")
+                ),
+            }
+        }
+        let known = categories(M::xml3());
+        let (ptrs, valid) = category_pointers(&s, &known);
+        let got = unsafe { b::set_debug_logging::<M>(c.c, true, ptrs.len(), ptrs.as_ptr()) };
+        assert_eq!(got, if valid { OK } else { ERROR }, "{}", c.last_message());
+        fmi3::assert_refusal_logged(&c, "fmi3SetDebugLogging", got);
+        // No String variables: a String set or get of any reference is refused, naming it.
+        if let Some(first) = ptrs.first().filter(|p| !p.is_null()) {
+            assert_eq!(c.reset(), OK);
+            let vr = [u32::from_le_bytes([flags, 0, 0, 0])];
+            let got = unsafe { f3::set_string::<M>(c.c, vr.as_ptr(), 1, first, 1) };
+            assert_eq!(got, ERROR);
+            assert!(
+                c.last_message().starts_with("fmi3SetString: ")
+                    && c.last_message().contains("no String variables"),
+                "{}",
+                c.last_message()
+            );
         }
     }
 }

@@ -1,0 +1,465 @@
+//! One FMI 3.0 instance of a model, co-simulation (with or without Event Mode) or model
+//! exchange, called through the bodies of the exports (`mars_rover::fmi3::ffi` and the shared
+//! `mars_rover::fmi::boundary`) with C pointers, as an importer calls the exports.
+
+#![allow(clippy::missing_safety_doc)]
+
+use crate::exchange::Array;
+use crate::fsm::{Call3, Description, Iface, Kind, Ty, S};
+use crate::host3::{record, Log, ERROR, OK};
+use crate::Fmu;
+use mars_rover::fmi::boundary as b;
+use mars_rover::fmi3::ffi as f;
+use std::ffi::{c_void, CStr, CString};
+use std::marker::PhantomData;
+use std::sync::{Mutex, OnceLock};
+
+/// The arguments of fmi3InstantiateCoSimulation and fmi3InstantiateModelExchange.
+pub struct Args<'a> {
+    pub name: Option<&'a CStr>,
+    pub token: Option<&'a CStr>,
+    pub resources: Option<&'a CStr>,
+    /// The interface (co-simulation with its eventModeUsed, or model exchange).
+    pub iface: Iface,
+    /// earlyReturnAllowed (co-simulation).
+    pub early_return: bool,
+    /// nRequiredIntermediateVariables (co-simulation; the FMU provides none).
+    pub required: usize,
+    /// logMessage given (else NULL: the instance cannot report anything).
+    pub logger: bool,
+    pub logging: bool,
+}
+
+/// A live instance; freed (with every FMU state it still holds) on drop.
+pub struct Component<M: Fmu> {
+    pub c: *mut c_void,
+    /// The interface it was made for.
+    pub iface: Iface,
+    /// Whether it was given a logMessage callback (else its refusals say nothing).
+    pub logger: bool,
+    pub log: Box<Log>,
+    _m: PhantomData<M>,
+}
+
+/// The value references by the getter that serves them: Float64 (with `time`), Int32,
+/// Int64 (the Enumerations), Boolean.
+pub struct Slots {
+    pub float64: Vec<u32>,
+    pub int32: Vec<u32>,
+    pub int64: Vec<u32>,
+    pub boolean: Vec<u32>,
+    /// The Float64 inputs.
+    pub inputs: Vec<u32>,
+}
+
+/// The getter type of a variable: 0 Float64, 1 Int32, 2 Int64 (Enumeration), 3 Boolean, 4 for
+/// a type the model has none of.
+pub fn own_type(t: &Ty) -> usize {
+    match t {
+        Ty::Real => 0,
+        Ty::Integer => 1,
+        Ty::Enumeration(_) => 2,
+        Ty::Boolean => 3,
+        Ty::String => 4,
+    }
+}
+
+fn make_slots(d: &Description) -> Slots {
+    let of = |t: usize| {
+        d.vars
+            .iter()
+            .filter(|v| own_type(&v.ty) == t)
+            .map(|v| v.vr)
+            .collect()
+    };
+    Slots {
+        float64: of(0),
+        int32: of(1),
+        int64: of(2),
+        boolean: of(3),
+        inputs: d
+            .vars
+            .iter()
+            .filter(|v| v.causality == "input" && v.ty == Ty::Real)
+            .map(|v| v.vr)
+            .collect(),
+    }
+}
+
+/// [`Slots`] of the model's FMI 3.0 description, computed once per model.
+pub fn slots<M: Fmu>() -> &'static Slots {
+    use std::any::TypeId;
+    static CACHE: OnceLock<Mutex<Vec<(TypeId, &'static Slots)>>> = OnceLock::new();
+    let mut c = CACHE.get_or_init(Default::default).lock().unwrap();
+    if let Some(e) = c.iter().find(|e| e.0 == TypeId::of::<M>()) {
+        return e.1;
+    }
+    let s: &'static Slots = Box::leak(Box::new(make_slots(M::description3())));
+    c.push((TypeId::of::<M>(), s));
+    s
+}
+
+/// The reference's call of a model-exchange array read.
+pub fn array_call(a: Array) -> Call3 {
+    match a {
+        Array::Nominals => Call3::GetNominals,
+        _ => Call3::GetStates,
+    }
+}
+
+/// The FMI 3.0 name of a model-exchange array read.
+pub fn array_name(a: Array) -> &'static str {
+    match a {
+        Array::States => "fmi3GetContinuousStates",
+        Array::Indicators => "fmi3GetEventIndicators",
+        Array::Derivatives => "fmi3GetContinuousStateDerivatives",
+        Array::Nominals => "fmi3GetNominalsOfContinuousStates",
+    }
+}
+
+/// The length a model declares of an array in its FMI 3.0 description (nx or ni).
+pub fn array_len<M: Fmu>(a: Array) -> usize {
+    let d = M::description3();
+    if a == Array::Indicators {
+        d.event_indicators
+    } else {
+        d.states().len()
+    }
+}
+
+/// What fmi3DoStep answered: (status, eventHandlingNeeded, terminateSimulation, earlyReturn,
+/// lastSuccessfulTime).
+pub type StepAnswer = (i32, u8, u8, u8, f64);
+
+impl<M: Fmu> Component<M> {
+    /// fmi3InstantiateCoSimulation or fmi3InstantiateModelExchange with any arguments: the
+    /// instance, or the log of the attempt.
+    pub fn instantiate(a: &Args) -> Result<Self, Box<Log>> {
+        let log: Box<Log> = Box::new(Mutex::new(Vec::new()));
+        let p = |s: Option<&CStr>| s.map_or(std::ptr::null(), CStr::as_ptr);
+        let env = &*log as *const Log as *mut c_void;
+        let cb = a.logger.then_some(record as b::Fmi3Logger);
+        let required = [0u32; 4];
+        let c = unsafe {
+            match a.iface {
+                Iface::ModelExchange => f::instantiate_model_exchange::<M>(
+                    p(a.name),
+                    p(a.token),
+                    p(a.resources),
+                    0,
+                    a.logging as u8,
+                    env,
+                    cb,
+                ),
+                Iface::CoSimulation { event_mode } => f::instantiate_co_simulation::<M>(
+                    p(a.name),
+                    p(a.token),
+                    p(a.resources),
+                    0,
+                    a.logging as u8,
+                    event_mode as u8,
+                    a.early_return as u8,
+                    required.as_ptr(),
+                    a.required,
+                    env,
+                    cb,
+                    None,
+                ),
+            }
+        };
+        if c.is_null() {
+            return Err(log);
+        }
+        Ok(Component {
+            c,
+            iface: a.iface,
+            logger: a.logger,
+            log,
+            _m: PhantomData,
+        })
+    }
+
+    /// An instance of interface `iface` with the right token, a resource path and a logger
+    /// (early return allowed exactly where Event Mode is used).
+    pub fn new(name: &str, iface: Iface) -> Self {
+        let name = CString::new(name).unwrap();
+        let token = CString::new(M::description3().guid.as_str()).unwrap();
+        Self::instantiate(&Args {
+            name: Some(&name),
+            token: Some(&token),
+            resources: Some(c"/tmp/resources/"),
+            iface,
+            early_return: iface == Iface::CoSimulation { event_mode: true },
+            required: 0,
+            logger: true,
+            logging: false,
+        })
+        .unwrap_or_else(|log| panic!("fmi3 instantiation failed: {:?}", log.lock().unwrap()))
+    }
+
+    /// The interface in FMI 2.0's terms (the kind of its FMU states).
+    pub fn kind(&self) -> Kind {
+        match self.iface {
+            Iface::ModelExchange => Kind::ModelExchange,
+            Iface::CoSimulation { .. } => Kind::CoSimulation,
+        }
+    }
+
+    /// The text of the last message logged.
+    pub fn last_message(&self) -> String {
+        self.log
+            .lock()
+            .unwrap()
+            .last()
+            .map(|m| m.2.clone())
+            .unwrap_or_default()
+    }
+
+    /// fmi3EnterInitializationMode from `start` (with a stop time, if given).
+    pub fn enter(&self, start: f64, stop: Option<f64>) -> i32 {
+        unsafe {
+            f::enter_initialization_mode::<M>(
+                self.c,
+                0,
+                0.0,
+                start,
+                stop.is_some() as u8,
+                stop.unwrap_or(0.0),
+            )
+        }
+    }
+    pub fn exit(&self) -> i32 {
+        unsafe { b::exit_initialization_mode::<M>(self.c) }
+    }
+    pub fn terminate(&self) -> i32 {
+        unsafe { b::terminate::<M>(self.c) }
+    }
+    pub fn reset(&self) -> i32 {
+        unsafe { b::reset::<M>(self.c) }
+    }
+    pub fn enter_event(&self) -> i32 {
+        unsafe { b::enter_event_mode::<M>(self.c) }
+    }
+    pub fn enter_continuous(&self) -> i32 {
+        unsafe { b::enter_continuous_time_mode::<M>(self.c) }
+    }
+    pub fn enter_step(&self) -> i32 {
+        unsafe { f::enter_step_mode::<M>(self.c) }
+    }
+    /// fmi3UpdateDiscreteStates: (status, the five flags, nextEventTime); NULL out-pointers
+    /// when `null`.
+    pub fn update(&self, null: bool) -> (i32, [u8; 5], f64) {
+        let mut o = [9u8; 5];
+        let mut t = f64::NAN;
+        let [a, bb, c, d, e] = &mut o;
+        let s = unsafe {
+            if null {
+                f::update_discrete_states::<M>(self.c, a, std::ptr::null_mut(), c, d, e, &mut t)
+            } else {
+                f::update_discrete_states::<M>(self.c, a, bb, c, d, e, &mut t)
+            }
+        };
+        (s, o, t)
+    }
+    /// fmi3DoStep (NULL out-pointers when `null`).
+    pub fn do_step(&self, t: f64, h: f64, null: bool) -> StepAnswer {
+        let (mut ev, mut term, mut early, mut last) = (9u8, 9u8, 9u8, f64::NAN);
+        let s = unsafe {
+            if null {
+                f::do_step::<M>(
+                    self.c,
+                    t,
+                    h,
+                    0,
+                    &mut ev,
+                    &mut term,
+                    std::ptr::null_mut(),
+                    &mut last,
+                )
+            } else {
+                f::do_step::<M>(self.c, t, h, 0, &mut ev, &mut term, &mut early, &mut last)
+            }
+        };
+        (s, ev, term, early, last)
+    }
+    pub fn get_f64(&self, vr: &[u32], out: &mut [f64]) -> i32 {
+        unsafe { f::get_float64::<M>(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr(), out.len()) }
+    }
+    pub fn set_f64(&self, vr: &[u32], v: &[f64]) -> i32 {
+        unsafe { f::set_float64::<M>(self.c, vr.as_ptr(), vr.len(), v.as_ptr(), v.len()) }
+    }
+    pub fn get_i32(&self, vr: &[u32], out: &mut [i32]) -> i32 {
+        unsafe { f::get_int32::<M>(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr(), out.len()) }
+    }
+    pub fn set_i32(&self, vr: &[u32], v: &[i32]) -> i32 {
+        unsafe { f::set_int32::<M>(self.c, vr.as_ptr(), vr.len(), v.as_ptr(), v.len()) }
+    }
+    pub fn get_i64(&self, vr: &[u32], out: &mut [i64]) -> i32 {
+        unsafe { f::get_int64::<M>(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr(), out.len()) }
+    }
+    pub fn set_i64(&self, vr: &[u32], v: &[i64]) -> i32 {
+        unsafe { f::set_int64::<M>(self.c, vr.as_ptr(), vr.len(), v.as_ptr(), v.len()) }
+    }
+    pub fn get_bool(&self, vr: &[u32], out: &mut [u8]) -> i32 {
+        unsafe { f::get_boolean::<M>(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr(), out.len()) }
+    }
+    pub fn set_bool(&self, vr: &[u32], v: &[u8]) -> i32 {
+        unsafe { f::set_boolean::<M>(self.c, vr.as_ptr(), vr.len(), v.as_ptr(), v.len()) }
+    }
+    pub fn get_state(&self, p: &mut *mut c_void) -> i32 {
+        unsafe { b::get_fmu_state::<M>(self.c, p) }
+    }
+    pub fn set_state(&self, p: *mut c_void) -> i32 {
+        unsafe { b::set_fmu_state::<M>(self.c, p) }
+    }
+    pub fn free_state(&self, p: &mut *mut c_void) -> i32 {
+        unsafe { b::free_fmu_state::<M>(self.c, p) }
+    }
+    /// fmi3SerializedFMUStateSize then fmi3SerializeFMUState.
+    pub fn serialize(&self, p: *mut c_void) -> Result<Vec<u8>, i32> {
+        let mut n = 0usize;
+        let st = unsafe { b::serialized_fmu_state_size::<M>(self.c, p, &mut n) };
+        if st != OK {
+            return Err(st);
+        }
+        let mut buf = vec![0u8; n];
+        let st = unsafe { b::serialize_fmu_state::<M>(self.c, p, buf.as_mut_ptr(), n) };
+        if st != OK {
+            return Err(st);
+        }
+        Ok(buf)
+    }
+    /// fmi3DeserializeFMUState: (status, state).
+    pub fn deserialize(&self, bytes: &[u8]) -> (i32, *mut c_void) {
+        let mut s: *mut c_void = std::ptr::null_mut();
+        let st =
+            unsafe { b::deserialize_fmu_state::<M>(self.c, bytes.as_ptr(), bytes.len(), &mut s) };
+        (st, s)
+    }
+    pub fn set_time(&self, t: f64) -> i32 {
+        unsafe { b::set_time::<M>(self.c, t) }
+    }
+    /// fmi3SetContinuousStates of `x` (a NULL array of `n` when `x` is None).
+    pub fn set_states(&self, x: Option<&[f64]>, n: usize) -> i32 {
+        let p = x.map_or(std::ptr::null(), <[f64]>::as_ptr);
+        unsafe { b::set_continuous_states::<M>(self.c, p, n) }
+    }
+    /// fmi3CompletedIntegratorStep: (status, enterEventMode, terminateSimulation); NULL
+    /// out-pointers when `null`.
+    pub fn completed_step(&self, null: bool) -> (i32, u8, u8) {
+        let (mut e, mut t) = (7u8, 7u8);
+        let s = unsafe {
+            if null {
+                f::completed_integrator_step::<M>(self.c, 1, std::ptr::null_mut(), &mut t)
+            } else {
+                f::completed_integrator_step::<M>(self.c, 1, &mut e, &mut t)
+            }
+        };
+        (s, e, t)
+    }
+    /// One of the array reads into `out` (a NULL array of `n` when `out` is None).
+    pub fn read(&self, a: Array, out: Option<&mut [f64]>, n: usize) -> i32 {
+        let p = out.map_or(std::ptr::null_mut(), <[f64]>::as_mut_ptr);
+        unsafe {
+            match a {
+                Array::States => b::get_continuous_states::<M>(self.c, p, n),
+                Array::Indicators => b::get_event_indicators::<M>(self.c, p, n),
+                Array::Derivatives => b::get_derivatives::<M>(self.c, p, n),
+                Array::Nominals => b::get_nominals_of_continuous_states::<M>(self.c, p, n),
+            }
+        }
+    }
+    /// One of the array reads at the model's length: (status, values).
+    pub fn array(&self, a: Array) -> (i32, Vec<f64>) {
+        let n = array_len::<M>(a);
+        let mut v = vec![f64::NAN; n];
+        let s = self.read(a, Some(&mut v), n);
+        (s, v)
+    }
+
+    /// Every variable's value through its own getter (floats by bits), with the status of
+    /// each read, where the state allows reads, and in model exchange the states,
+    /// derivatives, event indicators and nominals it allows: what an instance shows.
+    pub fn observe(&self, s: S) -> Vec<u64> {
+        self.observe_where(|c| s.allows3(self.iface, c))
+    }
+
+    /// [`Self::observe`] with the reads that `allowed` lets through.
+    pub fn observe_where(&self, allowed: impl Fn(Call3) -> bool) -> Vec<u64> {
+        let mut out = vec![];
+        if self.iface == Iface::ModelExchange {
+            for a in Array::ALL {
+                if allowed(array_call(a)) {
+                    let (s, v) = self.array(a);
+                    out.push(s as u64);
+                    out.extend(crate::bits(&v));
+                }
+            }
+        }
+        if !allowed(Call3::Get) {
+            return out;
+        }
+        let sl = slots::<M>();
+        let mut v = vec![0.0; sl.float64.len()];
+        out.push(self.get_f64(&sl.float64, &mut v) as u64);
+        out.extend(crate::bits(&v));
+        let mut v = vec![0; sl.int32.len()];
+        out.push(self.get_i32(&sl.int32, &mut v) as u64);
+        out.extend(v.iter().map(|&x| x as u64));
+        let mut v = vec![0; sl.int64.len()];
+        out.push(self.get_i64(&sl.int64, &mut v) as u64);
+        out.extend(v.iter().map(|&x| x as u64));
+        let mut v = vec![0; sl.boolean.len()];
+        out.push(self.get_bool(&sl.boolean, &mut v) as u64);
+        out.extend(v.iter().map(|&x| x as u64));
+        out
+    }
+
+    /// Sets every Float64 input to a small value of step k (nothing for a model without
+    /// inputs).
+    pub fn drive_inputs(&self, k: usize) -> i32 {
+        let inputs = &slots::<M>().inputs;
+        let v: Vec<f64> = (0..inputs.len())
+            .map(|j| 0.003 * ((k * 7 + j * 3) as f64 * 0.37).sin())
+            .collect();
+        self.set_f64(inputs, &v)
+    }
+
+    /// One explicit Euler step of 10 ms of the continuous states to time `t`, as an
+    /// integrator takes it (inputs of step k first): the statuses of its calls.
+    pub fn integrate(&self, k: usize, t: f64) -> Vec<i32> {
+        let mut st = vec![self.drive_inputs(k)];
+        let (s, mut x) = self.array(Array::States);
+        st.push(s);
+        let (s, dx) = self.array(Array::Derivatives);
+        st.push(s);
+        for (x, dx) in x.iter_mut().zip(&dx) {
+            *x += 0.01 * dx;
+        }
+        st.push(self.set_time(t));
+        st.push(self.set_states(Some(&x), x.len()));
+        st.push(self.completed_step(false).0);
+        st
+    }
+}
+
+impl<M: Fmu> Drop for Component<M> {
+    fn drop(&mut self) {
+        unsafe { b::free_instance::<M>(self.c) }
+    }
+}
+
+/// Asserts that a refused call said why, in a message that names the function (where the
+/// instance has a logger).
+pub fn assert_refusal_logged<M: Fmu>(c: &Component<M>, function: &str, status: i32) {
+    if status == ERROR && c.logger {
+        let log = c.log.lock().unwrap();
+        let last = log.last().expect("an fmi3Error without a message");
+        assert_eq!(last.0, ERROR, "{last:?}");
+        assert!(
+            last.2.contains(function),
+            "{function}: the message does not name it: {}",
+            last.2
+        );
+    }
+}

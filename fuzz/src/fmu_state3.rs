@@ -1,0 +1,402 @@
+//! The FMI 3.0 run of the fmu_state target: fmi3DeserializeFMUState then fmi3SetFMUState on
+//! damaged and crafted buffers, with the same input and properties as FMI 2.0's (see
+//! `fmu_state.rs`), on states framed with the instantiation token.
+//!
+//! The scenario byte also picks, in co-simulation, whether the instance uses Event Mode (with
+//! early return allowed): bit 0 of the byte divided by the number of scenarios. The scenarios
+//! are FMI 2.0's, driven by FMI 3.0 calls; with Event Mode the instance leaves initialisation
+//! in Event Mode (scenario 2), goes through fmi3UpdateDiscreteStates and fmi3EnterStepMode
+//! before stepping, and scenario 6 ends in Event Mode at an input step. A refused call ends in
+//! Terminated (FMI 3.0 has no Error state), so the reads compared after a refusal are those
+//! Terminated allows.
+//!
+//! With flag 8 the buffer edited is the FMI 2.0 state of the same scenario, which an FMI 3.0
+//! instance must refuse when intact (and the FMI 2.0 run takes the FMI 3.0 one the same way).
+
+use crate::exchange::Array;
+use crate::fmi3::{assert_refusal_logged, Component};
+use crate::fmu_state::{buffer, SCENARIOS};
+use crate::fsm::{Call3, Iface, Kind, Ty, S};
+use crate::host3::{ERROR, OK};
+use crate::{Bytes, Fmu};
+use std::any::{Any, TypeId};
+use std::cell::RefCell;
+use std::ffi::c_void;
+
+/// A scenario's original (as FMI 2.0's `Original`).
+struct Original<M: Fmu> {
+    good: Vec<u8>,
+    state: S,
+    time: f64,
+    vars: Vec<u64>,
+    continuation: Vec<u64>,
+    a: Component<M>,
+    saved: *mut c_void,
+}
+
+/// The FMI 3.0 interface of an input: model exchange, or co-simulation with Event Mode as the
+/// scenario byte says.
+pub fn iface_of(kind: Kind, k: u8) -> Iface {
+    match kind {
+        Kind::ModelExchange => Iface::ModelExchange,
+        Kind::CoSimulation => Iface::CoSimulation {
+            event_mode: (k / SCENARIOS) & 1 == 1,
+        },
+    }
+}
+
+/// Sets every Float64 parameter a quarter above its start value (0.01 for a start of 0).
+fn set_parameters<M: Fmu>(c: &Component<M>) {
+    for v in M::description3()
+        .vars
+        .iter()
+        .filter(|v| v.causality == "parameter")
+    {
+        if v.ty == Ty::Real {
+            let start: f64 = v.start.as_deref().unwrap_or("0").parse().unwrap();
+            let x = if start == 0.0 { 0.01 } else { start * 1.25 };
+            assert_eq!(c.set_f64(&[v.vr], &[x]), OK, "{}", v.name);
+        }
+    }
+}
+
+/// Every enumeration parameter at its last item: the other structural variants.
+fn last_items<M: Fmu>(c: &Component<M>) {
+    for v in &M::description3().vars {
+        if let (Ty::Enumeration(items), "parameter") = (&v.ty, v.causality.as_str()) {
+            let last = *items.last().unwrap() as i64;
+            assert_eq!(c.set_i64(&[v.vr], &[last]), OK, "{}", v.name);
+        }
+    }
+}
+
+/// Drives a fresh instance through scenario k; returns the machine state it ends in.
+fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
+    match k % SCENARIOS {
+        0 => {
+            set_parameters(c);
+            return S::Instantiated;
+        }
+        1 => {
+            assert_eq!(c.enter(0.5, None), OK);
+            set_parameters(c);
+            return S::Init;
+        }
+        _ => {}
+    }
+    if c.iface == Iface::ModelExchange {
+        return drive_exchange(c, k);
+    }
+    let event_mode = c.iface == Iface::CoSimulation { event_mode: true };
+    // Out of initialisation into Step Mode (through Event Mode where it is used).
+    let start = |c: &Component<M>| {
+        assert_eq!(c.exit(), OK, "{}", c.last_message());
+        if event_mode {
+            assert_eq!(c.update(false).0, OK);
+            assert_eq!(c.enter_step(), OK);
+        }
+    };
+    let steps = |c: &Component<M>, n: usize| {
+        for k in 0..n {
+            assert_eq!(c.drive_inputs(k), OK);
+            let t = k as f64 * 0.01;
+            let (st, ev, _, early, _) = c.do_step(t, 0.01, false);
+            assert_eq!((st, ev, early), (OK, 0, 0), "{}", c.last_message());
+        }
+    };
+    match k % SCENARIOS {
+        2 if event_mode => {
+            assert_eq!(c.enter(0.0, None), OK);
+            assert_eq!(c.exit(), OK);
+            S::Event
+        }
+        2 => {
+            assert_eq!(c.enter(0.0, None), OK);
+            start(c);
+            steps(c, 1);
+            S::Step
+        }
+        3 => {
+            assert_eq!(c.enter(0.0, None), OK);
+            set_parameters(c);
+            start(c);
+            steps(c, 37);
+            S::Step
+        }
+        4 => {
+            assert_eq!(c.enter(0.0, None), OK);
+            start(c);
+            steps(c, 5);
+            assert_eq!(c.terminate(), OK);
+            S::Terminated
+        }
+        5 => {
+            assert_eq!(c.enter(0.0, None), OK);
+            start(c);
+            steps(c, 3);
+            // A gap: fmi3Error, the machine in Terminated.
+            assert_eq!(c.do_step(1.0, 0.01, false).0, ERROR);
+            S::Terminated
+        }
+        _ => {
+            assert_eq!(c.enter(0.0, Some(10.0)), OK);
+            last_items(c);
+            start(c);
+            steps(c, 12);
+            if event_mode {
+                // An input step at an event.
+                assert_eq!(c.enter_event(), OK);
+                assert_eq!(c.drive_inputs(1000), OK);
+                return S::Event;
+            }
+            S::Step
+        }
+    }
+}
+
+/// Scenario k of a model-exchange instance.
+fn drive_exchange<M: Fmu>(c: &Component<M>, k: u8) -> S {
+    // Out of initialisation through the event iteration into Continuous-Time Mode.
+    let start = |c: &Component<M>| {
+        assert_eq!(c.exit(), OK, "{}", c.last_message());
+        assert_eq!(c.update(false).0, OK);
+        assert_eq!(c.enter_continuous(), OK);
+    };
+    let steps = |c: &Component<M>, n: usize| {
+        for k in 0..n {
+            let st = c.integrate(k, (k + 1) as f64 * 0.01);
+            assert!(st.iter().all(|&s| s == OK), "{st:?}: {}", c.last_message());
+        }
+    };
+    match k % SCENARIOS {
+        2 => {
+            assert_eq!(c.enter(0.0, None), OK);
+            assert_eq!(c.exit(), OK);
+            S::Event
+        }
+        3 => {
+            assert_eq!(c.enter(0.0, None), OK);
+            set_parameters(c);
+            start(c);
+            steps(c, 37);
+            S::Continuous
+        }
+        4 => {
+            assert_eq!(c.enter(0.0, None), OK);
+            start(c);
+            steps(c, 5);
+            assert_eq!(c.terminate(), OK);
+            S::Terminated
+        }
+        5 => {
+            assert_eq!(c.enter(0.0, None), OK);
+            start(c);
+            steps(c, 3);
+            // Time going back past the second last completed step: fmi3Error, Terminated.
+            assert_eq!(c.set_time(0.0), ERROR);
+            S::Terminated
+        }
+        _ => {
+            assert_eq!(c.enter(0.0, Some(10.0)), OK);
+            last_items(c);
+            start(c);
+            steps(c, 12);
+            // An input step at an event.
+            assert_eq!(c.enter_event(), OK);
+            assert_eq!(c.drive_inputs(1000), OK);
+            S::Event
+        }
+    }
+}
+
+/// What the instance does next from machine state s at time t, with every status and output,
+/// bit for bit: in co-simulation out of initialisation (and Event Mode) and four steps of 10 ms
+/// with input sets; in model exchange out of initialisation, through the event iteration,
+/// then four integrator steps of 10 ms.
+fn continuation<M: Fmu>(c: &Component<M>, mut s: S, t: f64) -> Vec<u64> {
+    let i = c.iface;
+    let mut out = c.observe(s);
+    let push = |out: &mut Vec<u64>, s: &mut S, call: Call3, st: i32| {
+        out.push(st as u64);
+        *s = s.after3(i, call, st);
+    };
+    if s == S::Init {
+        push(&mut out, &mut s, Call3::ExitInit, c.exit());
+    }
+    if s == S::Event {
+        let (st, flags, next) = c.update(false);
+        push(&mut out, &mut s, Call3::UpdateDiscrete, st);
+        out.extend(flags.iter().map(|&b| b as u64));
+        out.push(next.to_bits());
+        if i == Iface::ModelExchange {
+            push(
+                &mut out,
+                &mut s,
+                Call3::EnterContinuous,
+                c.enter_continuous(),
+            );
+        } else {
+            push(&mut out, &mut s, Call3::EnterStep, c.enter_step());
+        }
+    }
+    let mut t = t;
+    for n in 0..4 {
+        if s.allows3(i, Call3::Set) {
+            push(&mut out, &mut s, Call3::Set, c.drive_inputs(100 + n));
+        }
+        if i == Iface::ModelExchange {
+            let (st, mut x) = c.array(Array::States);
+            push(&mut out, &mut s, Call3::GetStates, st);
+            let (st, dx) = c.array(Array::Derivatives);
+            push(&mut out, &mut s, Call3::GetStates, st);
+            for (x, dx) in x.iter_mut().zip(&dx) {
+                *x += 0.01 * dx;
+            }
+            let st = c.set_time(t + (n + 1) as f64 * 0.01);
+            push(&mut out, &mut s, Call3::SetTime, st);
+            let st = c.set_states(Some(&x), x.len());
+            push(&mut out, &mut s, Call3::SetStates, st);
+            let (st, e, stop) = c.completed_step(false);
+            push(&mut out, &mut s, Call3::CompletedStep, st);
+            out.extend([e as u64, stop as u64]);
+        } else {
+            let (st, ev, term, early, last) = c.do_step(t, 0.01, false);
+            push(&mut out, &mut s, Call3::DoStep, st);
+            out.extend([ev as u64, term as u64, early as u64, last.to_bits()]);
+            t = last;
+        }
+        out.extend(c.observe(s));
+    }
+    out
+}
+
+/// The reads that both s and Terminated (where a refusal leaves the instance) allow.
+fn vars<M: Fmu>(c: &Component<M>, s: S) -> Vec<u64> {
+    c.observe_where(|call| s.allows3(c.iface, call) && S::Terminated.allows3(c.iface, call))
+}
+
+/// Runs `f` on scenario k's original of interface `iface`, made on first use.
+fn with_original<M: Fmu, R>(iface: Iface, k: u8, f: impl FnOnce(&Original<M>) -> R) -> R {
+    type Cache = RefCell<Vec<(TypeId, Iface, u8, Box<dyn Any>)>>;
+    thread_local! {
+        static CACHE: Cache = const { RefCell::new(Vec::new()) };
+    }
+    let k = k % SCENARIOS;
+    let id = TypeId::of::<M>();
+    CACHE.with(|cache| {
+        let mut cache = cache.borrow_mut();
+        let i = match cache
+            .iter()
+            .position(|e| e.0 == id && e.1 == iface && e.2 == k)
+        {
+            Some(i) => i,
+            None => {
+                cache.push((id, iface, k, Box::new(make_original::<M>(iface, k))));
+                cache.len() - 1
+            }
+        };
+        f(cache[i].3.downcast_ref().unwrap())
+    })
+}
+
+fn make_original<M: Fmu>(iface: Iface, k: u8) -> Original<M> {
+    let a = Component::<M>::new("original", iface);
+    let state = drive(&a, k);
+    let mut saved = std::ptr::null_mut();
+    assert_eq!(a.get_state(&mut saved), OK);
+    let good = a.serialize(saved).unwrap();
+    let (s, time) = machine_state(&good);
+    assert_eq!(s, state, "the machine state of the serialized state");
+    let vars = vars(&a, state);
+    // The original continues without ever being saved or restored.
+    let reference = continuation(&a, state, time);
+    assert_eq!(a.set_state(saved), OK);
+    assert_eq!(continuation(&a, state, time), reference);
+    Original {
+        good,
+        state,
+        time,
+        vars,
+        continuation: reference,
+        a,
+        saved,
+    }
+}
+
+/// The intact FMI 3.0 state of scenario k (for the FMI 2.0 run's flag 8).
+pub fn good<M: Fmu>(kind: Kind, k: u8) -> Vec<u8> {
+    with_original::<M, _>(iface_of(kind, k), k, |o| o.good.clone())
+}
+
+/// The FMI 3.0 run of an input.
+pub fn run<M: Fmu>(kind: Kind, data: &[u8]) {
+    let mut r = Bytes(data);
+    let flags = r.u8();
+    let k = r.u8();
+    let iface = iface_of(kind, k);
+    let other = (flags & 8 != 0).then(|| crate::fmu_state::good::<M>(kind, k));
+    with_original::<M, _>(iface, k, |o| {
+        let base = other.as_deref().unwrap_or(&o.good);
+        let buf = buffer(base, flags, &mut r);
+        let refused = check(o, &buf);
+        if other.as_deref() == Some(&buf[..]) {
+            assert!(refused, "an FMI 2.0 state accepted by an FMI 3.0 instance");
+        }
+    })
+}
+
+/// The properties for one buffer; whether it was refused.
+fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) -> bool {
+    let a = &o.a;
+    a.log.lock().unwrap().clear();
+    assert_eq!(a.set_state(o.saved), OK);
+    assert_eq!(vars(a, o.state), o.vars);
+
+    let (st, mut s) = a.deserialize(buf);
+    if st != OK {
+        assert_eq!(st, ERROR);
+        assert!(s.is_null(), "a state was handed out for a refused buffer");
+        assert_refusal_logged(a, "fmi3DeserializeFMUState", st);
+        // Every variable as before (the reads that both its state and Terminated allow).
+        assert_eq!(vars(a, o.state), o.vars);
+        // The standard's way on: restore the saved state; it continues as the original.
+        assert_eq!(a.set_state(o.saved), OK);
+        assert_eq!(continuation(a, o.state, o.time), o.continuation);
+        true
+    } else {
+        assert!(!s.is_null());
+        assert_eq!(a.set_state(s), OK);
+        // The machine state is the buffer's: read it back from a fresh serialization.
+        let mut p = std::ptr::null_mut();
+        assert_eq!(a.get_state(&mut p), OK);
+        let again = a.serialize(p).unwrap();
+        assert_eq!(a.free_state(&mut p), OK);
+        let (state, time) = machine_state(&again);
+        let ours = continuation(a, state, time);
+        if buf == o.good {
+            assert_eq!(
+                ours, o.continuation,
+                "the intact state continues differently"
+            );
+        }
+        // Complete: the state serialized again continues the same in another instance.
+        let c = Component::<M>::new("c", a.iface);
+        let (st, q) = c.deserialize(&again);
+        assert_eq!(st, OK, "{}", c.last_message());
+        assert_eq!(c.set_state(q), OK);
+        assert_eq!(
+            continuation(&c, state, time),
+            ours,
+            "a restored state is incomplete"
+        );
+        assert_eq!(a.free_state(&mut s), OK);
+        false
+    }
+}
+
+/// The machine state (in the FMI 3.0 reference's terms: the Error bit is Terminated) and time
+/// of a serialized state that the FMU accepted.
+fn machine_state(bytes: &[u8]) -> (S, f64) {
+    let (s, t) = crate::fmu_state::machine_state(bytes);
+    (if s == S::Error { S::Terminated } else { s }, t)
+}
