@@ -150,7 +150,7 @@ else
     # New inputs go to a scratch directory; the checked-in corpus is only read.
     rm -rf "${work:?}/$t"
     mkdir -p "$work/$t"
-    cat fuzz/dict/fmi2.dict "fuzz/dict/$t.dict" > "$work/$t.dict"
+    cat fuzz/dict/fmi2.dict fuzz/dict/fmi3.dict "fuzz/dict/$t.dict" > "$work/$t.dict"
     # The timeout catches a call that never returns; a legitimate slow input (an accepted state
     # whose euler steps take the most internal steps allowed) takes about 20 s instrumented.
     if ! fuzz/target/x86_64-unknown-linux-gnu/release/$t -max_total_time=60 -timeout=60 \

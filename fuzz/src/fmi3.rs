@@ -291,9 +291,6 @@ impl<M: Fmu> Component<M> {
     pub fn get_i32(&self, vr: &[u32], out: &mut [i32]) -> i32 {
         unsafe { f::get_int32::<M>(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr(), out.len()) }
     }
-    pub fn set_i32(&self, vr: &[u32], v: &[i32]) -> i32 {
-        unsafe { f::set_int32::<M>(self.c, vr.as_ptr(), vr.len(), v.as_ptr(), v.len()) }
-    }
     pub fn get_i64(&self, vr: &[u32], out: &mut [i64]) -> i32 {
         unsafe { f::get_int64::<M>(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr(), out.len()) }
     }
@@ -302,9 +299,6 @@ impl<M: Fmu> Component<M> {
     }
     pub fn get_bool(&self, vr: &[u32], out: &mut [u8]) -> i32 {
         unsafe { f::get_boolean::<M>(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr(), out.len()) }
-    }
-    pub fn set_bool(&self, vr: &[u32], v: &[u8]) -> i32 {
-        unsafe { f::set_boolean::<M>(self.c, vr.as_ptr(), vr.len(), v.as_ptr(), v.len()) }
     }
     pub fn get_state(&self, p: &mut *mut c_void) -> i32 {
         unsafe { b::get_fmu_state::<M>(self.c, p) }
