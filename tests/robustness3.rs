@@ -1527,3 +1527,55 @@ fn set_time_may_go_back_to_the_second_last_completed_step() {
         me.last_error()
     );
 }
+
+/// Found by the string_args fuzz target (fuzz/): an FMI 3.0 instance renamed FMI 2.0 names
+/// inside the importer's own text in its messages: the resource path it reports
+/// ("/t/fmi2Instantiate" as "/t/fmi3Instantiate") and an unknown log category. The importer's
+/// text is shown as it was given.
+#[test]
+fn messages_show_the_importers_text_as_given() {
+    type Logger = unsafe extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char);
+    type Instantiate = unsafe extern "C" fn(
+        *const c_char,
+        *const c_char,
+        *const c_char,
+        u8,
+        u8,
+        *mut c_void,
+        Option<Logger>,
+    ) -> *mut c_void;
+    for fmu in [rover3(), terrain3()] {
+        let log: Box<host3::Log> = Box::default();
+        let name = c"renamed";
+        let token = std::ffi::CString::new(fmu.token.clone()).unwrap();
+        let path = "/t/fmi2Instantiate/fmi2GetReal";
+        let res = std::ffi::CString::new(path).unwrap();
+        let instantiate: Instantiate = fmu.sym("fmi3InstantiateModelExchange");
+        let c = unsafe {
+            instantiate(
+                name.as_ptr(),
+                token.as_ptr(),
+                res.as_ptr(),
+                0,
+                1,
+                &*log as *const host3::Log as *mut c_void,
+                Some(host3::record),
+            )
+        };
+        assert!(!c.is_null(), "{:?}", log.lock().unwrap());
+        let inst = Inst3 { fmu: &fmu, c, log };
+        assert_eq!(
+            inst.messages()[0],
+            format!("fmi3InstantiateModelExchange: resources at {path}")
+        );
+        let category = c"fmi2GetReal";
+        let set: unsafe extern "C" fn(*mut c_void, u8, usize, *const *const c_char) -> c_int =
+            fmu.sym("fmi3SetDebugLogging");
+        assert_eq!(unsafe { set(inst.c, 1, 1, &category.as_ptr()) }, ERROR);
+        let e = inst.last_error();
+        assert!(
+            e.starts_with("fmi3SetDebugLogging: unknown log category 'fmi2GetReal' (categories: "),
+            "{e}"
+        );
+    }
+}

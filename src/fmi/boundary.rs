@@ -231,6 +231,7 @@ fn panicked<M: Model>(
     let f = Failure {
         status: Status::Fatal,
         message: format!("internal error (panic): {what}"),
+        verbatim: false,
     };
     // Logging itself must not unwind into C either.
     let _ = catch_unwind(AssertUnwindSafe(|| handle.inst.finish(function, Err(f))));
@@ -735,7 +736,8 @@ pub unsafe fn instantiate<M: Model>(
         let sink: LogSink = Box::new(move |s, c, m| sink_logger.log(s, c, m));
         let mut inst = Instance::<M>::new(name, kind, sink, a.logging_on);
         inst.configure(a.api, options);
-        inst.trace(|| format!("{function}: {resources}"));
+        // (`function` is the version's name; the location is the importer's text: not renamed.)
+        inst.trace_verbatim(|| format!("{function}: {resources}"));
         Some(Handle::boxed(inst))
     }));
     match r {

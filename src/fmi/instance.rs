@@ -276,6 +276,10 @@ pub struct Failure {
     pub status: Status,
     /// What to log.
     pub message: String,
+    /// The message quotes the importer's text (a name it passed): logged as it is, after the
+    /// function's name in the instance's version, so that FMI 3.0's renaming of FMI 2.0 names
+    /// never alters what the importer gave.
+    pub verbatim: bool,
 }
 
 /// The result of an FMI call before it reaches C.
@@ -286,6 +290,16 @@ pub fn error(message: impl Into<String>) -> Failure {
     Failure {
         status: Status::Error,
         message: message.into(),
+        verbatim: false,
+    }
+}
+
+/// fmi2Error with a message that quotes the importer's text (see [`Failure::verbatim`]); it
+/// does not start with the function's name.
+pub fn error_verbatim(message: impl Into<String>) -> Failure {
+    Failure {
+        verbatim: true,
+        ..error(message)
     }
 }
 
@@ -294,6 +308,7 @@ pub fn discard(message: impl Into<String>) -> Failure {
     Failure {
         status: Status::Discard,
         message: message.into(),
+        verbatim: false,
     }
 }
 
@@ -558,6 +573,12 @@ impl<M: Model> Instance<M> {
 
     /// Logs a message if its category is on; errors and fatal errors always.
     pub fn log(&self, status: Status, message: &str) {
+        self.log_as_is(status, &self.api.translate(message))
+    }
+
+    /// [`Instance::log`] of a message already in the instance's version's names (or quoting the
+    /// importer's text), without renaming.
+    fn log_as_is(&self, status: Status, message: &str) {
         let cat = match status {
             Status::Ok => CAT_CALLS,
             Status::Warning => CAT_WARNING,
@@ -567,7 +588,7 @@ impl<M: Model> Instance<M> {
         };
         let always = matches!(status, Status::Error | Status::Fatal);
         if always || (self.logging_on && self.categories[cat]) {
-            (self.log)(status, LOG_CATEGORIES[cat].0, &self.api.translate(message));
+            (self.log)(status, LOG_CATEGORIES[cat].0, message);
         }
     }
 
@@ -577,6 +598,14 @@ impl<M: Model> Instance<M> {
         // logging_on is set exactly when some category is on.
         if self.categories[CAT_CALLS] {
             self.trace_now(what);
+        }
+    }
+
+    /// [`Instance::trace`] of a message already in the instance's version's names that quotes
+    /// the importer's text (the resource location of an instantiation): not renamed.
+    pub fn trace_verbatim(&self, what: impl FnOnce() -> String) {
+        if self.categories[CAT_CALLS] {
+            (self.log)(Status::Ok, LOG_CATEGORIES[CAT_CALLS].0, &what());
         }
     }
 
@@ -627,11 +656,16 @@ impl<M: Model> Instance<M> {
     fn fail(&mut self, function: &str, f: Failure) -> Status {
         // Most messages already say which function they come from (in either version's
         // names: an FMI 3.0 export may run a body that names its FMI 2.0 counterpart).
-        let (message, function) = (self.api.translate(&f.message), self.api.translate(function));
-        if message.starts_with(&*function) {
-            self.log(f.status, &message);
+        let function = self.api.translate(function);
+        if f.verbatim {
+            self.log_as_is(f.status, &format!("{function}: {}", f.message));
         } else {
-            self.log(f.status, &format!("{function}: {message}"));
+            let message = self.api.translate(&f.message);
+            if message.starts_with(&*function) {
+                self.log_as_is(f.status, &message);
+            } else {
+                self.log_as_is(f.status, &format!("{function}: {message}"));
+            }
         }
         match f.status {
             Status::Error => self.state = State::Error,
@@ -703,7 +737,8 @@ impl<M: Model> Instance<M> {
                 Some(i) => idx.push(i),
                 None => {
                     let known: Vec<&str> = LOG_CATEGORIES.iter().map(|c| c.0).collect();
-                    return Err(error(format!(
+                    // (The importer's text: not renamed.)
+                    return Err(error_verbatim(format!(
                         "unknown log category '{c}' (categories: {})",
                         known.join(", ")
                     )));
