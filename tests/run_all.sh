@@ -119,13 +119,15 @@ MARS_ROVER_FMU="$root/$fmu" MARS_ROVER_TERRAIN_FMU="$root/target/fmu/Terrain.fmu
   MARS_ROVER_TERRAIN_FMU3="$root/target/fmu/Terrain-fmi3.fmu" \
   .venv/bin/python -m pytest -q -p no:cacheprovider tests/python
 
-# The identities (GUID, instantiation token) of the built FMUs, for the builds below that
-# should embed them as fmu_build's do.
+# The identities (GUID, instantiation token) of the built FMUs and their dependency tables,
+# for the builds below that should embed them as fmu_build's do (else an instrumented build
+# measures the tables when first asked: about 12 s of the rover's fuzz minute).
 export_identities() {
   export MARSROVER_GUID=$(sed -n 's/.* guid="\([^"]*\)".*/\1/p' target/fmu/MarsRover/modelDescription.xml | head -1)
   export TERRAIN_GUID=$(sed -n 's/.* guid="\([^"]*\)".*/\1/p' target/fmu/Terrain/modelDescription.xml | head -1)
   export MARSROVER_TOKEN=$(sed -n 's/.* instantiationToken="\([^"]*\)".*/\1/p' target/fmu/MarsRover-fmi3/modelDescription.xml | head -1)
   export TERRAIN_TOKEN=$(sed -n 's/.* instantiationToken="\([^"]*\)".*/\1/p' target/fmu/Terrain-fmi3/modelDescription.xml | head -1)
+  eval "$("$root/target/release/fmu_build" --dependencies)"
 }
 
 # Coverage-guided fuzzing and AddressSanitizer need the nightly toolchain. Without it these two
@@ -139,11 +141,12 @@ else
   if ! cargo fuzz --version 2> /dev/null | grep -q " $fuzz_version\$"; then
     cargo install --locked cargo-fuzz --version "$fuzz_version"
   fi
-  # The fuzz build embeds the FMUs' GUIDs as fmu_build's builds do (else each target computes
-  # them from the description first, which instrumented takes most of its minute).
+  # The fuzz build embeds the FMUs' GUIDs and dependency tables as fmu_build's builds do (else
+  # each target computes them first, which instrumented takes most of its minute).
   export_identities
   (cd fuzz && cargo fmt -- --check && cargo +nightly fuzz build -O)
-  unset MARSROVER_GUID TERRAIN_GUID MARSROVER_TOKEN TERRAIN_TOKEN
+  unset MARSROVER_GUID TERRAIN_GUID MARSROVER_TOKEN TERRAIN_TOKEN MARSROVER_DEPENDENCIES \
+    TERRAIN_DEPENDENCIES
   work=target/fuzz
   mkdir -p "$work"
   for t in fmu_state call_sequence string_args; do
@@ -208,5 +211,6 @@ else
   fi
   echo "AddressSanitizer/LeakSanitizer: 0 reports"
   unset RUSTFLAGS CARGO_TARGET_DIR CARGO_PROFILE_RELEASE_LTO CARGO_PROFILE_RELEASE_CODEGEN_UNITS \
-    MARSROVER_GUID TERRAIN_GUID MARSROVER_TOKEN TERRAIN_TOKEN
+    MARSROVER_GUID TERRAIN_GUID MARSROVER_TOKEN TERRAIN_TOKEN MARSROVER_DEPENDENCIES \
+    TERRAIN_DEPENDENCIES
 fi

@@ -17,6 +17,7 @@
 //! cargo run --release -p fmu_build              # build target/fmu/MarsRover.fmu
 //! cargo run --release -p fmu_build -- --demo    # ... and run the thesis experiment through it
 //! cargo run --release -p fmu_build -- --check   # fail if modelDescription/ (FMI 2.0 and fmi3/) or docs/variables.md is stale
+//! cargo run --release -p fmu_build -- --dependencies  # print the dependency tables the builds embed, as shell exports
 //! ```
 
 #[path = "../../tests/common/host.rs"]
@@ -67,6 +68,20 @@ fn run() -> Result<(), String> {
             description::fmi3::model_description::<TerrainFmu>,
         ),
     ];
+    // The dependency tables every library build embeds, for the builds fmu_build does not make
+    // (fuzzing, sanitizers: tests/run_all.sh), which would otherwise measure them when first
+    // asked. Shell exports; the tables hold only digits and ".,:;".
+    if args.iter().any(|a| a == "--dependencies") {
+        println!(
+            "export MARSROVER_DEPENDENCIES='{}'",
+            description::Dependencies::encode::<RoverFmu>()
+        );
+        println!(
+            "export TERRAIN_DEPENDENCIES='{}'",
+            description::Dependencies::encode::<TerrainFmu>()
+        );
+        return Ok(());
+    }
     if args.iter().any(|a| a == "--check") {
         check(&rover_xml, &description::model_description::<RoverFmu>())?;
         check(

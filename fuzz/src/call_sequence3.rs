@@ -148,8 +148,8 @@ fn real(r: &mut Bytes, v: Option<&Var>) -> (f64, bool) {
 }
 
 /// Whether v is a continuous state of model exchange (in its description's terms).
-fn is_state(d: &Description, v: &Var) -> bool {
-    d.states().iter().any(|s| s.vr == v.vr && s.ty == Ty::Real)
+fn is_state<M: Fmu>(v: &Var) -> bool {
+    v.ty == Ty::Real && crate::fmi3::slots::<M>().states.contains(&v.vr)
 }
 
 impl<M: Fmu> Live<M> {
@@ -366,13 +366,15 @@ impl<M: Fmu> Live<M> {
         let t = r.below(5);
         let (vrs, nv) = self.vrs(r);
         let vars: Vec<Option<&Var>> = vrs.iter().map(|&x| var(d, x)).collect();
-        if me && s == S::Event && vars.iter().flatten().any(|v| is_state(d, v)) {
+        if me && s == S::Event && vars.iter().flatten().any(|v| is_state::<M>(v)) {
             // A continuous state by fmi3SetFloat64 in Event Mode: refused by the FMU (they
             // are set with fmi3SetContinuousStates), allowed by the standard: not made.
             return;
         }
         let settable = vars.iter().all(|v| {
-            v.is_some_and(|v| own_type(&v.ty) == t && v.settable_in3(s, self.iface, is_state(d, v)))
+            v.is_some_and(|v| {
+                own_type(&v.ty) == t && v.settable_in3(s, self.iface, is_state::<M>(v))
+            })
         });
         let mut judged = false;
         let mut valid = true;
@@ -520,7 +522,7 @@ impl<M: Fmu> Live<M> {
                 // Directional or adjoint derivatives: in model exchange the state derivatives
                 // are unknowns too, and the continuous states knowns; `time` is a known.
                 let adjoint = r.below(2) == 0;
-                let states = d.states();
+                let states = &crate::fmi3::slots::<M>().states;
                 let (unknowns, u_ok) = self.float_vrs(r, |v| {
                     matches!(v.causality.as_str(), "output" | "calculatedParameter")
                         || (me && v.derivative.is_some())
@@ -529,7 +531,7 @@ impl<M: Fmu> Live<M> {
                     v.name == "time"
                         || v.causality == "input"
                         || (init && v.causality == "parameter")
-                        || (me && states.iter().any(|s| s.vr == v.vr))
+                        || (me && states.contains(&v.vr))
                 });
                 let (nu, nk) = (unknowns.len(), knowns.len());
                 let (mut ns, mut nr) = if adjoint { (nu, nk) } else { (nk, nu) };

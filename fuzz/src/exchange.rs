@@ -10,8 +10,10 @@ use mars_rover::fmi2::ffi::{self as f, fmi2EventInfo};
 
 /// nx and ni of a model, as its description declares them.
 pub fn counts<M: Fmu>() -> (usize, usize) {
-    let d = M::description();
-    (d.states().len(), d.event_indicators)
+    *crate::per_model::<M, (usize, usize)>(|| {
+        let d = M::description();
+        (d.states().len(), d.event_indicators)
+    })
 }
 
 /// A model-exchange array read: fmi2GetContinuousStates, fmi2GetEventIndicators,

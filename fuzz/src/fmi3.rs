@@ -12,7 +12,7 @@ use mars_rover::fmi::boundary as b;
 use mars_rover::fmi3::ffi as f;
 use std::ffi::{c_void, CStr, CString};
 use std::marker::PhantomData;
-use std::sync::{Mutex, OnceLock};
+use std::sync::Mutex;
 
 /// The arguments of fmi3InstantiateCoSimulation and fmi3InstantiateModelExchange.
 pub struct Args<'a> {
@@ -50,6 +50,10 @@ pub struct Slots {
     pub boolean: Vec<u32>,
     /// The Float64 inputs.
     pub inputs: Vec<u32>,
+    /// The continuous states' value references (nx of them) and the number of event
+    /// indicators.
+    pub states: Vec<u32>,
+    pub indicators: usize,
 }
 
 /// The getter type of a variable: 0 Float64, 1 Int32, 2 Int64 (Enumeration), 3 Boolean, 4 for
@@ -83,20 +87,14 @@ fn make_slots(d: &Description) -> Slots {
             .filter(|v| v.causality == "input" && v.ty == Ty::Real)
             .map(|v| v.vr)
             .collect(),
+        states: d.states().iter().map(|v| v.vr).collect(),
+        indicators: d.event_indicators,
     }
 }
 
 /// [`Slots`] of the model's FMI 3.0 description, computed once per model.
 pub fn slots<M: Fmu>() -> &'static Slots {
-    use std::any::TypeId;
-    static CACHE: OnceLock<Mutex<Vec<(TypeId, &'static Slots)>>> = OnceLock::new();
-    let mut c = CACHE.get_or_init(Default::default).lock().unwrap();
-    if let Some(e) = c.iter().find(|e| e.0 == TypeId::of::<M>()) {
-        return e.1;
-    }
-    let s: &'static Slots = Box::leak(Box::new(make_slots(M::description3())));
-    c.push((TypeId::of::<M>(), s));
-    s
+    crate::per_model::<M, _>(|| make_slots(M::description3()))
 }
 
 /// The reference's call of a model-exchange array read.
@@ -119,11 +117,11 @@ pub fn array_name(a: Array) -> &'static str {
 
 /// The length a model declares of an array in its FMI 3.0 description (nx or ni).
 pub fn array_len<M: Fmu>(a: Array) -> usize {
-    let d = M::description3();
+    let s = slots::<M>();
     if a == Array::Indicators {
-        d.event_indicators
+        s.indicators
     } else {
-        d.states().len()
+        s.states.len()
     }
 }
 

@@ -106,6 +106,23 @@ pub fn by_model<H: Harness>(data: &[u8]) {
     }
 }
 
+/// A value computed once per model (and type of value) for the whole process: what the
+/// targets derive from a description, so that no input pays for it again.
+pub fn per_model<M: 'static, T: Send + Sync + 'static>(make: impl FnOnce() -> T) -> &'static T {
+    use std::any::{Any, TypeId};
+    use std::sync::Mutex;
+    type Entry = (TypeId, TypeId, &'static (dyn Any + Send + Sync));
+    static CACHE: OnceLock<Mutex<Vec<Entry>>> = OnceLock::new();
+    let key = (TypeId::of::<M>(), TypeId::of::<T>());
+    let mut c = CACHE.get_or_init(Default::default).lock().unwrap();
+    if let Some(e) = c.iter().find(|e| (e.0, e.1) == key) {
+        return e.2.downcast_ref().unwrap();
+    }
+    let v: &'static T = Box::leak(Box::new(make()));
+    c.push((key.0, key.1, v));
+    v
+}
+
 /// Reads the fuzz input as a stream of choices; past its end every read gives zeros.
 pub struct Bytes<'a>(pub &'a [u8]);
 

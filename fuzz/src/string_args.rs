@@ -183,8 +183,11 @@ impl Harness for Target {
             }
         }
         // Logging categories: each must be one of the description's.
-        let known = categories(include_str!("../../modelDescription/modelDescription.xml"));
-        let (ptrs, valid) = category_pointers(&s, &known);
+        // (The same categories for both models: read once.)
+        let known = crate::per_model::<(), _>(|| {
+            categories(include_str!("../../modelDescription/modelDescription.xml"))
+        });
+        let (ptrs, valid) = category_pointers(&s, known);
         let got = unsafe { f::set_debug_logging::<M>(c.c, 1, ptrs.len(), ptrs.as_ptr()) };
         assert_eq!(got, if valid { OK } else { ERROR }, "{}", c.last_message());
         assert_refusal_logged(&c, "fmi2SetDebugLogging", got);
@@ -275,8 +278,8 @@ impl Target {
                 ),
             }
         }
-        let known = categories(M::xml3());
-        let (ptrs, valid) = category_pointers(&s, &known);
+        let known = crate::per_model::<M, _>(|| categories(M::xml3()));
+        let (ptrs, valid) = category_pointers(&s, known);
         let got = unsafe { b::set_debug_logging::<M>(c.c, true, ptrs.len(), ptrs.as_ptr()) };
         assert_eq!(got, if valid { OK } else { ERROR }, "{}", c.last_message());
         fmi3::assert_refusal_logged(&c, "fmi3SetDebugLogging", got);
