@@ -982,7 +982,7 @@ fn null_instance<M: Fmu>(r: &mut Bytes) {
 }
 
 /// fmi3InstantiateScheduledExecution: never offered; NULL with the reason logged.
-fn scheduled<M: Fmu>(r: &mut Bytes) {
+fn scheduled(r: &mut Bytes) {
     let log: Box<crate::host3::Log> = Box::default();
     let name = CString::new(format!("s{}", r.u8())).unwrap();
     let logger = r.below(4) != 0;
@@ -1121,7 +1121,7 @@ pub fn run<M: Fmu>(kind: Kind, data: &[u8]) {
             }
             None => match r.below(8) {
                 0 | 1 => null_instance::<M>(&mut r),
-                2 => scheduled::<M>(&mut r),
+                2 => scheduled(&mut r),
                 _ => live = instantiate::<M>(kind, &mut r),
             },
         }
