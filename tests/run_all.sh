@@ -71,13 +71,13 @@ step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries o
 shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so
   target/fmu/MarsRover-fmi3/binaries/x86_64-linux/MarsRover.so target/fmu/Terrain-fmi3/binaries/x86_64-linux/Terrain.so)
 bash tests/portability/audit_libs.sh "${shipped[@]}"
-# The size guard, zipped: 340,000 bytes (FMI 2.0), 360,000 (FMI 3.0, whose library also
-# carries the dependency table and 75 exports). The goal is 300,000; the FMUs are about 328 and
-# 346 kB (BENCHMARKS.md, "FMU size"), so the guard catches growth.
+# The size guard, zipped: 330,000 bytes (FMI 2.0), 350,000 (FMI 3.0, whose library also
+# carries the dependency table and 75 exports). The goal is 300,000; the FMUs are about 321 and
+# 339 kB (BENCHMARKS.md), so the guard catches growth.
 for a in "${archives[@]}"; do
   bytes=$(stat -c %s "$a")
-  guard=340000
-  case "$a" in *-fmi3.fmu) guard=360000 ;; esac
+  guard=330000
+  case "$a" in *-fmi3.fmu) guard=350000 ;; esac
   echo "$a: $bytes bytes (goal: under 300,000)"
   if [ "$bytes" -ge "$guard" ]; then
     echo "$a is $bytes bytes: over the $guard-byte guard" >&2
