@@ -150,53 +150,39 @@ impl ContactModel {
     /// c min(dz, p after the jump); a pulling jump passes nothing.
     pub fn impulse(&self, x: &VecX, u_before: &VecU, u: &VecU) -> VecX {
         let b1 = &self.system(support::ALL).b1;
-        let mut jump = VecU::zeros();
-        for sp in &self.supports {
-            let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
-            let dz = dot(&sp.sel, (u - u_before).as_slice());
-            // Only a pushing jump (NaN-safe: a NaN jump passes nothing).
-            if dz.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-                continue;
-            }
-            // The compression after the jump, read before the body (or the pin) moves.
-            let spring = sp.w - sp.k * (dot(&sp.row, x.as_slice()) - dot(&sp.sel, u.as_slice()));
-            let p_after = if sp.k > 0.0 {
-                spring / sp.k
-            } else if spring > 0.0 {
-                f64::INFINITY
-            } else {
-                0.0
-            };
-            if p_after > 0.0 {
-                let amount = dz.min(p_after);
-                for (j, &s) in sp.sel.iter().enumerate() {
-                    if s != 0.0 {
-                        jump[j] = amount;
-                    }
-                }
-            }
-        }
-        x + b1 * jump
+        x + b1
+            * self.jump(&(u - u_before), u, |s| {
+                dot(&self.supports[s].row, x.as_slice())
+            })
     }
 
     /// The ground system's shifted state after an input step from `u_before` to `u` at shifted
     /// state xi: [`ContactModel::impulse`]'s jump, without forming the physical state
-    /// (xi + B1 (u_before - u + jump)).
+    /// (xi + B1 (jump + u_before - u)).
     #[inline]
     pub fn shifted_after_step(&self, xi: &VecX, u_before: &VecU, u: &VecU) -> VecX {
         let sys = self.system(support::ALL);
         let du = u - u_before;
-        let mut v = -du;
-        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
-        for (sp, rb1) in self.supports.iter().zip(&self.row_b1) {
+        // Each deflection as impulse() reads it from x = xi + B1 u_before.
+        let jump = self.jump(&du, u, |s| {
+            dot(&self.supports[s].row, xi.as_slice()) + dot(&self.row_b1[s], u_before.as_slice())
+        });
+        xi + sys.b1 * (jump - du)
+    }
+
+    /// The inputs' part of an input step du (to u) that the supports' dampers pass on, from
+    /// each support's deflection `deflection(s)` = row . x just before it.
+    #[inline]
+    fn jump(&self, du: &VecU, u: &VecU, deflection: impl Fn(usize) -> f64) -> VecU {
+        let mut jump = VecU::zeros();
+        for (s, sp) in self.supports.iter().enumerate() {
             let dz = dot(&sp.sel, du.as_slice());
             // Only a pushing jump (NaN-safe: a NaN jump passes nothing).
             if dz.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                 continue;
             }
-            // The compression after the jump, as impulse() reads it from x = xi + B1 u_before.
-            let d = dot(&sp.row, xi.as_slice()) + dot(rb1, u_before.as_slice());
-            let spring = sp.w - sp.k * (d - dot(&sp.sel, u.as_slice()));
+            // The compression after the jump, read before the body (or the pin) moves.
+            let spring = sp.w - sp.k * (deflection(s) - dot(&sp.sel, u.as_slice()));
             let p_after = if sp.k > 0.0 {
                 spring / sp.k
             } else if spring > 0.0 {
@@ -208,12 +194,12 @@ impl ContactModel {
                 let amount = dz.min(p_after);
                 for (j, &sel) in sp.sel.iter().enumerate() {
                     if sel != 0.0 {
-                        v[j] += amount;
+                        jump[j] = amount;
                     }
                 }
             }
         }
-        xi + sys.b1 * v
+        jump
     }
 
     /// Advances the physical state x by h with inputs u + ud t, switching supports on and off
@@ -451,6 +437,11 @@ impl ContactModel {
         };
         (tb < before).then_some((tb, xb))
     }
+}
+
+/// a . b.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| p * q).sum()
 }
 
 /// Whether each switching function is positive.
