@@ -367,3 +367,36 @@ fn one_long_step_through_many_bounces_is_the_fine_run() {
     assert!((a - b).amax() < 1e-9 * peak, "{:e}", (a - b).amax());
     assert_eq!(fine.contact_mask(), long.contact_mask());
 }
+
+#[test]
+fn a_step_beyond_the_piece_limit_is_refused_at_once_and_changes_nothing() {
+    // Found by fuzzing (an fmi3DoStep of a huge h under unilateral contact searched its
+    // 2 ms pieces for minutes). A step may take at most MAX_PIECES pieces: 200 s. Beyond that
+    // it is refused before any work, the rover unchanged; up to it, it is the fine run.
+    use mars_rover::model::{StepError, MAX_PIECES};
+    let p = unilateral(Params {
+        g: G_MARS,
+        y_0: 0.05,
+        ..Params::default()
+    });
+    let mut r = Rover::new(p.clone()).unwrap();
+    r.step(0.013).unwrap();
+    let before = r.dynamic_state();
+    for h in [200.5, 1e6, 1e300] {
+        match r.step(h) {
+            Err(StepError::TooManyPieces(n)) => assert!(n > MAX_PIECES, "{n}"),
+            other => panic!("h = {h}: {other:?}"),
+        }
+        assert_eq!(r.dynamic_state(), before, "h = {h}");
+    }
+    let msg = StepError::TooManyPieces(5e302).to_string();
+    assert!(msg.contains("at most 200 s"), "{msg}");
+    // The longest allowed step is taken, and it is the run of 1 s steps to 1e-9 of the drop.
+    let mut long = r.clone();
+    long.step(200.0).unwrap();
+    for _ in 0..200 {
+        r.step(1.0).unwrap();
+    }
+    let err = (long.state() - r.state()).amax();
+    assert!(err < 1e-9 * 0.05, "{err:e}");
+}

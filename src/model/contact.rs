@@ -26,10 +26,10 @@ pub const BITS: [u8; NS] = [support::RL, support::RR, support::F];
 /// Names of the supports, for messages.
 pub const NAMES: [&str; NS] = ["rear-left wheel", "rear-right wheel", "front pair"];
 
-// The longest stretch of a step searched for switches at once: short against the vehicle's
-// periods (its highest mode is under 10 Hz), so a load that dips below zero and recovers inside
-// a step is seen by the Hermite test.
-const MAX_PIECE: f64 = 0.002;
+/// The longest stretch of a step searched for switches at once, in seconds: short against the
+/// vehicle's periods (its highest mode is under 10 Hz), so a load that dips below zero and
+/// recovers inside a step is seen by the Hermite test.
+pub const MAX_PIECE: f64 = 0.002;
 // More switches than this in one step is a chattering parameter set, refused.
 const MAX_SWITCHES: u32 = 10_000;
 // Switches of one switching function in quick succession (each within SLIDE_WINDOW of the one
@@ -265,6 +265,9 @@ impl ContactModel {
         stop_at_switch: bool,
     ) -> Result<(u32, u8, f64), StepError> {
         let n = (h / MAX_PIECE).ceil().max(1.0);
+        if n > super::MAX_PIECES {
+            return Err(StepError::TooManyPieces(n));
+        }
         let dt = h / n;
         let n = n as u64;
         let mut xc = *x;

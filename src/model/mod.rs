@@ -42,7 +42,14 @@ pub enum StepError {
     /// The euler solver would need more than [`MAX_EULER_STEPS`] internal steps (h /
     /// solver_step, given): a step must return in bounded time.
     TooManyEulerSteps(f64),
+    /// Unilateral contact, exact solver: the step would be searched for switches in more than
+    /// [`MAX_PIECES`] pieces (the number, given): a step must return in bounded time.
+    TooManyPieces(f64),
 }
+
+/// The most pieces one unilateral exact step is searched in (each at most
+/// [`contact::MAX_PIECE`]): a step of at most 200 s, about a second of arithmetic.
+pub const MAX_PIECES: f64 = 1e5;
 
 /// The most internal steps one euler step may take: about 0.1 s of arithmetic with unilateral
 /// contact (a thousand seconds at DYNAMO's DT); a step must return in bounded time.
@@ -65,6 +72,13 @@ impl fmt::Display for StepError {
             StepError::TooManyEulerSteps(n) => write!(
                 f,
                 "h / solver_step = {n:e} internal euler steps, more than {MAX_EULER_STEPS:e}"
+            ),
+            StepError::TooManyPieces(n) => write!(
+                f,
+                "under unilateral contact a step is searched for switches in pieces of at most \
+                 {} s: this one would take {n:e}, more than {MAX_PIECES:e} (a step of at most {} s)",
+                crate::num::Num(contact::MAX_PIECE),
+                crate::num::Num(contact::MAX_PIECE * MAX_PIECES)
             ),
         }
     }
@@ -499,7 +513,6 @@ impl Rover {
         if !all_finite(&u_end) {
             return Err(StepError::NonFinite);
         }
-        self.quiet.steps = 0;
         let c = self.contact.as_deref().expect("unilateral");
         let mut x = self.settled(c);
         let (switches, mask, reached) = c.advance(
@@ -509,6 +522,8 @@ impl Rover {
             h,
             stop_at_switch,
         )?;
+        // (A refused step leaves any stretch as it was, with everything else.)
+        self.quiet.steps = 0;
         // The inputs where the step ended (bit for bit u_end when it ran to h).
         let u_end = if reached < h {
             self.u + self.ud * reached
