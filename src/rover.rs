@@ -184,6 +184,15 @@ impl RoverFmu {
     fn build(&self) -> Result<Rover, String> {
         let mut r =
             Rover::with_inputs(self.params.clone(), self.staged_u).map_err(|e| e.to_string())?;
+        // Finite parameters and inputs whose products overflow (an input of 1e300 m) would
+        // start the rover from a state that is not a number.
+        if !r.dynamic_state().xi.iter().all(|v| v.is_finite()) {
+            return Err(
+                "the initial state would not be finite (the inputs' start values are too large \
+                 for the parameters)"
+                    .into(),
+            );
+        }
         for i in 0..NU {
             if self.staged_ud[i] != 0.0 {
                 r.set_input_slope(i, self.staged_ud[i]);

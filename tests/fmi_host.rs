@@ -2592,3 +2592,29 @@ fn contact_values_the_law_cannot_take_are_refused() {
     ok(&inst, inst.init(0.0), "init with the defaults");
     step(&inst, 0.01);
 }
+
+/// Found by fuzzing (FMI 3.0 call_sequence): parameters each finite and in range whose ratios
+/// overflow (a subnormal I_zz under real springs) were accepted at fmi2ExitInitializationMode
+/// and started the rover from a state that was not a number (its FMU state then could not be
+/// read back). Refused there, naming the parameter, under both contact laws; an input start
+/// value too large for the parameters likewise; after fmi2Reset the defaults run.
+#[test]
+fn parameters_whose_ratios_overflow_are_refused_at_initialisation() {
+    let fmu = load();
+    for (contact, what) in [(1, "bilateral"), (2, "unilateral")] {
+        let inst = instance(&fmu, "overflow");
+        ok(&inst, inst.set_integer(&["contact"], &[contact]), "contact");
+        set_reals(&inst, &[("k_r", 2174.491537643748), ("I_zz", 1.8e-322)]);
+        ok(&inst, inst.setup(0.0, None), "setup");
+        refused(&inst, what, &["I_zz", "overflow"], || inst.exit_init());
+        ok(&inst, inst.reset(), "reset");
+        ok(&inst, inst.init(0.0), "init with the defaults");
+        step(&inst, 0.01);
+    }
+    let inst = instance(&fmu, "overflow");
+    set_reals(&inst, &[("z_rl", 1e306), ("c_r", 1e6)]);
+    ok(&inst, inst.setup(0.0, None), "setup");
+    refused(&inst, "huge input", &["initial state", "inputs"], || {
+        inst.exit_init()
+    });
+}

@@ -491,3 +491,52 @@ fn outputs_from_the_shifted_state_equal_those_of_the_physical_state() {
         }
     }
 }
+
+// Found by fuzzing: each parameter finite and in range, their ratio not (a subnormal inertia
+// under real springs). The rover is refused, naming the inertia, under both contact laws.
+#[test]
+fn parameters_whose_ratios_overflow_are_refused() {
+    use mars_rover::model::{Contact, Rule};
+    for contact in [Contact::Bilateral, Contact::Unilateral] {
+        for (name, p) in [
+            (
+                "I_zz",
+                Params {
+                    i_zz: 1.8e-322,
+                    ..Params::default()
+                },
+            ),
+            (
+                "I_xx",
+                Params {
+                    i_xx: 1e-310,
+                    ..Params::default()
+                },
+            ),
+            (
+                "m_r",
+                Params {
+                    m_r: 1e-310,
+                    ..Params::default()
+                },
+            ),
+        ] {
+            let e = Rover::new(Params { contact, ..p }).unwrap_err();
+            assert_eq!((e.name, e.rule), (name, Rule::Scale), "{contact:?}");
+            assert!(e.to_string().contains("overflow"), "{e}");
+        }
+    }
+    // The airborne compliant pair divides by c_2 alone: a subnormal c_2 overflows there only.
+    let p = Params {
+        front_mount: FrontMount::Compliant,
+        contact: Contact::Unilateral,
+        c_2: 1e-320,
+        ..Params::default()
+    };
+    assert_eq!(Rover::new(p.clone()).unwrap_err().name, "c_2");
+    assert!(Rover::new(Params {
+        contact: Contact::Bilateral,
+        ..p
+    })
+    .is_ok());
+}

@@ -142,6 +142,14 @@ pub struct QuietRun {
 /// The most steps taken on one proof of a quiet stretch.
 pub const QUIET_STEPS: u32 = 1000;
 
+/// The first row of a system's matrices with an entry that is not finite.
+fn overflowing_row(sys: &System) -> Option<usize> {
+    (0..NX).find(|&i| {
+        !((0..NX).all(|j| sys.a[(i, j)].is_finite())
+            && (0..NU).all(|j| sys.b0[(i, j)].is_finite() && sys.b1[(i, j)].is_finite()))
+    })
+}
+
 impl Rover {
     /// A rover at its initial state with all inputs zero.
     pub fn new(params: Params) -> Result<Self, ParamError> {
@@ -153,8 +161,32 @@ impl Rover {
     pub fn with_inputs(params: Params, u: VecU) -> Result<Self, ParamError> {
         params.validate()?;
         let sys = System::new(&params);
+        // Every parameter finite and in range, yet a ratio of them may overflow (a subnormal
+        // inertia under real springs): refused, naming the divisor of the row that overflowed.
+        let refuse = |row: usize| {
+            let (name, value) = match row {
+                3 => ("m_r", params.m_r),
+                4 => ("I_xx", params.i_xx),
+                5 => ("I_zz", params.i_zz),
+                _ => ("c_2", params.c_2),
+            };
+            ParamError {
+                name,
+                value,
+                rule: params::Rule::Scale,
+            }
+        };
+        if let Some(row) = overflowing_row(&sys) {
+            return Err(refuse(row));
+        }
         let contact = (params.contact == Contact::Unilateral)
             .then(|| std::sync::Arc::new(ContactModel::new(&params)));
+        if let Some(c) = &contact {
+            // (The airborne compliant pair's row divides by c_2 alone.)
+            if let Some(row) = (0..8).find_map(|m| overflowing_row(c.system(m))) {
+                return Err(refuse(row));
+            }
+        }
         let mut x = sys.initial_state(&u);
         if let Some(c) = &contact {
             // A compliant pair in the air at the start hangs on a mount that carries nothing.

@@ -188,6 +188,9 @@ pub enum Rule {
     /// With the compliant mount and unilateral contact the mount needs damping (c_2 > 0): with
     /// the front pair in the air the axle would be algebraic.
     AirborneAxleDamping,
+    /// With the other parameters the value makes the equations of motion overflow (a mass or
+    /// inertia many orders of magnitude below the springs and dampers it carries).
+    Scale,
 }
 
 impl Rule {
@@ -197,7 +200,7 @@ impl Rule {
     pub fn admits(self, value: f64) -> bool {
         value.is_finite()
             && match self {
-                Rule::Finite | Rule::AxleDamping | Rule::AirborneAxleDamping => true,
+                Rule::Finite | Rule::AxleDamping | Rule::AirborneAxleDamping | Rule::Scale => true,
                 Rule::Positive => value > 0.0,
                 Rule::NonNegative => value >= 0.0,
             }
@@ -215,6 +218,9 @@ impl fmt::Display for Rule {
             }
             Rule::AirborneAxleDamping => {
                 "with front_mount = compliant and contact = unilateral, c_2 must be > 0 (with the front pair in the air the massless axle hangs on the mount's damper)"
+            }
+            Rule::Scale => {
+                "makes the equations of motion overflow with the other parameters (the springs and dampers over it are not finite)"
             }
         })
     }
