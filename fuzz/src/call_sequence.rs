@@ -20,12 +20,14 @@
 //! answer. An fmi2Fatal, a crash or a leak is always a failure.
 
 use crate::exchange::Array;
-use crate::fmi2::{assert_refusal_logged, Args, Callback, Component};
+use crate::fmi2::{Args, Callback, Component};
 use crate::fsm::{Call, Clock, Description, Kind, Query, Ty, Var, S};
 use crate::host::{ERROR, OK};
+use crate::instance::{Instance, Integrator};
 use crate::{Bytes, Fmu, Harness};
 use mars_rover::fmi2::ffi as f;
 use std::ffi::{c_void, CString};
+use std::fmt::Debug;
 
 /// The target.
 pub struct Target;
@@ -51,12 +53,51 @@ impl Ref {
     }
 }
 
-/// What the reference expects of a call.
+/// n values of continuous states, any of them as [`real`] draws it, and whether the model
+/// judges any.
+pub(crate) fn values(r: &mut Bytes, n: usize) -> (Vec<f64>, bool) {
+    let mut judged = false;
+    let x = (0..n)
+        .map(|_| {
+            let (x, j) = real(r, None);
+            judged |= j;
+            x
+        })
+        .collect();
+    (x, judged)
+}
+
+/// Up to three log categories, and whether all of them are known.
+pub(crate) fn categories(r: &mut Bytes) -> (Vec<CString>, bool) {
+    let n = r.below(4);
+    let cats: Vec<&str> = (0..n)
+        .map(|_| CATEGORIES[r.below(CATEGORIES.len())])
+        .collect();
+    let known = cats.iter().all(|c| CATEGORIES[..6].contains(c));
+    let c = cats.iter().map(|&s| CString::new(s).unwrap()).collect();
+    (c, known)
+}
+
+/// What the reference expects of a call (in either version).
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Expect {
+pub(crate) enum Expect {
     Is(i32),
-    /// fmi2OK or fmi2Error: the model judges.
+    /// OK or Error: the model judges.
     OkOrError,
+}
+
+/// Checks an answer of instance c against the expectation (the reference `now` for the
+/// messages), and that a refusal said why, naming the function.
+pub(crate) fn judge(c: &impl Instance, now: &impl Debug, what: &str, expected: Expect, got: i32) {
+    match expected {
+        Expect::Is(e) => assert_eq!(got, e, "{what} in {now:?}: {}", c.last_message()),
+        Expect::OkOrError => assert!(
+            got == OK || got == ERROR,
+            "{what} in {now:?}: {got}: {}",
+            c.last_message()
+        ),
+    }
+    c.assert_refusal_logged(what, got);
 }
 
 /// A live instance and what the reference knows of it.
@@ -71,7 +112,8 @@ struct Live<M: Fmu> {
     blobs: Vec<(Vec<u8>, Ref)>,
 }
 
-const STEPS: [f64; 12] = [
+/// Step sizes: plausible, tiny, zero, negative, not finite, huge.
+pub(crate) const STEPS: [f64; 12] = [
     0.01,
     0.001,
     0.05,
@@ -85,8 +127,10 @@ const STEPS: [f64; 12] = [
     1e300,
     -0.0,
 ];
-const TIMES: [f64; 6] = [0.0, 1.5, -3.0, 100.0, f64::NAN, f64::INFINITY];
-const CATEGORIES: [&str; 8] = [
+/// Times: plausible, negative, far, not finite.
+pub(crate) const TIMES: [f64; 6] = [0.0, 1.5, -3.0, 100.0, f64::NAN, f64::INFINITY];
+/// Log categories: the six that the FMU knows, then two it does not.
+pub(crate) const CATEGORIES: [&str; 8] = [
     "logStatusWarning",
     "logStatusDiscard",
     "logStatusError",
@@ -98,7 +142,7 @@ const CATEGORIES: [&str; 8] = [
 ];
 
 /// A value reference: mostly one of the description's (of any type), sometimes any.
-fn vr(r: &mut Bytes, d: &Description) -> u32 {
+pub(crate) fn vr(r: &mut Bytes, d: &Description) -> u32 {
     match r.below(8) {
         0 => r.u32(),
         1 => r.u8() as u32,
@@ -108,7 +152,7 @@ fn vr(r: &mut Bytes, d: &Description) -> u32 {
 
 /// A Real value for variable v (if known): plausible (judged = false), any finite, or not
 /// finite.
-fn real(r: &mut Bytes, v: Option<&Var>) -> (f64, bool) {
+pub(crate) fn real(r: &mut Bytes, v: Option<&Var>) -> (f64, bool) {
     match r.below(8) {
         0 => (r.f64(), true),
         1 => (
@@ -133,18 +177,7 @@ fn real(r: &mut Bytes, v: Option<&Var>) -> (f64, bool) {
 impl<M: Fmu> Live<M> {
     /// Checks an answer against the expectation and moves the reference on.
     fn check(&mut self, call: Call, what: &str, expected: Expect, got: i32) {
-        match expected {
-            Expect::Is(e) => {
-                assert_eq!(got, e, "{what} in {:?}: {}", self.r, self.c.last_message())
-            }
-            Expect::OkOrError => assert!(
-                got == OK || got == ERROR,
-                "{what} in {:?}: {got}: {}",
-                self.r,
-                self.c.last_message()
-            ),
-        }
-        assert_refusal_logged(&self.c, what, got);
+        judge(&self.c, &self.r, what, expected, got);
         self.r.s = self.r.s.after(self.kind, call, got);
     }
 
@@ -441,132 +474,8 @@ impl<M: Fmu> Live<M> {
         self.check(Call::Status, what, e, got);
     }
 
-    fn fmu_state(&mut self, r: &mut Bytes) {
-        let pick = |r: &mut Bytes, n: usize| (n > 0).then(|| r.below(n));
-        match r.below(7) {
-            0 => {
-                // A new state, or one handed out before overwritten.
-                let over = pick(r, self.states.len()).filter(|_| r.below(2) == 0);
-                let mut p = over.map_or(std::ptr::null_mut(), |i| self.states[i].0);
-                let got = self.c.get_state(&mut p);
-                self.check(Call::FmuState, "fmi2GetFMUstate", Expect::Is(OK), got);
-                match over {
-                    Some(i) => {
-                        assert_eq!(p, self.states[i].0, "overwritten in place");
-                        self.states[i].1 = self.r;
-                    }
-                    None => self.states.push((p, self.r)),
-                }
-            }
-            1 => {
-                if let Some(i) = pick(r, self.states.len()) {
-                    let (p, saved) = self.states[i];
-                    let got = self.c.set_state(p);
-                    self.check(Call::FmuState, "fmi2SetFMUstate", Expect::Is(OK), got);
-                    self.r = Ref {
-                        clock: saved.clock.restored(),
-                        ..saved
-                    };
-                }
-            }
-            2 => {
-                if let Some(i) = pick(r, self.states.len()) {
-                    let mut p = self.states.swap_remove(i).0;
-                    let got = self.c.free_state(&mut p);
-                    self.check(Call::FmuState, "fmi2FreeFMUstate", Expect::Is(OK), got);
-                    assert!(p.is_null());
-                }
-            }
-            3 => {
-                if let Some(i) = pick(r, self.states.len()) {
-                    let (p, saved) = self.states[i];
-                    let b = self.c.serialize(p).expect("fmi2SerializeFMUstate");
-                    self.blobs.push((b, saved));
-                }
-            }
-            4 if r.below(8) == 0 => {
-                // A state of the other interface, intact: refused.
-                let other = match self.kind {
-                    Kind::CoSimulation => Kind::ModelExchange,
-                    Kind::ModelExchange => Kind::CoSimulation,
-                };
-                let b = foreign::<M>(other);
-                let (got, p) = self.c.deserialize(&b);
-                assert!(p.is_null());
-                let e = Expect::Is(ERROR);
-                self.check(Call::FmuState, "fmi2DeSerializeFMUstate", e, got);
-            }
-            4 => {
-                if let Some(i) = pick(r, self.blobs.len()) {
-                    let (mut b, saved) = self.blobs[i].clone();
-                    let damaged = r.below(3) == 0 && !b.is_empty();
-                    if damaged {
-                        let at = r.u16() as usize % b.len();
-                        b[at] ^= 1 << r.below(8);
-                    }
-                    let (got, p) = self.c.deserialize(&b);
-                    let e = Expect::Is(if damaged { ERROR } else { OK });
-                    self.check(Call::FmuState, "fmi2DeSerializeFMUstate", e, got);
-                    if got == OK {
-                        self.states.push((p, saved));
-                    } else {
-                        assert!(p.is_null());
-                    }
-                }
-            }
-            5 => {
-                // Pointers the instance never handed out, or NULL.
-                let mut local = 0u64;
-                let foreign = if r.below(2) == 0 {
-                    std::ptr::null_mut()
-                } else {
-                    &mut local as *mut u64 as *mut c_void
-                };
-                let (got, what) = match r.below(3) {
-                    0 => (self.c.set_state(foreign), "fmi2SetFMUstate"),
-                    1 => (
-                        self.c.serialize(foreign).err().unwrap_or(OK),
-                        "fmi2Serialize",
-                    ),
-                    _ => {
-                        let mut p = foreign;
-                        let got = self.c.free_state(&mut p);
-                        if foreign.is_null() {
-                            // Freeing a NULL state is harmless.
-                            self.check(Call::FmuState, "fmi2FreeFMUstate", Expect::Is(OK), got);
-                            return;
-                        }
-                        (got, "fmi2FreeFMUstate")
-                    }
-                };
-                self.check(Call::FmuState, what, Expect::Is(ERROR), got);
-            }
-            _ => {
-                // NULL out-pointers.
-                let got = unsafe {
-                    match r.below(3) {
-                        0 => f::get_fmu_state::<M>(self.c.c, std::ptr::null_mut()),
-                        1 => f::free_fmu_state::<M>(self.c.c, std::ptr::null_mut()),
-                        _ => f::deserialize_fmu_state::<M>(
-                            self.c.c,
-                            [1u8].as_ptr(),
-                            1,
-                            std::ptr::null_mut(),
-                        ),
-                    }
-                };
-                self.check(Call::FmuState, "FMUstate", Expect::Is(ERROR), got);
-            }
-        }
-    }
-
     fn logging(&mut self, r: &mut Bytes) {
-        let n = r.below(4);
-        let cats: Vec<&str> = (0..n)
-            .map(|_| CATEGORIES[r.below(CATEGORIES.len())])
-            .collect();
-        let known = cats.iter().all(|c| CATEGORIES[..6].contains(c));
-        let c: Vec<CString> = cats.iter().map(|&s| CString::new(s).unwrap()).collect();
+        let (c, known) = categories(r);
         let p: Vec<*const i8> = c.iter().map(|s| s.as_ptr()).collect();
         let on = r.below(2) as i32;
         let got = unsafe { f::set_debug_logging::<M>(self.c.c, on, p.len(), p.as_ptr()) };
@@ -614,7 +523,7 @@ impl<M: Fmu> Live<M> {
             6 | 7 => self.set(r),
             8 => self.derivatives(r),
             9 => self.status(r),
-            10 | 11 => self.fmu_state(r),
+            10 | 11 => fmu_state(self, r),
             12 => {
                 let e = self.expect(Call::Terminate, true, false);
                 let got = self.c.terminate();
@@ -700,14 +609,7 @@ impl<M: Fmu> Live<M> {
             6 => {
                 let n = length(r, nx);
                 let null = n > 0 && r.below(16) == 0;
-                let mut judged = false;
-                let x: Vec<f64> = (0..n)
-                    .map(|_| {
-                        let (x, j) = real(r, None);
-                        judged |= j;
-                        x
-                    })
-                    .collect();
+                let (x, judged) = values(r, n);
                 let finite = x.iter().all(|x| x.is_finite());
                 let e = self.expect(Call::SetStates, n == nx && !null && finite, false);
                 let got = self.c.set_states((!null).then_some(&x), n);
@@ -737,12 +639,174 @@ impl<M: Fmu> Live<M> {
     }
 }
 
+/// What the FMU-state calls of a sequence ([`fmu_state`]) need of a live instance, in
+/// either version (this file's `Live` for FMI 2.0, `call_sequence3.rs`'s for FMI 3.0).
+pub(crate) trait StateSequence {
+    type C: Instance;
+    /// The reference's view of the instance.
+    type R: Copy;
+    fn c(&self) -> &Self::C;
+    /// The reference now.
+    fn now(&self) -> Self::R;
+    /// Moves the reference to that of a state restored, taken at `saved`.
+    fn restore(&mut self, saved: Self::R);
+    /// FMU states handed out, with the reference of the moment they were taken.
+    fn states(&mut self) -> &mut Vec<(*mut c_void, Self::R)>;
+    /// Serialized states, with the reference of the state they hold.
+    fn blobs(&mut self) -> &mut Vec<(Vec<u8>, Self::R)>;
+    /// Checks the answer of an FMU-state call against `expected` and moves the reference on.
+    fn check_state(&mut self, what: &str, expected: i32, got: i32);
+    /// An intact serialized state that the instance must refuse (of another interface or
+    /// version), as the input chooses.
+    fn foreign(&self, r: &mut Bytes) -> Vec<u8>;
+}
+
+/// The accessors of [`StateSequence`] for a `Live` of either version: its fields `c`, `r`,
+/// `states` and `blobs`, and its `Ref`, whose clock restores.
+macro_rules! live_accessors {
+    () => {
+        fn c(&self) -> &Self::C {
+            &self.c
+        }
+        fn now(&self) -> Self::R {
+            self.r
+        }
+        fn restore(&mut self, saved: Self::R) {
+            self.r = Ref {
+                clock: saved.clock.restored(),
+                ..saved
+            };
+        }
+        fn states(&mut self) -> &mut Vec<(*mut c_void, Self::R)> {
+            &mut self.states
+        }
+        fn blobs(&mut self) -> &mut Vec<(Vec<u8>, Self::R)> {
+            &mut self.blobs
+        }
+    };
+}
+pub(crate) use live_accessors;
+
+/// One FMU-state call of a sequence: get (new or overwriting), set, free, serialize,
+/// deserialize (intact, damaged or foreign), pointers never handed out, NULL out-pointers.
+pub(crate) fn fmu_state<L: StateSequence>(l: &mut L, r: &mut Bytes) {
+    let names = <L::C as Instance>::STATE;
+    let pick = |r: &mut Bytes, n: usize| (n > 0).then(|| r.below(n));
+    match r.below(7) {
+        0 => {
+            // A new state, or one handed out before overwritten.
+            let over = pick(r, l.states().len()).filter(|_| r.below(2) == 0);
+            let mut p = over.map_or(std::ptr::null_mut(), |i| l.states()[i].0);
+            let got = l.c().get_state(&mut p);
+            l.check_state(names.get, OK, got);
+            let now = l.now();
+            match over {
+                Some(i) => {
+                    assert_eq!(p, l.states()[i].0, "overwritten in place");
+                    l.states()[i].1 = now;
+                }
+                None => l.states().push((p, now)),
+            }
+        }
+        1 => {
+            if let Some(i) = pick(r, l.states().len()) {
+                let (p, saved) = l.states()[i];
+                let got = l.c().set_state(p);
+                l.check_state(names.set, OK, got);
+                l.restore(saved);
+            }
+        }
+        2 => {
+            if let Some(i) = pick(r, l.states().len()) {
+                let mut p = l.states().swap_remove(i).0;
+                let got = l.c().free_state(&mut p);
+                l.check_state(names.free, OK, got);
+                assert!(p.is_null());
+            }
+        }
+        3 => {
+            if let Some(i) = pick(r, l.states().len()) {
+                let (p, saved) = l.states()[i];
+                let b = l.c().serialize(p).expect(names.serialize);
+                l.blobs().push((b, saved));
+            }
+        }
+        4 if r.below(8) == 0 => {
+            // A state of another interface or version, intact: refused.
+            let b = l.foreign(r);
+            let (got, p) = l.c().deserialize(&b);
+            assert!(p.is_null());
+            l.check_state(names.deserialize, ERROR, got);
+        }
+        4 => {
+            if let Some(i) = pick(r, l.blobs().len()) {
+                let (mut b, saved) = l.blobs()[i].clone();
+                let damaged = r.below(3) == 0 && !b.is_empty();
+                if damaged {
+                    let at = r.u16() as usize % b.len();
+                    b[at] ^= 1 << r.below(8);
+                }
+                let (got, p) = l.c().deserialize(&b);
+                l.check_state(names.deserialize, if damaged { ERROR } else { OK }, got);
+                if got == OK {
+                    l.states().push((p, saved));
+                } else {
+                    assert!(p.is_null());
+                }
+            }
+        }
+        5 => {
+            // Pointers the instance never handed out, or NULL.
+            let mut local = 0u64;
+            let foreign = if r.below(2) == 0 {
+                std::ptr::null_mut()
+            } else {
+                &mut local as *mut u64 as *mut c_void
+            };
+            let (got, what) = match r.below(3) {
+                0 => (l.c().set_state(foreign), names.set),
+                1 => (l.c().serialize(foreign).err().unwrap_or(OK), names.size),
+                _ => {
+                    let mut p = foreign;
+                    let got = l.c().free_state(&mut p);
+                    if foreign.is_null() {
+                        // Freeing a NULL state is harmless.
+                        l.check_state(names.free, OK, got);
+                        return;
+                    }
+                    (got, names.free)
+                }
+            };
+            l.check_state(what, ERROR, got);
+        }
+        _ => {
+            // NULL out-pointers.
+            let got = l.c().null_out_pointer(r.below(3));
+            l.check_state(names.family, ERROR, got);
+        }
+    }
+}
+
+impl<M: Fmu> StateSequence for Live<M> {
+    type C = Component<M>;
+    type R = Ref;
+    live_accessors!();
+    fn check_state(&mut self, what: &str, expected: i32, got: i32) {
+        self.check(Call::FmuState, what, Expect::Is(expected), got);
+    }
+    /// A state of the other interface.
+    fn foreign(&self, _: &mut Bytes) -> Vec<u8> {
+        let other = match self.kind {
+            Kind::CoSimulation => Kind::ModelExchange,
+            Kind::ModelExchange => Kind::CoSimulation,
+        };
+        foreign::<M>(other)
+    }
+}
+
 /// The serialized state of a fresh instance of interface `kind` (the same for every input).
 fn foreign<M: Fmu>(kind: Kind) -> Vec<u8> {
-    let c = Component::<M>::new("foreign", kind);
-    let mut p = std::ptr::null_mut();
-    assert_eq!(c.get_state(&mut p), OK);
-    c.serialize(p).unwrap()
+    Component::<M>::new("foreign", kind).saved()
 }
 
 /// Calls with a NULL instance: fmi2Error (nothing to log to), or nothing for the functions

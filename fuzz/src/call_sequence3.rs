@@ -26,11 +26,15 @@
 //! state in model exchange's Event Mode) are not made. An fmi3Fatal, a crash or a leak is
 //! always a failure.
 
+use crate::call_sequence::{categories, fmu_state, judge, real, values, vr};
+use crate::call_sequence::{live_accessors, Expect, StateSequence};
+use crate::call_sequence::{STEPS, TIMES};
 use crate::exchange::Array;
-use crate::fmi3::{array_call, array_len, array_name, assert_refusal_logged, own_type};
+use crate::fmi3::{array_call, array_len, array_name, own_type};
 use crate::fmi3::{Args, Component};
 use crate::fsm::{Call3, Clock3, Description, Iface, Kind, Ty, Var, S};
 use crate::host3::{record, ERROR, OK};
+use crate::instance::{Instance, Integrator};
 use crate::{Bytes, Fmu};
 use mars_rover::fmi::boundary as b;
 use mars_rover::fmi3::ffi as f;
@@ -60,14 +64,6 @@ impl Ref {
     }
 }
 
-/// What the reference expects of a call.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Expect {
-    Is(i32),
-    /// fmi3OK or fmi3Error: the model judges.
-    OkOrError,
-}
-
 /// A live instance and what the reference knows of it.
 struct Live<M: Fmu> {
     c: Component<M>,
@@ -81,70 +77,12 @@ struct Live<M: Fmu> {
     blobs: Vec<(Vec<u8>, Ref)>,
 }
 
-const STEPS: [f64; 12] = [
-    0.01,
-    0.001,
-    0.05,
-    1e-7,
-    0.25,
-    0.0,
-    -0.01,
-    f64::NAN,
-    f64::INFINITY,
-    f64::NEG_INFINITY,
-    1e300,
-    -0.0,
-];
-const TIMES: [f64; 6] = [0.0, 1.5, -3.0, 100.0, f64::NAN, f64::INFINITY];
-const CATEGORIES: [&str; 8] = [
-    "logStatusWarning",
-    "logStatusDiscard",
-    "logStatusError",
-    "logStatusFatal",
-    "logCalls",
-    "logAll",
-    "logEvents",
-    "",
-];
 /// The type names of the getters and setters, by [`own_type`].
 const TYPES: [&str; 5] = ["Float64", "Int32", "Int64", "Boolean", "Float32"];
-
-/// A value reference: mostly one of the description's, sometimes any.
-fn vr(r: &mut Bytes, d: &Description) -> u32 {
-    match r.below(8) {
-        0 => r.u32(),
-        1 => r.u8() as u32,
-        _ => d.vars[r.below(d.vars.len())].vr,
-    }
-}
 
 /// The variable of a value reference (FMI 3.0's value references are unique).
 fn var(d: &Description, vr: u32) -> Option<&Var> {
     d.vars.iter().find(|v| v.vr == vr)
-}
-
-/// A Float64 value for variable v (if known): plausible (judged = false), any finite, or not
-/// finite.
-fn real(r: &mut Bytes, v: Option<&Var>) -> (f64, bool) {
-    match r.below(8) {
-        0 => (r.f64(), true),
-        1 => (
-            [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][r.below(3)],
-            true,
-        ),
-        _ => {
-            let start: f64 = v
-                .and_then(|v| v.start.as_deref())
-                .and_then(|s| s.parse().ok())
-                .unwrap_or(0.0);
-            let x = if v.is_some_and(|v| v.causality == "parameter") && start != 0.0 {
-                start * (0.5 + 1.5 * r.unit())
-            } else {
-                0.02 * (r.unit() - 0.5)
-            };
-            (x, false)
-        }
-    }
 }
 
 /// Whether v is a continuous state of model exchange (in its description's terms).
@@ -159,18 +97,7 @@ impl<M: Fmu> Live<M> {
 
     /// Checks an answer against the expectation and moves the reference on.
     fn check(&mut self, call: Call3, what: &str, expected: Expect, got: i32) {
-        match expected {
-            Expect::Is(e) => {
-                assert_eq!(got, e, "{what} in {:?}: {}", self.r, self.c.last_message())
-            }
-            Expect::OkOrError => assert!(
-                got == OK || got == ERROR,
-                "{what} in {:?}: {got}: {}",
-                self.r,
-                self.c.last_message()
-            ),
-        }
-        assert_refusal_logged(&self.c, what, got);
+        judge(&self.c, &self.r, what, expected, got);
         self.r.s = self.r.s.after3(self.iface, call, got);
         if self.r.s != S::Step {
             self.r.pending_event = false;
@@ -568,136 +495,8 @@ impl<M: Fmu> Live<M> {
         }
     }
 
-    fn fmu_state(&mut self, r: &mut Bytes) {
-        let pick = |r: &mut Bytes, n: usize| (n > 0).then(|| r.below(n));
-        match r.below(7) {
-            0 => {
-                // A new state, or one handed out before overwritten.
-                let over = pick(r, self.states.len()).filter(|_| r.below(2) == 0);
-                let mut p = over.map_or(std::ptr::null_mut(), |i| self.states[i].0);
-                let got = self.c.get_state(&mut p);
-                self.check(Call3::Anywhere, "fmi3GetFMUState", Expect::Is(OK), got);
-                match over {
-                    Some(i) => {
-                        assert_eq!(p, self.states[i].0, "overwritten in place");
-                        self.states[i].1 = self.r;
-                    }
-                    None => self.states.push((p, self.r)),
-                }
-            }
-            1 => {
-                if let Some(i) = pick(r, self.states.len()) {
-                    let (p, saved) = self.states[i];
-                    let got = self.c.set_state(p);
-                    self.check(Call3::Anywhere, "fmi3SetFMUState", Expect::Is(OK), got);
-                    self.r = Ref {
-                        clock: saved.clock.restored(),
-                        ..saved
-                    };
-                }
-            }
-            2 => {
-                if let Some(i) = pick(r, self.states.len()) {
-                    let mut p = self.states.swap_remove(i).0;
-                    let got = self.c.free_state(&mut p);
-                    self.check(Call3::Anywhere, "fmi3FreeFMUState", Expect::Is(OK), got);
-                    assert!(p.is_null());
-                }
-            }
-            3 => {
-                if let Some(i) = pick(r, self.states.len()) {
-                    let (p, saved) = self.states[i];
-                    let b = self.c.serialize(p).expect("fmi3SerializeFMUState");
-                    self.blobs.push((b, saved));
-                }
-            }
-            4 if r.below(8) == 0 => {
-                // A state of another interface, or an FMI 2.0 state of this one: refused.
-                let b = if r.below(2) == 0 {
-                    foreign::<M>(self.iface)
-                } else {
-                    fmi2_state::<M>(self.c.kind())
-                };
-                let (got, p) = self.c.deserialize(&b);
-                assert!(p.is_null());
-                self.check(
-                    Call3::Anywhere,
-                    "fmi3DeserializeFMUState",
-                    Expect::Is(ERROR),
-                    got,
-                );
-            }
-            4 => {
-                if let Some(i) = pick(r, self.blobs.len()) {
-                    let (mut b, saved) = self.blobs[i].clone();
-                    let damaged = r.below(3) == 0 && !b.is_empty();
-                    if damaged {
-                        let at = r.u16() as usize % b.len();
-                        b[at] ^= 1 << r.below(8);
-                    }
-                    let (got, p) = self.c.deserialize(&b);
-                    let e = Expect::Is(if damaged { ERROR } else { OK });
-                    self.check(Call3::Anywhere, "fmi3DeserializeFMUState", e, got);
-                    if got == OK {
-                        self.states.push((p, saved));
-                    } else {
-                        assert!(p.is_null());
-                    }
-                }
-            }
-            5 => {
-                // Pointers the instance never handed out, or NULL.
-                let mut local = 0u64;
-                let foreign = if r.below(2) == 0 {
-                    std::ptr::null_mut()
-                } else {
-                    &mut local as *mut u64 as *mut c_void
-                };
-                let (got, what) = match r.below(3) {
-                    0 => (self.c.set_state(foreign), "fmi3SetFMUState"),
-                    1 => (
-                        self.c.serialize(foreign).err().unwrap_or(OK),
-                        "fmi3SerializedFMUStateSize",
-                    ),
-                    _ => {
-                        let mut p = foreign;
-                        let got = self.c.free_state(&mut p);
-                        if foreign.is_null() {
-                            // Freeing a NULL state is harmless.
-                            self.check(Call3::Anywhere, "fmi3FreeFMUState", Expect::Is(OK), got);
-                            return;
-                        }
-                        (got, "fmi3FreeFMUState")
-                    }
-                };
-                self.check(Call3::Anywhere, what, Expect::Is(ERROR), got);
-            }
-            _ => {
-                // NULL out-pointers.
-                let got = unsafe {
-                    match r.below(3) {
-                        0 => b::get_fmu_state::<M>(self.c.c, std::ptr::null_mut()),
-                        1 => b::free_fmu_state::<M>(self.c.c, std::ptr::null_mut()),
-                        _ => b::deserialize_fmu_state::<M>(
-                            self.c.c,
-                            [1u8].as_ptr(),
-                            1,
-                            std::ptr::null_mut(),
-                        ),
-                    }
-                };
-                self.check(Call3::Anywhere, "FMUState", Expect::Is(ERROR), got);
-            }
-        }
-    }
-
     fn logging(&mut self, r: &mut Bytes) {
-        let n = r.below(4);
-        let cats: Vec<&str> = (0..n)
-            .map(|_| CATEGORIES[r.below(CATEGORIES.len())])
-            .collect();
-        let known = cats.iter().all(|c| CATEGORIES[..6].contains(c));
-        let c: Vec<CString> = cats.iter().map(|&s| CString::new(s).unwrap()).collect();
+        let (c, known) = categories(r);
         let p: Vec<*const c_char> = c.iter().map(|s| s.as_ptr()).collect();
         let on = r.below(2) == 1;
         let got = unsafe { b::set_debug_logging::<M>(self.c.c, on, p.len(), p.as_ptr()) };
@@ -763,7 +562,7 @@ impl<M: Fmu> Live<M> {
             5 => self.get(r),
             6 | 7 => self.set(r),
             8 => self.derivatives(r),
-            9 | 10 => self.fmu_state(r),
+            9 | 10 => fmu_state(self, r),
             11 => {
                 let e = self.expect(Call3::Terminate, true, false);
                 let got = self.c.terminate();
@@ -858,14 +657,7 @@ impl<M: Fmu> Live<M> {
             3 => {
                 let n = length(r, nx);
                 let null = n > 0 && r.below(16) == 0;
-                let mut judged = false;
-                let x: Vec<f64> = (0..n)
-                    .map(|_| {
-                        let (x, j) = real(r, None);
-                        judged |= j;
-                        x
-                    })
-                    .collect();
+                let (x, judged) = values(r, n);
                 let finite = x.iter().all(|x| x.is_finite());
                 let e = self.expect(Call3::SetStates, n == nx && !null && finite, false);
                 let got = self.c.set_states((!null).then_some(&x), n);
@@ -930,6 +722,23 @@ impl<M: Fmu> Live<M> {
     }
 }
 
+impl<M: Fmu> StateSequence for Live<M> {
+    type C = Component<M>;
+    type R = Ref;
+    live_accessors!();
+    fn check_state(&mut self, what: &str, expected: i32, got: i32) {
+        self.check(Call3::Anywhere, what, Expect::Is(expected), got);
+    }
+    /// A state of another interface, or an FMI 2.0 state of this one.
+    fn foreign(&self, r: &mut Bytes) -> Vec<u8> {
+        if r.below(2) == 0 {
+            foreign::<M>(self.iface)
+        } else {
+            fmi2_state::<M>(self.c.kind())
+        }
+    }
+}
+
 /// The serialized state of another interface than `iface`: a co-simulation state for model
 /// exchange, a model-exchange state for co-simulation with Event Mode, and for co-simulation
 /// without it a co-simulation state saved in Event Mode.
@@ -944,17 +753,13 @@ fn foreign<M: Fmu>(iface: Iface) -> Vec<u8> {
         assert_eq!(c.enter(0.0, None), OK);
         assert_eq!(c.exit(), OK);
     }
-    let mut p = std::ptr::null_mut();
-    assert_eq!(c.get_state(&mut p), OK);
-    c.serialize(p).unwrap()
+    c.saved()
 }
 
 /// The serialized state of a fresh FMI 2.0 instance of interface `kind`.
 fn fmi2_state<M: Fmu>(kind: Kind) -> Vec<u8> {
     let c = crate::fmi2::Component::<M>::new("fmi2", kind);
-    let mut p = std::ptr::null_mut();
-    assert_eq!(c.get_state(&mut p), OK);
-    c.serialize(p).unwrap()
+    c.saved()
 }
 
 /// Calls with a NULL instance: fmi3Error (nothing to log to), or nothing for the functions

@@ -5,6 +5,7 @@
 use crate::fmi2::Component;
 use crate::fsm::Call;
 use crate::host::EventInfo;
+use crate::instance::Integrator;
 use crate::Fmu;
 use mars_rover::fmi2::ffi::{self as f, fmi2EventInfo};
 
@@ -66,9 +67,6 @@ impl Array {
 }
 
 impl<M: Fmu> Component<M> {
-    pub fn set_time(&self, t: f64) -> i32 {
-        unsafe { f::set_time::<M>(self.c, t) }
-    }
     pub fn enter_event(&self) -> i32 {
         unsafe { f::enter_event_mode::<M>(self.c) }
     }
@@ -94,30 +92,6 @@ impl<M: Fmu> Component<M> {
         let s = unsafe { f::completed_integrator_step::<M>(self.c, 1, pe, pt) };
         (s, e, t)
     }
-    /// fmi2SetContinuousStates of `x` (a NULL array of `n` when `x` is None).
-    pub fn set_states(&self, x: Option<&[f64]>, n: usize) -> i32 {
-        let p = x.map_or(std::ptr::null(), <[f64]>::as_ptr);
-        unsafe { f::set_continuous_states::<M>(self.c, p, n) }
-    }
-    /// One of the array reads into `out` (a NULL array of `n` when `out` is None).
-    pub fn read(&self, a: Array, out: Option<&mut [f64]>, n: usize) -> i32 {
-        let p = out.map_or(std::ptr::null_mut(), <[f64]>::as_mut_ptr);
-        unsafe {
-            match a {
-                Array::States => f::get_continuous_states::<M>(self.c, p, n),
-                Array::Indicators => f::get_event_indicators::<M>(self.c, p, n),
-                Array::Derivatives => f::get_derivatives::<M>(self.c, p, n),
-                Array::Nominals => f::get_nominals_of_continuous_states::<M>(self.c, p, n),
-            }
-        }
-    }
-    /// One of the array reads at the model's length: (status, values).
-    pub fn array(&self, a: Array) -> (i32, Vec<f64>) {
-        let n = a.len::<M>();
-        let mut v = vec![f64::NAN; n];
-        let s = self.read(a, Some(&mut v), n);
-        (s, v)
-    }
 
     /// The model-exchange arrays that `allowed` lets through, with their statuses, by bits
     /// (nothing for a co-simulation instance).
@@ -135,21 +109,33 @@ impl<M: Fmu> Component<M> {
         }
         out
     }
+}
 
-    /// One explicit Euler step of 10 ms of the continuous states to time `t`, as an
-    /// integrator takes it (inputs of step k first): the statuses of its calls.
-    pub fn integrate(&self, k: usize, t: f64) -> Vec<i32> {
-        let mut st = vec![self.drive_inputs(k)];
-        let (s, mut x) = self.array(Array::States);
-        st.push(s);
-        let (s, dx) = self.array(Array::Derivatives);
-        st.push(s);
-        for (x, dx) in x.iter_mut().zip(&dx) {
-            *x += 0.01 * dx;
+impl<M: Fmu> Integrator for Component<M> {
+    fn set_time(&self, t: f64) -> i32 {
+        unsafe { f::set_time::<M>(self.c, t) }
+    }
+    /// fmi2SetContinuousStates.
+    fn set_states(&self, x: Option<&[f64]>, n: usize) -> i32 {
+        let p = x.map_or(std::ptr::null(), <[f64]>::as_ptr);
+        unsafe { f::set_continuous_states::<M>(self.c, p, n) }
+    }
+    fn completed(&self) -> (i32, u64, u64) {
+        let (s, e, t) = self.completed_step(false);
+        (s, e as u64, t as u64)
+    }
+    fn read(&self, a: Array, out: Option<&mut [f64]>, n: usize) -> i32 {
+        let p = out.map_or(std::ptr::null_mut(), <[f64]>::as_mut_ptr);
+        unsafe {
+            match a {
+                Array::States => f::get_continuous_states::<M>(self.c, p, n),
+                Array::Indicators => f::get_event_indicators::<M>(self.c, p, n),
+                Array::Derivatives => f::get_derivatives::<M>(self.c, p, n),
+                Array::Nominals => f::get_nominals_of_continuous_states::<M>(self.c, p, n),
+            }
         }
-        st.push(self.set_time(t));
-        st.push(self.set_states(Some(&x), x.len()));
-        st.push(self.completed_step(false).0);
-        st
+    }
+    fn array_len(a: Array) -> usize {
+        a.len::<M>()
     }
 }

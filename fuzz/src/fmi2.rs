@@ -5,9 +5,11 @@
 #![allow(clippy::missing_safety_doc)]
 
 use crate::fsm::{Call, Description, Kind, Ty, S};
-use crate::host::{record, Callbacks, Log, ERROR, OK};
+use crate::host::{record, Callbacks, Log};
+use crate::instance::{Instance, StateNames};
 use crate::Fmu;
 use mars_rover::fmi2::ffi::{self as f, fmi2CallbackFunctions};
+use std::borrow::Cow;
 use std::ffi::{c_void, CStr, CString};
 use std::marker::PhantomData;
 use std::sync::Mutex;
@@ -107,16 +109,6 @@ impl<M: Fmu> Component<M> {
         .unwrap_or_else(|log| panic!("fmi2Instantiate failed: {:?}", log.lock().unwrap()))
     }
 
-    /// The text of the last message logged.
-    pub fn last_message(&self) -> String {
-        self.log
-            .lock()
-            .unwrap()
-            .last()
-            .map(|m| m.2.clone())
-            .unwrap_or_default()
-    }
-
     pub fn setup(&self, start: f64, stop: Option<f64>) -> i32 {
         unsafe {
             f::setup_experiment::<M>(
@@ -167,35 +159,6 @@ impl<M: Fmu> Component<M> {
         let s = unsafe { f::get_real_status::<M>(self.c, kind, &mut v) };
         (s, v)
     }
-    pub fn get_state(&self, p: &mut *mut c_void) -> i32 {
-        unsafe { f::get_fmu_state::<M>(self.c, p) }
-    }
-    pub fn set_state(&self, p: *mut c_void) -> i32 {
-        unsafe { f::set_fmu_state::<M>(self.c, p) }
-    }
-    pub fn free_state(&self, p: &mut *mut c_void) -> i32 {
-        unsafe { f::free_fmu_state::<M>(self.c, p) }
-    }
-    /// fmi2SerializedFMUstateSize then fmi2SerializeFMUstate.
-    pub fn serialize(&self, p: *mut c_void) -> Result<Vec<u8>, i32> {
-        let mut n = 0usize;
-        let st = unsafe { f::serialized_fmu_state_size::<M>(self.c, p, &mut n) };
-        if st != OK {
-            return Err(st);
-        }
-        let mut buf = vec![0u8; n];
-        let st = unsafe { f::serialize_fmu_state::<M>(self.c, p, buf.as_mut_ptr(), n) };
-        if st != OK {
-            return Err(st);
-        }
-        Ok(buf)
-    }
-    pub fn deserialize(&self, bytes: &[u8]) -> (i32, *mut c_void) {
-        let mut s: *mut c_void = std::ptr::null_mut();
-        let st =
-            unsafe { f::deserialize_fmu_state::<M>(self.c, bytes.as_ptr(), bytes.len(), &mut s) };
-        (st, s)
-    }
 
     /// Every variable's value (floats, integers and booleans by bits) with the status of each
     /// read, where the state allows reads, and in model exchange the states, derivatives, event
@@ -228,14 +191,66 @@ impl<M: Fmu> Component<M> {
         }
         out
     }
+}
 
-    /// Sets every input to a small value of step k (nothing for a model without inputs).
-    pub fn drive_inputs(&self, k: usize) -> i32 {
-        let inputs = inputs(M::description());
-        let v: Vec<f64> = (0..inputs.len())
-            .map(|j| 0.003 * ((k * 7 + j * 3) as f64 * 0.37).sin())
-            .collect();
-        self.set_real(&inputs, &v)
+impl<M: Fmu> Instance for Component<M> {
+    type Iface = Kind;
+    const STATE: StateNames = StateNames {
+        get: "fmi2GetFMUstate",
+        set: "fmi2SetFMUstate",
+        free: "fmi2FreeFMUstate",
+        size: "fmi2Serialize",
+        serialize: "fmi2SerializeFMUstate",
+        deserialize: "fmi2DeSerializeFMUstate",
+        family: "FMUstate",
+    };
+    const PREFIX: &'static str = "fmi2";
+
+    fn make(name: &str, kind: Kind) -> Self {
+        Self::new(name, kind)
+    }
+    fn iface(&self) -> Kind {
+        self.kind
+    }
+    fn log(&self) -> &Log {
+        &self.log
+    }
+    fn inputs() -> Cow<'static, [u32]> {
+        Cow::Owned(inputs(M::description()))
+    }
+    fn set_floats(&self, vr: &[u32], v: &[f64]) -> i32 {
+        self.set_real(vr, v)
+    }
+    fn get_state(&self, p: &mut *mut c_void) -> i32 {
+        unsafe { f::get_fmu_state::<M>(self.c, p) }
+    }
+    fn set_state(&self, p: *mut c_void) -> i32 {
+        unsafe { f::set_fmu_state::<M>(self.c, p) }
+    }
+    fn free_state(&self, p: &mut *mut c_void) -> i32 {
+        unsafe { f::free_fmu_state::<M>(self.c, p) }
+    }
+    fn state_size(&self, p: *mut c_void, n: &mut usize) -> i32 {
+        unsafe { f::serialized_fmu_state_size::<M>(self.c, p, n) }
+    }
+    fn serialize_into(&self, p: *mut c_void, buf: &mut [u8]) -> i32 {
+        unsafe { f::serialize_fmu_state::<M>(self.c, p, buf.as_mut_ptr(), buf.len()) }
+    }
+    fn deserialize(&self, bytes: &[u8]) -> (i32, *mut c_void) {
+        let mut s: *mut c_void = std::ptr::null_mut();
+        let st =
+            unsafe { f::deserialize_fmu_state::<M>(self.c, bytes.as_ptr(), bytes.len(), &mut s) };
+        (st, s)
+    }
+    fn null_out_pointer(&self, which: usize) -> i32 {
+        let null = std::ptr::null_mut();
+        unsafe {
+            match which {
+                0 => f::get_fmu_state::<M>(self.c, null),
+                1 => f::free_fmu_state::<M>(self.c, null),
+                _ => f::deserialize_fmu_state::<M>(self.c, [1u8].as_ptr(), 1, null),
+            }
+        }
     }
 }
 
@@ -278,18 +293,4 @@ pub fn inputs(d: &Description) -> Vec<u32> {
         .filter(|v| v.causality == "input" && v.ty == Ty::Real)
         .map(|v| v.vr)
         .collect()
-}
-
-/// Asserts that a refused call said why, in a message that names the function.
-pub fn assert_refusal_logged<M: Fmu>(c: &Component<M>, function: &str, status: i32) {
-    if status == ERROR {
-        let log = c.log.lock().unwrap();
-        let last = log.last().expect("an fmi2Error without a message");
-        assert_eq!(last.0, ERROR, "{last:?}");
-        assert!(
-            last.2.contains(function),
-            "{function}: the message does not name it: {}",
-            last.2
-        );
-    }
 }

@@ -6,10 +6,12 @@
 
 use crate::exchange::Array;
 use crate::fsm::{Call3, Description, Iface, Kind, Ty, S};
-use crate::host3::{record, Log, ERROR, OK};
+use crate::host3::{record, Log};
+use crate::instance::{Instance, Integrator, StateNames};
 use crate::Fmu;
 use mars_rover::fmi::boundary as b;
 use mars_rover::fmi3::ffi as f;
+use std::borrow::Cow;
 use std::ffi::{c_void, CStr, CString};
 use std::marker::PhantomData;
 use std::sync::Mutex;
@@ -203,16 +205,6 @@ impl<M: Fmu> Component<M> {
         }
     }
 
-    /// The text of the last message logged.
-    pub fn last_message(&self) -> String {
-        self.log
-            .lock()
-            .unwrap()
-            .last()
-            .map(|m| m.2.clone())
-            .unwrap_or_default()
-    }
-
     /// fmi3EnterInitializationMode from `start` (with a stop time, if given).
     pub fn enter(&self, start: f64, stop: Option<f64>) -> i32 {
         unsafe {
@@ -298,44 +290,6 @@ impl<M: Fmu> Component<M> {
     pub fn get_bool(&self, vr: &[u32], out: &mut [u8]) -> i32 {
         unsafe { f::get_boolean::<M>(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr(), out.len()) }
     }
-    pub fn get_state(&self, p: &mut *mut c_void) -> i32 {
-        unsafe { b::get_fmu_state::<M>(self.c, p) }
-    }
-    pub fn set_state(&self, p: *mut c_void) -> i32 {
-        unsafe { b::set_fmu_state::<M>(self.c, p) }
-    }
-    pub fn free_state(&self, p: &mut *mut c_void) -> i32 {
-        unsafe { b::free_fmu_state::<M>(self.c, p) }
-    }
-    /// fmi3SerializedFMUStateSize then fmi3SerializeFMUState.
-    pub fn serialize(&self, p: *mut c_void) -> Result<Vec<u8>, i32> {
-        let mut n = 0usize;
-        let st = unsafe { b::serialized_fmu_state_size::<M>(self.c, p, &mut n) };
-        if st != OK {
-            return Err(st);
-        }
-        let mut buf = vec![0u8; n];
-        let st = unsafe { b::serialize_fmu_state::<M>(self.c, p, buf.as_mut_ptr(), n) };
-        if st != OK {
-            return Err(st);
-        }
-        Ok(buf)
-    }
-    /// fmi3DeserializeFMUState: (status, state).
-    pub fn deserialize(&self, bytes: &[u8]) -> (i32, *mut c_void) {
-        let mut s: *mut c_void = std::ptr::null_mut();
-        let st =
-            unsafe { b::deserialize_fmu_state::<M>(self.c, bytes.as_ptr(), bytes.len(), &mut s) };
-        (st, s)
-    }
-    pub fn set_time(&self, t: f64) -> i32 {
-        unsafe { b::set_time::<M>(self.c, t) }
-    }
-    /// fmi3SetContinuousStates of `x` (a NULL array of `n` when `x` is None).
-    pub fn set_states(&self, x: Option<&[f64]>, n: usize) -> i32 {
-        let p = x.map_or(std::ptr::null(), <[f64]>::as_ptr);
-        unsafe { b::set_continuous_states::<M>(self.c, p, n) }
-    }
     /// fmi3CompletedIntegratorStep: (status, enterEventMode, terminateSimulation); NULL
     /// out-pointers when `null`.
     pub fn completed_step(&self, null: bool) -> (i32, u8, u8) {
@@ -348,25 +302,6 @@ impl<M: Fmu> Component<M> {
             }
         };
         (s, e, t)
-    }
-    /// One of the array reads into `out` (a NULL array of `n` when `out` is None).
-    pub fn read(&self, a: Array, out: Option<&mut [f64]>, n: usize) -> i32 {
-        let p = out.map_or(std::ptr::null_mut(), <[f64]>::as_mut_ptr);
-        unsafe {
-            match a {
-                Array::States => b::get_continuous_states::<M>(self.c, p, n),
-                Array::Indicators => b::get_event_indicators::<M>(self.c, p, n),
-                Array::Derivatives => b::get_derivatives::<M>(self.c, p, n),
-                Array::Nominals => b::get_nominals_of_continuous_states::<M>(self.c, p, n),
-            }
-        }
-    }
-    /// One of the array reads at the model's length: (status, values).
-    pub fn array(&self, a: Array) -> (i32, Vec<f64>) {
-        let n = array_len::<M>(a);
-        let mut v = vec![f64::NAN; n];
-        let s = self.read(a, Some(&mut v), n);
-        (s, v)
     }
 
     /// Every variable's value through its own getter (floats by bits), with the status of
@@ -406,52 +341,103 @@ impl<M: Fmu> Component<M> {
         out.extend(v.iter().map(|&x| x as u64));
         out
     }
+}
 
-    /// Sets every Float64 input to a small value of step k (nothing for a model without
-    /// inputs).
-    pub fn drive_inputs(&self, k: usize) -> i32 {
-        let inputs = &slots::<M>().inputs;
-        let v: Vec<f64> = (0..inputs.len())
-            .map(|j| 0.003 * ((k * 7 + j * 3) as f64 * 0.37).sin())
-            .collect();
-        self.set_f64(inputs, &v)
+impl<M: Fmu> Instance for Component<M> {
+    type Iface = Iface;
+    const STATE: StateNames = StateNames {
+        get: "fmi3GetFMUState",
+        set: "fmi3SetFMUState",
+        free: "fmi3FreeFMUState",
+        size: "fmi3SerializedFMUStateSize",
+        serialize: "fmi3SerializeFMUState",
+        deserialize: "fmi3DeserializeFMUState",
+        family: "FMUState",
+    };
+    const PREFIX: &'static str = "fmi3";
+
+    fn make(name: &str, iface: Iface) -> Self {
+        Self::new(name, iface)
     }
-
-    /// One explicit Euler step of 10 ms of the continuous states to time `t`, as an
-    /// integrator takes it (inputs of step k first): the statuses of its calls.
-    pub fn integrate(&self, k: usize, t: f64) -> Vec<i32> {
-        let mut st = vec![self.drive_inputs(k)];
-        let (s, mut x) = self.array(Array::States);
-        st.push(s);
-        let (s, dx) = self.array(Array::Derivatives);
-        st.push(s);
-        for (x, dx) in x.iter_mut().zip(&dx) {
-            *x += 0.01 * dx;
+    fn iface(&self) -> Iface {
+        self.iface
+    }
+    fn log(&self) -> &Log {
+        &self.log
+    }
+    fn has_logger(&self) -> bool {
+        self.logger
+    }
+    fn inputs() -> Cow<'static, [u32]> {
+        Cow::Borrowed(&slots::<M>().inputs)
+    }
+    fn set_floats(&self, vr: &[u32], v: &[f64]) -> i32 {
+        self.set_f64(vr, v)
+    }
+    fn get_state(&self, p: &mut *mut c_void) -> i32 {
+        unsafe { b::get_fmu_state::<M>(self.c, p) }
+    }
+    fn set_state(&self, p: *mut c_void) -> i32 {
+        unsafe { b::set_fmu_state::<M>(self.c, p) }
+    }
+    fn free_state(&self, p: &mut *mut c_void) -> i32 {
+        unsafe { b::free_fmu_state::<M>(self.c, p) }
+    }
+    fn state_size(&self, p: *mut c_void, n: &mut usize) -> i32 {
+        unsafe { b::serialized_fmu_state_size::<M>(self.c, p, n) }
+    }
+    fn serialize_into(&self, p: *mut c_void, buf: &mut [u8]) -> i32 {
+        unsafe { b::serialize_fmu_state::<M>(self.c, p, buf.as_mut_ptr(), buf.len()) }
+    }
+    fn deserialize(&self, bytes: &[u8]) -> (i32, *mut c_void) {
+        let mut s: *mut c_void = std::ptr::null_mut();
+        let st =
+            unsafe { b::deserialize_fmu_state::<M>(self.c, bytes.as_ptr(), bytes.len(), &mut s) };
+        (st, s)
+    }
+    fn null_out_pointer(&self, which: usize) -> i32 {
+        let null = std::ptr::null_mut();
+        unsafe {
+            match which {
+                0 => b::get_fmu_state::<M>(self.c, null),
+                1 => b::free_fmu_state::<M>(self.c, null),
+                _ => b::deserialize_fmu_state::<M>(self.c, [1u8].as_ptr(), 1, null),
+            }
         }
-        st.push(self.set_time(t));
-        st.push(self.set_states(Some(&x), x.len()));
-        st.push(self.completed_step(false).0);
-        st
+    }
+}
+
+impl<M: Fmu> Integrator for Component<M> {
+    fn set_time(&self, t: f64) -> i32 {
+        unsafe { b::set_time::<M>(self.c, t) }
+    }
+    /// fmi3SetContinuousStates.
+    fn set_states(&self, x: Option<&[f64]>, n: usize) -> i32 {
+        let p = x.map_or(std::ptr::null(), <[f64]>::as_ptr);
+        unsafe { b::set_continuous_states::<M>(self.c, p, n) }
+    }
+    fn completed(&self) -> (i32, u64, u64) {
+        let (s, e, t) = self.completed_step(false);
+        (s, e as u64, t as u64)
+    }
+    fn read(&self, a: Array, out: Option<&mut [f64]>, n: usize) -> i32 {
+        let p = out.map_or(std::ptr::null_mut(), <[f64]>::as_mut_ptr);
+        unsafe {
+            match a {
+                Array::States => b::get_continuous_states::<M>(self.c, p, n),
+                Array::Indicators => b::get_event_indicators::<M>(self.c, p, n),
+                Array::Derivatives => b::get_derivatives::<M>(self.c, p, n),
+                Array::Nominals => b::get_nominals_of_continuous_states::<M>(self.c, p, n),
+            }
+        }
+    }
+    fn array_len(a: Array) -> usize {
+        array_len::<M>(a)
     }
 }
 
 impl<M: Fmu> Drop for Component<M> {
     fn drop(&mut self) {
         unsafe { b::free_instance::<M>(self.c) }
-    }
-}
-
-/// Asserts that a refused call said why, in a message that names the function (where the
-/// instance has a logger).
-pub fn assert_refusal_logged<M: Fmu>(c: &Component<M>, function: &str, status: i32) {
-    if status == ERROR && c.logger {
-        let log = c.log.lock().unwrap();
-        let last = log.last().expect("an fmi3Error without a message");
-        assert_eq!(last.0, ERROR, "{last:?}");
-        assert!(
-            last.2.contains(function),
-            "{function}: the message does not name it: {}",
-            last.2
-        );
     }
 }

@@ -21,10 +21,10 @@
 //! bit as the original instance that was never saved and restored; any accepted buffer is
 //! complete: its state serialized again and restored in a third instance continues the same.
 
-use crate::exchange::Array;
-use crate::fmi2::{assert_refusal_logged, Component};
+use crate::fmi2::Component;
 use crate::fsm::{Call, Kind, Ty, S};
 use crate::host::{ERROR, OK};
+use crate::instance::{Instance, Integrator, StepCall};
 use crate::{Bytes, Fmu, Harness};
 use std::any::{Any, TypeId};
 use std::cell::RefCell;
@@ -39,14 +39,57 @@ pub const SCENARIOS: u8 = 7;
 /// A scenario's original: its serialized state, machine state and time, what it shows, how it
 /// continues, and an instance that holds it as a saved FMU state (kept across inputs, so that
 /// an input costs a restore instead of an initialisation).
-struct Original<M: Fmu> {
+struct Original<C> {
     good: Vec<u8>,
     state: S,
     time: f64,
     vars: Vec<u64>,
     continuation: Vec<u64>,
-    a: Component<M>,
+    a: C,
     saved: *mut c_void,
+}
+
+/// What the target does in each FMI version's own calls (this file for FMI 2.0,
+/// `fmu_state3.rs` for FMI 3.0); the originals and the properties are the same for both.
+pub(crate) trait Scenario: Instance {
+    /// The message for the other version's intact state accepted.
+    const OTHER_ACCEPTED: &'static str;
+    /// The interface of an input of interface `kind` and scenario byte k.
+    fn iface_of(kind: Kind, k: u8) -> Self::Iface;
+    /// The other version's intact state of scenario k (for flag 8).
+    fn other_good(kind: Kind, k: u8) -> Vec<u8>;
+    /// Drives a fresh instance through scenario k; returns the machine state it ends in.
+    fn drive(&self, k: u8) -> S;
+    /// What the instance does next from machine state s at time t, with every status and
+    /// output, bit for bit.
+    fn continuation(&self, s: S, t: f64) -> Vec<u64>;
+    /// The variables alone (empty where s allows no reads): the reads that both s and the
+    /// state a refusal leaves the instance in allow, so that the two can be compared.
+    fn vars(&self, s: S) -> Vec<u64>;
+    /// The machine state and time of a serialized state that the FMU accepted.
+    fn machine_state(bytes: &[u8]) -> (S, f64);
+}
+
+impl<M: Fmu> Scenario for Component<M> {
+    const OTHER_ACCEPTED: &'static str = "an FMI 3.0 state accepted by an FMI 2.0 instance";
+    fn iface_of(kind: Kind, _: u8) -> Kind {
+        kind
+    }
+    fn other_good(kind: Kind, k: u8) -> Vec<u8> {
+        good::<crate::fmi3::Component<M>>(kind, k)
+    }
+    fn drive(&self, k: u8) -> S {
+        drive(self, k)
+    }
+    fn continuation(&self, s: S, t: f64) -> Vec<u64> {
+        continuation(self, s, t)
+    }
+    fn vars(&self, s: S) -> Vec<u64> {
+        vars(self, s).unwrap_or_default()
+    }
+    fn machine_state(bytes: &[u8]) -> (S, f64) {
+        machine_state(bytes)
+    }
 }
 
 /// Setup and Initialization Mode from t = 0 (with a stop time, if given).
@@ -243,21 +286,18 @@ fn continuation_exchange<M: Fmu>(c: &Component<M>, mut s: S, t: f64) -> Vec<u64>
     }
     for n in 0..4 {
         // Each call of the step, as far as the state allows (the others are refused).
-        let inputs = c.drive_inputs(100 + n);
-        push(&mut out, &mut s, Call::Set, inputs);
-        let (st, mut x) = c.array(Array::States);
-        push(&mut out, &mut s, Call::GetStates, st);
-        let (st, dx) = c.array(Array::Derivatives);
-        push(&mut out, &mut s, Call::GetDerivatives, st);
-        for (x, dx) in x.iter_mut().zip(&dx) {
-            *x += 0.01 * dx;
-        }
-        let st = c.set_time(t + (n + 1) as f64 * 0.01);
-        push(&mut out, &mut s, Call::SetTime, st);
-        let st = c.set_states(Some(&x), x.len());
-        push(&mut out, &mut s, Call::SetStates, st);
-        let st = c.completed_step(false).0;
-        push(&mut out, &mut s, Call::CompletedStep, st);
+        let t = t + (n + 1) as f64 * 0.01;
+        c.euler_step(Some(100 + n), t, |call, st| {
+            let call = match call {
+                StepCall::SetInputs => Call::Set,
+                StepCall::GetStates => Call::GetStates,
+                StepCall::GetDerivatives => Call::GetDerivatives,
+                StepCall::SetTime => Call::SetTime,
+                StepCall::SetStates => Call::SetStates,
+                StepCall::CompletedStep => Call::CompletedStep,
+            };
+            push(&mut out, &mut s, call, st)
+        });
         out.extend(c.observe(s));
     }
     out
@@ -294,46 +334,49 @@ fn vars<M: Fmu>(c: &Component<M>, s: S) -> Option<Vec<u64>> {
         .then(|| c.observe_where(|call| s.allows(c.kind, call) && S::Error.allows(c.kind, call)))
 }
 
-/// Runs `f` on scenario k's original of interface `kind`, made on first use.
-fn with_original<M: Fmu, R>(kind: Kind, k: u8, f: impl FnOnce(&Original<M>) -> R) -> R {
-    // The originals made so far, by model, interface and scenario.
-    type Cache = RefCell<Vec<(TypeId, Kind, u8, Box<dyn Any>)>>;
+/// Runs `f` on scenario k's original of interface `iface`, made on first use.
+fn with_original<C: Scenario, R>(iface: C::Iface, k: u8, f: impl FnOnce(&Original<C>) -> R) -> R {
+    // The originals made so far, by version and model, scenario and interface.
+    type Cache = RefCell<Vec<(TypeId, u8, Box<dyn Any>)>>;
     thread_local! {
         static CACHE: Cache = const { RefCell::new(Vec::new()) };
     }
     let k = k % SCENARIOS;
-    let id = TypeId::of::<M>();
+    let id = TypeId::of::<C>();
     CACHE.with(|cache| {
         let mut cache = cache.borrow_mut();
-        let i = match cache
-            .iter()
-            .position(|e| e.0 == id && e.1 == kind && e.2 == k)
-        {
+        let i = match cache.iter().position(|e| {
+            e.0 == id
+                && e.1 == k
+                && e.2
+                    .downcast_ref::<Original<C>>()
+                    .is_some_and(|o| o.a.iface() == iface)
+        }) {
             Some(i) => i,
             None => {
-                cache.push((id, kind, k, Box::new(make_original::<M>(kind, k))));
+                cache.push((id, k, Box::new(make_original::<C>(iface, k))));
                 cache.len() - 1
             }
         };
-        f(cache[i].3.downcast_ref().unwrap())
+        f(cache[i].2.downcast_ref().unwrap())
     })
 }
 
-fn make_original<M: Fmu>(kind: Kind, k: u8) -> Original<M> {
-    let a = Component::<M>::new("original", kind);
-    let state = drive(&a, k);
+fn make_original<C: Scenario>(iface: C::Iface, k: u8) -> Original<C> {
+    let a = C::make("original", iface);
+    let state = a.drive(k);
     let mut saved = std::ptr::null_mut();
     assert_eq!(a.get_state(&mut saved), OK);
     let good = a.serialize(saved).unwrap();
-    let (s, time) = machine_state(&good);
+    let (s, time) = C::machine_state(&good);
     assert_eq!(s, state, "the machine state of the serialized state");
-    let vars = vars(&a, state).unwrap_or_default();
+    let vars = a.vars(state);
     // The original continues without ever being saved or restored.
-    let reference = continuation(&a, state, time);
+    let reference = a.continuation(state, time);
     // The saved state (which keeps the discretisations the scenario computed, so that an input
     // costs no matrix exponential) continues the same.
     assert_eq!(a.set_state(saved), OK);
-    assert_eq!(continuation(&a, state, time), reference);
+    assert_eq!(a.continuation(state, time), reference);
     Original {
         good,
         state,
@@ -398,51 +441,54 @@ pub(crate) fn buffer(good: &[u8], flags: u8, r: &mut Bytes) -> Vec<u8> {
     b
 }
 
-/// The intact FMI 2.0 state of scenario k (for the FMI 3.0 run's flag 8).
-pub(crate) fn good<M: Fmu>(kind: Kind, k: u8) -> Vec<u8> {
-    with_original::<M, _>(kind, k, |o| o.good.clone())
+/// The intact state of scenario k (for the other version's flag 8).
+pub(crate) fn good<C: Scenario>(kind: Kind, k: u8) -> Vec<u8> {
+    with_original::<C, _>(C::iface_of(kind, k), k, |o| o.good.clone())
+}
+
+/// One input in version C: flags, a scenario, then the buffer's edits.
+pub(crate) fn run<C: Scenario>(kind: Kind, data: &[u8]) {
+    let mut r = Bytes(data);
+    let flags = r.u8();
+    let k = r.u8();
+    let other = (flags & 8 != 0).then(|| C::other_good(kind, k));
+    with_original::<C, _>(C::iface_of(kind, k), k, |o| {
+        let base = other.as_deref().unwrap_or(&o.good);
+        let buf = buffer(base, flags, &mut r);
+        let refused = check(o, &buf);
+        if other.as_deref() == Some(&buf[..]) {
+            assert!(refused, "{}", C::OTHER_ACCEPTED);
+        }
+    })
 }
 
 impl Harness for Target {
     fn run<M: Fmu>(kind: Kind, data: &[u8]) {
-        let mut r = Bytes(data);
-        let flags = r.u8();
-        let k = r.u8();
-        let other = (flags & 8 != 0).then(|| crate::fmu_state3::good::<M>(kind, k));
-        with_original::<M, _>(kind, k, |o| {
-            let base = other.as_deref().unwrap_or(&o.good);
-            let buf = buffer(base, flags, &mut r);
-            let refused = check(o, &buf);
-            if other.as_deref() == Some(&buf[..]) {
-                assert!(refused, "an FMI 3.0 state accepted by an FMI 2.0 instance");
-            }
-        })
+        run::<Component<M>>(kind, data)
     }
 
     fn run3<M: Fmu>(kind: Kind, data: &[u8]) {
-        crate::fmu_state3::run::<M>(kind, data)
+        run::<crate::fmi3::Component<M>>(kind, data)
     }
 }
 
 /// The properties for one buffer; whether it was refused.
-fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) -> bool {
+fn check<C: Scenario>(o: &Original<C>, buf: &[u8]) -> bool {
     let a = &o.a;
-    a.log.lock().unwrap().clear();
+    a.log().lock().unwrap().clear();
     assert_eq!(a.set_state(o.saved), OK);
-    assert_eq!(vars(a, o.state).unwrap_or_default(), o.vars);
+    assert_eq!(a.vars(o.state), o.vars);
 
     let (st, mut s) = a.deserialize(buf);
     if st != OK {
         assert_eq!(st, ERROR);
         assert!(s.is_null(), "a state was handed out for a refused buffer");
-        assert_refusal_logged(a, "fmi2DeSerializeFMUstate", st);
-        // Every variable as before (the reads that both its state and fmi2Error's allow).
-        if o.state != S::Instantiated {
-            assert_eq!(vars(a, o.state).unwrap(), o.vars);
-        }
+        a.assert_refusal_logged(C::STATE.deserialize, st);
+        // Every variable as before (the reads that both its state and a refusal's allow).
+        assert_eq!(a.vars(o.state), o.vars);
         // The standard's way on: restore the saved state; it continues as the original.
         assert_eq!(a.set_state(o.saved), OK);
-        assert_eq!(continuation(a, o.state, o.time), o.continuation);
+        assert_eq!(a.continuation(o.state, o.time), o.continuation);
         true
     } else {
         assert!(!s.is_null());
@@ -452,8 +498,8 @@ fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) -> bool {
         assert_eq!(a.get_state(&mut p), OK);
         let again = a.serialize(p).unwrap();
         assert_eq!(a.free_state(&mut p), OK);
-        let (state, time) = machine_state(&again);
-        let ours = continuation(a, state, time);
+        let (state, time) = C::machine_state(&again);
+        let ours = a.continuation(state, time);
         if buf == o.good {
             assert_eq!(
                 ours, o.continuation,
@@ -461,12 +507,12 @@ fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) -> bool {
             );
         }
         // Complete: the state serialized again continues the same in another instance.
-        let c = Component::<M>::new("c", a.kind);
+        let c = C::make("c", a.iface());
         let (st, q) = c.deserialize(&again);
         assert_eq!(st, OK, "{}", c.last_message());
         assert_eq!(c.set_state(q), OK);
         assert_eq!(
-            continuation(&c, state, time),
+            c.continuation(state, time),
             ours,
             "a restored state is incomplete"
         );

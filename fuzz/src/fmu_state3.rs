@@ -13,25 +13,33 @@
 //! With flag 8 the buffer edited is the FMI 2.0 state of the same scenario, which an FMI 3.0
 //! instance must refuse when intact (and the FMI 2.0 run takes the FMI 3.0 one the same way).
 
-use crate::exchange::Array;
-use crate::fmi3::{assert_refusal_logged, Component};
-use crate::fmu_state::{buffer, SCENARIOS};
+use crate::fmi3::Component;
+use crate::fmu_state::{Scenario, SCENARIOS};
 use crate::fsm::{Call3, Iface, Kind, Ty, S};
 use crate::host3::{ERROR, OK};
-use crate::{Bytes, Fmu};
-use std::any::{Any, TypeId};
-use std::cell::RefCell;
-use std::ffi::c_void;
+use crate::instance::{Instance, Integrator, StepCall};
+use crate::Fmu;
 
-/// A scenario's original (as FMI 2.0's `Original`).
-struct Original<M: Fmu> {
-    good: Vec<u8>,
-    state: S,
-    time: f64,
-    vars: Vec<u64>,
-    continuation: Vec<u64>,
-    a: Component<M>,
-    saved: *mut c_void,
+impl<M: Fmu> Scenario for Component<M> {
+    const OTHER_ACCEPTED: &'static str = "an FMI 2.0 state accepted by an FMI 3.0 instance";
+    fn iface_of(kind: Kind, k: u8) -> Iface {
+        iface_of(kind, k)
+    }
+    fn other_good(kind: Kind, k: u8) -> Vec<u8> {
+        crate::fmu_state::good::<crate::fmi2::Component<M>>(kind, k)
+    }
+    fn drive(&self, k: u8) -> S {
+        drive(self, k)
+    }
+    fn continuation(&self, s: S, t: f64) -> Vec<u64> {
+        continuation(self, s, t)
+    }
+    fn vars(&self, s: S) -> Vec<u64> {
+        vars(self, s)
+    }
+    fn machine_state(bytes: &[u8]) -> (S, f64) {
+        machine_state(bytes)
+    }
 }
 
 /// The FMI 3.0 interface of an input: model exchange, or co-simulation with Event Mode as the
@@ -245,20 +253,18 @@ fn continuation<M: Fmu>(c: &Component<M>, mut s: S, t: f64) -> Vec<u64> {
             push(&mut out, &mut s, Call3::Set, c.drive_inputs(100 + n));
         }
         if i == Iface::ModelExchange {
-            let (st, mut x) = c.array(Array::States);
-            push(&mut out, &mut s, Call3::GetStates, st);
-            let (st, dx) = c.array(Array::Derivatives);
-            push(&mut out, &mut s, Call3::GetStates, st);
-            for (x, dx) in x.iter_mut().zip(&dx) {
-                *x += 0.01 * dx;
-            }
-            let st = c.set_time(t + (n + 1) as f64 * 0.01);
-            push(&mut out, &mut s, Call3::SetTime, st);
-            let st = c.set_states(Some(&x), x.len());
-            push(&mut out, &mut s, Call3::SetStates, st);
-            let (st, e, stop) = c.completed_step(false);
-            push(&mut out, &mut s, Call3::CompletedStep, st);
-            out.extend([e as u64, stop as u64]);
+            let to = t + (n + 1) as f64 * 0.01;
+            let flags = c.euler_step(None, to, |call, st| {
+                let call = match call {
+                    StepCall::SetInputs => Call3::Set,
+                    StepCall::GetStates | StepCall::GetDerivatives => Call3::GetStates,
+                    StepCall::SetTime => Call3::SetTime,
+                    StepCall::SetStates => Call3::SetStates,
+                    StepCall::CompletedStep => Call3::CompletedStep,
+                };
+                push(&mut out, &mut s, call, st)
+            });
+            out.extend(flags);
         } else {
             let (st, ev, term, early, last) = c.do_step(t, 0.01, false);
             push(&mut out, &mut s, Call3::DoStep, st);
@@ -273,125 +279,6 @@ fn continuation<M: Fmu>(c: &Component<M>, mut s: S, t: f64) -> Vec<u64> {
 /// The reads that both s and Terminated (where a refusal leaves the instance) allow.
 fn vars<M: Fmu>(c: &Component<M>, s: S) -> Vec<u64> {
     c.observe_where(|call| s.allows3(c.iface, call) && S::Terminated.allows3(c.iface, call))
-}
-
-/// Runs `f` on scenario k's original of interface `iface`, made on first use.
-fn with_original<M: Fmu, R>(iface: Iface, k: u8, f: impl FnOnce(&Original<M>) -> R) -> R {
-    type Cache = RefCell<Vec<(TypeId, Iface, u8, Box<dyn Any>)>>;
-    thread_local! {
-        static CACHE: Cache = const { RefCell::new(Vec::new()) };
-    }
-    let k = k % SCENARIOS;
-    let id = TypeId::of::<M>();
-    CACHE.with(|cache| {
-        let mut cache = cache.borrow_mut();
-        let i = match cache
-            .iter()
-            .position(|e| e.0 == id && e.1 == iface && e.2 == k)
-        {
-            Some(i) => i,
-            None => {
-                cache.push((id, iface, k, Box::new(make_original::<M>(iface, k))));
-                cache.len() - 1
-            }
-        };
-        f(cache[i].3.downcast_ref().unwrap())
-    })
-}
-
-fn make_original<M: Fmu>(iface: Iface, k: u8) -> Original<M> {
-    let a = Component::<M>::new("original", iface);
-    let state = drive(&a, k);
-    let mut saved = std::ptr::null_mut();
-    assert_eq!(a.get_state(&mut saved), OK);
-    let good = a.serialize(saved).unwrap();
-    let (s, time) = machine_state(&good);
-    assert_eq!(s, state, "the machine state of the serialized state");
-    let vars = vars(&a, state);
-    // The original continues without ever being saved or restored.
-    let reference = continuation(&a, state, time);
-    assert_eq!(a.set_state(saved), OK);
-    assert_eq!(continuation(&a, state, time), reference);
-    Original {
-        good,
-        state,
-        time,
-        vars,
-        continuation: reference,
-        a,
-        saved,
-    }
-}
-
-/// The intact FMI 3.0 state of scenario k (for the FMI 2.0 run's flag 8).
-pub fn good<M: Fmu>(kind: Kind, k: u8) -> Vec<u8> {
-    with_original::<M, _>(iface_of(kind, k), k, |o| o.good.clone())
-}
-
-/// The FMI 3.0 run of an input.
-pub fn run<M: Fmu>(kind: Kind, data: &[u8]) {
-    let mut r = Bytes(data);
-    let flags = r.u8();
-    let k = r.u8();
-    let iface = iface_of(kind, k);
-    let other = (flags & 8 != 0).then(|| crate::fmu_state::good::<M>(kind, k));
-    with_original::<M, _>(iface, k, |o| {
-        let base = other.as_deref().unwrap_or(&o.good);
-        let buf = buffer(base, flags, &mut r);
-        let refused = check(o, &buf);
-        if other.as_deref() == Some(&buf[..]) {
-            assert!(refused, "an FMI 2.0 state accepted by an FMI 3.0 instance");
-        }
-    })
-}
-
-/// The properties for one buffer; whether it was refused.
-fn check<M: Fmu>(o: &Original<M>, buf: &[u8]) -> bool {
-    let a = &o.a;
-    a.log.lock().unwrap().clear();
-    assert_eq!(a.set_state(o.saved), OK);
-    assert_eq!(vars(a, o.state), o.vars);
-
-    let (st, mut s) = a.deserialize(buf);
-    if st != OK {
-        assert_eq!(st, ERROR);
-        assert!(s.is_null(), "a state was handed out for a refused buffer");
-        assert_refusal_logged(a, "fmi3DeserializeFMUState", st);
-        // Every variable as before (the reads that both its state and Terminated allow).
-        assert_eq!(vars(a, o.state), o.vars);
-        // The standard's way on: restore the saved state; it continues as the original.
-        assert_eq!(a.set_state(o.saved), OK);
-        assert_eq!(continuation(a, o.state, o.time), o.continuation);
-        true
-    } else {
-        assert!(!s.is_null());
-        assert_eq!(a.set_state(s), OK);
-        // The machine state is the buffer's: read it back from a fresh serialization.
-        let mut p = std::ptr::null_mut();
-        assert_eq!(a.get_state(&mut p), OK);
-        let again = a.serialize(p).unwrap();
-        assert_eq!(a.free_state(&mut p), OK);
-        let (state, time) = machine_state(&again);
-        let ours = continuation(a, state, time);
-        if buf == o.good {
-            assert_eq!(
-                ours, o.continuation,
-                "the intact state continues differently"
-            );
-        }
-        // Complete: the state serialized again continues the same in another instance.
-        let c = Component::<M>::new("c", a.iface);
-        let (st, q) = c.deserialize(&again);
-        assert_eq!(st, OK, "{}", c.last_message());
-        assert_eq!(c.set_state(q), OK);
-        assert_eq!(
-            continuation(&c, state, time),
-            ours,
-            "a restored state is incomplete"
-        );
-        assert_eq!(a.free_state(&mut s), OK);
-        false
-    }
 }
 
 /// The machine state (in the FMI 3.0 reference's terms: the Error bit is Terminated) and time

@@ -24,6 +24,7 @@ mod fmi2;
 mod fmi3;
 pub mod fmu_state;
 mod fmu_state3;
+mod instance;
 pub mod string_args;
 
 use fsm::{Description, Kind};

@@ -17,10 +17,11 @@
 //! not a URI: the instance reports it as given, whatever its form, when it is non-empty UTF-8;
 //! the categories are the FMI 3.0 description's.
 
-use crate::fmi2::{assert_refusal_logged, Args, Callback, Component};
+use crate::fmi2::{Args, Callback, Component};
 use crate::fmi3;
 use crate::fsm::{Iface, Kind};
 use crate::host::{ERROR, OK};
+use crate::instance::Instance;
 use crate::{Bytes, Fmu, Harness};
 use mars_rover::fmi::boundary as b;
 use mars_rover::fmi2::ffi as f;
@@ -190,7 +191,7 @@ impl Harness for Target {
         let (ptrs, valid) = category_pointers(&s, known);
         let got = unsafe { f::set_debug_logging::<M>(c.c, 1, ptrs.len(), ptrs.as_ptr()) };
         assert_eq!(got, if valid { OK } else { ERROR }, "{}", c.last_message());
-        assert_refusal_logged(&c, "fmi2SetDebugLogging", got);
+        c.assert_refusal_logged("fmi2SetDebugLogging", got);
         // No String variables: a String set or get of any reference is refused, naming it.
         if let Some(first) = ptrs.first().filter(|p| !p.is_null()) {
             assert_eq!(c.reset(), OK);
@@ -282,7 +283,7 @@ impl Target {
         let (ptrs, valid) = category_pointers(&s, known);
         let got = unsafe { b::set_debug_logging::<M>(c.c, true, ptrs.len(), ptrs.as_ptr()) };
         assert_eq!(got, if valid { OK } else { ERROR }, "{}", c.last_message());
-        fmi3::assert_refusal_logged(&c, "fmi3SetDebugLogging", got);
+        c.assert_refusal_logged("fmi3SetDebugLogging", got);
         // No String variables: a String set or get of any reference is refused, naming it.
         if let Some(first) = ptrs.first().filter(|p| !p.is_null()) {
             assert_eq!(c.reset(), OK);

@@ -30,6 +30,15 @@ pub struct Callbacks {
 /// One logged message: status, category, text.
 pub type Log = Mutex<Vec<(i32, String, String)>>;
 
+/// The text of the last message of a log (empty if none).
+pub fn last_message(log: &Log) -> String {
+    log.lock()
+        .unwrap()
+        .last()
+        .map(|m| m.2.clone())
+        .unwrap_or_default()
+}
+
 /// Every Real output of the interface (docs/variables.md), in its order.
 pub const REAL_OUTPUTS: [&str; 18] = [
     "y",
@@ -563,12 +572,7 @@ impl<'a> Instance<'a> {
 
     /// The text of the last message.
     pub fn last_message(&self) -> String {
-        self.log
-            .lock()
-            .unwrap()
-            .last()
-            .map(|m| m.2.clone())
-            .unwrap_or_default()
+        last_message(&self.log)
     }
 }
 

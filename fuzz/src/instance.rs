@@ -1,0 +1,177 @@
+//! What the targets do the same way with an instance of either FMI version ([`crate::fmi2`],
+//! [`crate::fmi3`]): its log, its FMU states (the calls differ in their names only) and, in
+//! model exchange, an integrator's step.
+
+use crate::exchange::Array;
+use crate::host::{Log, ERROR, OK};
+use std::borrow::Cow;
+use std::ffi::c_void;
+
+/// The names of the FMU-state functions of a version, for the checks' messages.
+pub struct StateNames {
+    pub get: &'static str,
+    pub set: &'static str,
+    pub free: &'static str,
+    pub size: &'static str,
+    pub serialize: &'static str,
+    pub deserialize: &'static str,
+    /// What the family of calls is called (for a check of several of them).
+    pub family: &'static str,
+}
+
+/// A live instance of a model in one of the FMI versions.
+pub trait Instance: Sized + 'static {
+    /// The interface it was made for (FMI 2.0's `Kind`, FMI 3.0's `Iface`).
+    type Iface: Copy + PartialEq + std::fmt::Debug + 'static;
+    /// The FMU-state functions' names.
+    const STATE: StateNames;
+    /// "fmi2" or "fmi3": the prefix of the version's statuses and functions.
+    const PREFIX: &'static str;
+
+    /// An instance of interface `iface` with the right identity and a resource location.
+    fn make(name: &str, iface: Self::Iface) -> Self;
+    /// The interface it was made for.
+    fn iface(&self) -> Self::Iface;
+    /// The messages it logged.
+    fn log(&self) -> &Log;
+    /// Whether it was given a logger (else its refusals cannot say anything).
+    fn has_logger(&self) -> bool {
+        true
+    }
+
+    fn get_state(&self, p: &mut *mut c_void) -> i32;
+    fn set_state(&self, p: *mut c_void) -> i32;
+    fn free_state(&self, p: &mut *mut c_void) -> i32;
+    /// The size of a serialized state into `n`.
+    fn state_size(&self, p: *mut c_void, n: &mut usize) -> i32;
+    /// Serializes a state into `buf` (of the size [`Self::state_size`] gave).
+    fn serialize_into(&self, p: *mut c_void, buf: &mut [u8]) -> i32;
+    /// Deserializes bytes into a new state: (status, state).
+    fn deserialize(&self, bytes: &[u8]) -> (i32, *mut c_void);
+    /// With a NULL out-pointer: the state getter (`which` 0), the freeing (1) or the
+    /// deserialization of one byte (else).
+    fn null_out_pointer(&self, which: usize) -> i32;
+
+    /// The value references of the Real (Float64) inputs.
+    fn inputs() -> Cow<'static, [u32]>;
+    /// Sets Real (Float64) variables.
+    fn set_floats(&self, vr: &[u32], v: &[f64]) -> i32;
+
+    /// Sets every input to a small value of step k (nothing for a model without inputs).
+    fn drive_inputs(&self, k: usize) -> i32 {
+        let inputs = Self::inputs();
+        let v: Vec<f64> = (0..inputs.len())
+            .map(|j| 0.003 * ((k * 7 + j * 3) as f64 * 0.37).sin())
+            .collect();
+        self.set_floats(&inputs, &v)
+    }
+
+    /// The size, then the serialization of a state.
+    fn serialize(&self, p: *mut c_void) -> Result<Vec<u8>, i32> {
+        let mut n = 0usize;
+        let st = self.state_size(p, &mut n);
+        if st != OK {
+            return Err(st);
+        }
+        let mut buf = vec![0u8; n];
+        let st = self.serialize_into(p, &mut buf);
+        if st != OK {
+            return Err(st);
+        }
+        Ok(buf)
+    }
+
+    /// The serialized state of the instance as it is now (the state stays with it).
+    fn saved(&self) -> Vec<u8> {
+        let mut p = std::ptr::null_mut();
+        assert_eq!(self.get_state(&mut p), OK);
+        self.serialize(p).unwrap()
+    }
+
+    /// The text of the last message logged.
+    fn last_message(&self) -> String {
+        crate::host::last_message(self.log())
+    }
+
+    /// Asserts that a refused call said why, in a message that names the function (where the
+    /// instance has a logger).
+    fn assert_refusal_logged(&self, function: &str, status: i32) {
+        if status == ERROR && self.has_logger() {
+            let log = self.log().lock().unwrap();
+            let last = log
+                .last()
+                .unwrap_or_else(|| panic!("an {}Error without a message", Self::PREFIX));
+            assert_eq!(last.0, ERROR, "{last:?}");
+            assert!(
+                last.2.contains(function),
+                "{function}: the message does not name it: {}",
+                last.2
+            );
+        }
+    }
+}
+
+/// A call of an integrator's step ([`Integrator::euler_step`]), in its order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepCall {
+    SetInputs,
+    GetStates,
+    GetDerivatives,
+    SetTime,
+    SetStates,
+    CompletedStep,
+}
+
+/// The model-exchange calls an integrator makes, in either version.
+pub trait Integrator: Instance {
+    fn set_time(&self, t: f64) -> i32;
+    /// Sets the continuous states to `x` (a NULL array of `n` when `x` is None).
+    fn set_states(&self, x: Option<&[f64]>, n: usize) -> i32;
+    /// The completed integrator step: (status, enterEventMode, terminateSimulation).
+    fn completed(&self) -> (i32, u64, u64);
+    /// One of the array reads into `out` (a NULL array of `n` when `out` is None).
+    fn read(&self, a: Array, out: Option<&mut [f64]>, n: usize) -> i32;
+    /// The length the model declares of an array (nx or ni).
+    fn array_len(a: Array) -> usize;
+
+    /// One of the array reads at the model's length: (status, values).
+    fn array(&self, a: Array) -> (i32, Vec<f64>) {
+        let n = Self::array_len(a);
+        let mut v = vec![f64::NAN; n];
+        let s = self.read(a, Some(&mut v), n);
+        (s, v)
+    }
+
+    /// One explicit Euler step of 10 ms of the continuous states to time `t`, as an
+    /// integrator takes it (the inputs of step k first, if given): each call with its status
+    /// to `each`; the completed step's flags (enterEventMode, terminateSimulation).
+    fn euler_step(
+        &self,
+        k: Option<usize>,
+        t: f64,
+        mut each: impl FnMut(StepCall, i32),
+    ) -> [u64; 2] {
+        if let Some(k) = k {
+            each(StepCall::SetInputs, self.drive_inputs(k));
+        }
+        let (s, mut x) = self.array(Array::States);
+        each(StepCall::GetStates, s);
+        let (s, dx) = self.array(Array::Derivatives);
+        each(StepCall::GetDerivatives, s);
+        for (x, dx) in x.iter_mut().zip(&dx) {
+            *x += 0.01 * dx;
+        }
+        each(StepCall::SetTime, self.set_time(t));
+        each(StepCall::SetStates, self.set_states(Some(&x), x.len()));
+        let (s, event, stop) = self.completed();
+        each(StepCall::CompletedStep, s);
+        [event, stop]
+    }
+
+    /// [`Self::euler_step`] with inputs of step k: the statuses of its calls.
+    fn integrate(&self, k: usize, t: f64) -> Vec<i32> {
+        let mut st = vec![];
+        self.euler_step(Some(k), t, |_, s| st.push(s));
+        st
+    }
+}
