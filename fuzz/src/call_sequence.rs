@@ -67,6 +67,16 @@ pub(crate) fn values(r: &mut Bytes, n: usize) -> (Vec<f64>, bool) {
     (x, judged)
 }
 
+/// An array length for a model's n: mostly n, sometimes another (0 among them).
+pub(crate) fn length(r: &mut Bytes, n: usize) -> usize {
+    match r.below(8) {
+        0 => n + 1 + r.below(3),
+        1 => n.saturating_sub(1),
+        2 => 0,
+        _ => n,
+    }
+}
+
 /// Up to three log categories, and whether all of them are known.
 pub(crate) fn categories(r: &mut Bytes) -> (Vec<CString>, bool) {
     let n = r.below(4);
@@ -84,6 +94,20 @@ pub(crate) enum Expect {
     Is(i32),
     /// OK or Error: the model judges.
     OkOrError,
+}
+
+impl Expect {
+    /// OK if the call is allowed (the state allows it and its arguments are valid), else
+    /// Error; either if the model judges it.
+    pub(crate) fn of(allowed: bool, judged: bool) -> Expect {
+        if !allowed {
+            Expect::Is(ERROR)
+        } else if judged {
+            Expect::OkOrError
+        } else {
+            Expect::Is(OK)
+        }
+    }
 }
 
 /// Checks an answer of instance c against the expectation (the reference `now` for the
@@ -191,13 +215,10 @@ impl<M: Fmu> Live<M> {
     /// fmi2OK if the state allows the call and its arguments are valid, else fmi2Error;
     /// either if the model judges it.
     fn expect(&self, call: Call, valid: bool, judged: bool) -> Expect {
-        if !(self.r.s.allows(self.kind, call) && valid) {
-            Expect::Is(ERROR)
-        } else if judged && self.r.judged {
-            Expect::OkOrError
-        } else {
-            Expect::Is(OK)
-        }
+        Expect::of(
+            self.r.s.allows(self.kind, call) && valid,
+            judged && self.r.judged,
+        )
     }
 
     fn step(&mut self, r: &mut Bytes) {
@@ -548,13 +569,6 @@ impl<M: Fmu> Live<M> {
     /// A model-exchange call.
     fn exchange(&mut self, r: &mut Bytes) {
         let (nx, _) = crate::exchange::counts::<M>();
-        // An array length: mostly the model's, sometimes another; sometimes a NULL array.
-        let length = |r: &mut Bytes, n: usize| match r.below(8) {
-            0 => n + 1 + r.below(3),
-            1 => n.saturating_sub(1),
-            2 => 0,
-            _ => n,
-        };
         match r.below(10) {
             0 => {
                 let e = self.expect(Call::EnterEvent, true, false);

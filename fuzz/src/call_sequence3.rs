@@ -26,7 +26,7 @@
 //! state in model exchange's Event Mode) are not made. An fmi3Fatal, a crash or a leak is
 //! always a failure.
 
-use crate::call_sequence::{categories, fmu_state, judge, real, values, vr};
+use crate::call_sequence::{categories, fmu_state, judge, length, real, values, vr};
 use crate::call_sequence::{live_accessors, Expect, StateSequence};
 use crate::call_sequence::{STEPS, TIMES};
 use crate::exchange::Array;
@@ -114,13 +114,10 @@ impl<M: Fmu> Live<M> {
     /// fmi3OK if the state allows the call and its arguments are valid, else fmi3Error;
     /// either if the model judges it.
     fn expect(&self, call: Call3, valid: bool, judged: bool) -> Expect {
-        if !(self.r.s.allows3(self.iface, call) && valid) {
-            Expect::Is(ERROR)
-        } else if judged && self.r.judged {
-            Expect::OkOrError
-        } else {
-            Expect::Is(OK)
-        }
+        Expect::of(
+            self.r.s.allows3(self.iface, call) && valid,
+            judged && self.r.judged,
+        )
     }
 
     fn enter_init(&mut self, r: &mut Bytes) {
@@ -615,13 +612,6 @@ impl<M: Fmu> Live<M> {
     fn exchange(&mut self, r: &mut Bytes) {
         let nx = array_len::<M>(Array::States);
         let me_event = self.iface == Iface::ModelExchange && self.r.s == S::Event;
-        // An array length: mostly the model's, sometimes another; sometimes a NULL array.
-        let length = |r: &mut Bytes, n: usize| match r.below(8) {
-            0 => n + 1 + r.below(3),
-            1 => n.saturating_sub(1),
-            2 => 0,
-            _ => n,
-        };
         match r.below(9) {
             0 => {
                 let null = r.below(16) == 0;

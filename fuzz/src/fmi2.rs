@@ -215,6 +215,12 @@ impl<M: Fmu> Instance for Component<M> {
     fn log(&self) -> &Log {
         &self.log
     }
+    fn description() -> &'static Description {
+        M::description()
+    }
+    fn set_item(&self, vr: u32, item: i64) -> i32 {
+        self.set_integer(&[vr], &[item as i32])
+    }
     fn inputs() -> Cow<'static, [u32]> {
         Cow::Owned(inputs(M::description()))
     }

@@ -368,6 +368,12 @@ impl<M: Fmu> Instance for Component<M> {
     fn has_logger(&self) -> bool {
         self.logger
     }
+    fn description() -> &'static Description {
+        M::description3()
+    }
+    fn set_item(&self, vr: u32, item: i64) -> i32 {
+        self.set_i64(&[vr], &[item])
+    }
     fn inputs() -> Cow<'static, [u32]> {
         Cow::Borrowed(&slots::<M>().inputs)
     }

@@ -117,7 +117,6 @@ fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
     if c.kind == Kind::ModelExchange {
         return drive_exchange(c, k);
     }
-    let d = M::description();
     let steps = |c: &Component<M>, n: usize| {
         for k in 0..n {
             assert_eq!(c.drive_inputs(k), OK);
@@ -155,13 +154,7 @@ fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
         }
         _ => {
             init(c, Some(10.0));
-            // Every enumeration at its last item: the other structural variants.
-            for v in &d.vars {
-                if let (Ty::Enumeration(items), "parameter") = (&v.ty, v.causality.as_str()) {
-                    let last = *items.last().unwrap();
-                    assert_eq!(c.set_integer(&[v.vr], &[last]), OK, "{}", v.name);
-                }
-            }
+            last_items(c);
             assert_eq!(c.exit(), OK, "{}", c.last_message());
             steps(c, 12);
             S::Step
@@ -170,8 +163,8 @@ fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
 }
 
 /// Sets every Real parameter a quarter above its start value (0.01 for a start of 0).
-fn set_parameters<M: Fmu>(c: &Component<M>) {
-    for v in M::description()
+pub(crate) fn set_parameters<C: Instance>(c: &C) {
+    for v in C::description()
         .vars
         .iter()
         .filter(|v| v.causality == "parameter")
@@ -179,14 +172,23 @@ fn set_parameters<M: Fmu>(c: &Component<M>) {
         if v.ty == Ty::Real {
             let start: f64 = v.start.as_deref().unwrap_or("0").parse().unwrap();
             let x = if start == 0.0 { 0.01 } else { start * 1.25 };
-            assert_eq!(c.set_real(&[v.vr], &[x]), OK, "{}", v.name);
+            assert_eq!(c.set_floats(&[v.vr], &[x]), OK, "{}", v.name);
+        }
+    }
+}
+
+/// Every enumeration parameter at its last item: the other structural variants.
+pub(crate) fn last_items<C: Instance>(c: &C) {
+    for v in &C::description().vars {
+        if let (Ty::Enumeration(items), "parameter") = (&v.ty, v.causality.as_str()) {
+            let last = *items.last().unwrap() as i64;
+            assert_eq!(c.set_item(v.vr, last), OK, "{}", v.name);
         }
     }
 }
 
 /// Scenario k of a model-exchange instance.
 fn drive_exchange<M: Fmu>(c: &Component<M>, k: u8) -> S {
-    let d = M::description();
     // Out of initialisation through the event iteration into Continuous-Time Mode.
     let start = |c: &Component<M>| {
         assert_eq!(c.exit(), OK, "{}", c.last_message());
@@ -229,13 +231,7 @@ fn drive_exchange<M: Fmu>(c: &Component<M>, k: u8) -> S {
         }
         _ => {
             init(c, Some(10.0));
-            // Every enumeration at its last item: the other structural variants.
-            for v in &d.vars {
-                if let (Ty::Enumeration(items), "parameter") = (&v.ty, v.causality.as_str()) {
-                    let last = *items.last().unwrap();
-                    assert_eq!(c.set_integer(&[v.vr], &[last]), OK, "{}", v.name);
-                }
-            }
+            last_items(c);
             start(c);
             steps(c, 12);
             // An input step at an event.

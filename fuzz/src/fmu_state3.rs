@@ -14,8 +14,8 @@
 //! instance must refuse when intact (and the FMI 2.0 run takes the FMI 3.0 one the same way).
 
 use crate::fmi3::Component;
-use crate::fmu_state::{Scenario, SCENARIOS};
-use crate::fsm::{Call3, Iface, Kind, Ty, S};
+use crate::fmu_state::{last_items, set_parameters, Scenario, SCENARIOS};
+use crate::fsm::{Call3, Iface, Kind, S};
 use crate::host3::{ERROR, OK};
 use crate::instance::{Instance, Integrator, StepCall};
 use crate::Fmu;
@@ -53,32 +53,9 @@ pub fn iface_of(kind: Kind, k: u8) -> Iface {
     }
 }
 
-/// Sets every Float64 parameter a quarter above its start value (0.01 for a start of 0).
-fn set_parameters<M: Fmu>(c: &Component<M>) {
-    for v in M::description3()
-        .vars
-        .iter()
-        .filter(|v| v.causality == "parameter")
-    {
-        if v.ty == Ty::Real {
-            let start: f64 = v.start.as_deref().unwrap_or("0").parse().unwrap();
-            let x = if start == 0.0 { 0.01 } else { start * 1.25 };
-            assert_eq!(c.set_f64(&[v.vr], &[x]), OK, "{}", v.name);
-        }
-    }
-}
-
-/// Every enumeration parameter at its last item: the other structural variants.
-fn last_items<M: Fmu>(c: &Component<M>) {
-    for v in &M::description3().vars {
-        if let (Ty::Enumeration(items), "parameter") = (&v.ty, v.causality.as_str()) {
-            let last = *items.last().unwrap() as i64;
-            assert_eq!(c.set_i64(&[v.vr], &[last]), OK, "{}", v.name);
-        }
-    }
-}
-
-/// Drives a fresh instance through scenario k; returns the machine state it ends in.
+/// Drives a fresh instance through scenario k; returns the machine state it ends in. The
+/// scenarios are the same in both interfaces, with steps of 10 ms of each: fmi3DoStep, or
+/// the integrator's calls.
 fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
     match k % SCENARIOS {
         0 => {
@@ -92,28 +69,38 @@ fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
         }
         _ => {}
     }
-    if c.iface == Iface::ModelExchange {
-        return drive_exchange(c, k);
-    }
-    let event_mode = c.iface == Iface::CoSimulation { event_mode: true };
-    // Out of initialisation into Step Mode (through Event Mode where it is used).
+    let exchange = c.iface == Iface::ModelExchange;
+    // Whether initialisation ends in Event Mode.
+    let events = exchange || c.iface == Iface::CoSimulation { event_mode: true };
+    let running = if exchange { S::Continuous } else { S::Step };
+    // Out of initialisation (through the event iteration where Event Mode is used) into
+    // Continuous-Time or Step Mode.
     let start = |c: &Component<M>| {
         assert_eq!(c.exit(), OK, "{}", c.last_message());
-        if event_mode {
+        if events {
             assert_eq!(c.update(false).0, OK);
-            assert_eq!(c.enter_step(), OK);
+            if exchange {
+                assert_eq!(c.enter_continuous(), OK);
+            } else {
+                assert_eq!(c.enter_step(), OK);
+            }
         }
     };
     let steps = |c: &Component<M>, n: usize| {
         for k in 0..n {
-            assert_eq!(c.drive_inputs(k), OK);
-            let t = k as f64 * 0.01;
-            let (st, ev, _, early, _) = c.do_step(t, 0.01, false);
-            assert_eq!((st, ev, early), (OK, 0, 0), "{}", c.last_message());
+            if exchange {
+                let st = c.integrate(k, (k + 1) as f64 * 0.01);
+                assert!(st.iter().all(|&s| s == OK), "{st:?}: {}", c.last_message());
+            } else {
+                assert_eq!(c.drive_inputs(k), OK);
+                let t = k as f64 * 0.01;
+                let (st, ev, _, early, _) = c.do_step(t, 0.01, false);
+                assert_eq!((st, ev, early), (OK, 0, 0), "{}", c.last_message());
+            }
         }
     };
     match k % SCENARIOS {
-        2 if event_mode => {
+        2 if events => {
             assert_eq!(c.enter(0.0, None), OK);
             assert_eq!(c.exit(), OK);
             S::Event
@@ -129,7 +116,7 @@ fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
             set_parameters(c);
             start(c);
             steps(c, 37);
-            S::Step
+            running
         }
         4 => {
             assert_eq!(c.enter(0.0, None), OK);
@@ -142,8 +129,14 @@ fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
             assert_eq!(c.enter(0.0, None), OK);
             start(c);
             steps(c, 3);
-            // A gap: fmi3Error, the machine in Terminated.
-            assert_eq!(c.do_step(1.0, 0.01, false).0, ERROR);
+            // fmi3Error, the machine in Terminated: in model exchange time going back past
+            // the second last completed step, in co-simulation a gap.
+            let st = if exchange {
+                c.set_time(0.0)
+            } else {
+                c.do_step(1.0, 0.01, false).0
+            };
+            assert_eq!(st, ERROR);
             S::Terminated
         }
         _ => {
@@ -151,68 +144,13 @@ fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
             last_items(c);
             start(c);
             steps(c, 12);
-            if event_mode {
+            if events {
                 // An input step at an event.
                 assert_eq!(c.enter_event(), OK);
                 assert_eq!(c.drive_inputs(1000), OK);
                 return S::Event;
             }
             S::Step
-        }
-    }
-}
-
-/// Scenario k of a model-exchange instance.
-fn drive_exchange<M: Fmu>(c: &Component<M>, k: u8) -> S {
-    // Out of initialisation through the event iteration into Continuous-Time Mode.
-    let start = |c: &Component<M>| {
-        assert_eq!(c.exit(), OK, "{}", c.last_message());
-        assert_eq!(c.update(false).0, OK);
-        assert_eq!(c.enter_continuous(), OK);
-    };
-    let steps = |c: &Component<M>, n: usize| {
-        for k in 0..n {
-            let st = c.integrate(k, (k + 1) as f64 * 0.01);
-            assert!(st.iter().all(|&s| s == OK), "{st:?}: {}", c.last_message());
-        }
-    };
-    match k % SCENARIOS {
-        2 => {
-            assert_eq!(c.enter(0.0, None), OK);
-            assert_eq!(c.exit(), OK);
-            S::Event
-        }
-        3 => {
-            assert_eq!(c.enter(0.0, None), OK);
-            set_parameters(c);
-            start(c);
-            steps(c, 37);
-            S::Continuous
-        }
-        4 => {
-            assert_eq!(c.enter(0.0, None), OK);
-            start(c);
-            steps(c, 5);
-            assert_eq!(c.terminate(), OK);
-            S::Terminated
-        }
-        5 => {
-            assert_eq!(c.enter(0.0, None), OK);
-            start(c);
-            steps(c, 3);
-            // Time going back past the second last completed step: fmi3Error, Terminated.
-            assert_eq!(c.set_time(0.0), ERROR);
-            S::Terminated
-        }
-        _ => {
-            assert_eq!(c.enter(0.0, Some(10.0)), OK);
-            last_items(c);
-            start(c);
-            steps(c, 12);
-            // An input step at an event.
-            assert_eq!(c.enter_event(), OK);
-            assert_eq!(c.drive_inputs(1000), OK);
-            S::Event
         }
     }
 }

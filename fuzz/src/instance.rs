@@ -3,6 +3,7 @@
 //! model exchange, an integrator's step.
 
 use crate::exchange::Array;
+use crate::fsm::Description;
 use crate::host::{Log, ERROR, OK};
 use std::borrow::Cow;
 use std::ffi::c_void;
@@ -52,6 +53,10 @@ pub trait Instance: Sized + 'static {
     /// deserialization of one byte (else).
     fn null_out_pointer(&self, which: usize) -> i32;
 
+    /// The model's description in this version.
+    fn description() -> &'static Description;
+    /// Sets an Enumeration variable to an item.
+    fn set_item(&self, vr: u32, item: i64) -> i32;
     /// The value references of the Real (Float64) inputs.
     fn inputs() -> Cow<'static, [u32]>;
     /// Sets Real (Float64) variables.
