@@ -922,35 +922,46 @@ fn instantiate<M: Fmu>(kind: Kind, r: &mut Bytes) -> Option<Component<M>> {
     }
 }
 
+/// The calls of an input, at most 256: on a live instance its next call (`call`: false when
+/// it freed the instance, which also frees the states not freed), else `start`'s (a live
+/// instance, or none after a call without one).
+pub(crate) fn sequence<L>(
+    data: &[u8],
+    call: impl Fn(&mut L, &mut Bytes) -> bool,
+    start: impl Fn(&mut Bytes) -> Option<L>,
+) {
+    let mut r = Bytes(data);
+    let mut live: Option<L> = None;
+    for _ in 0..256 {
+        if r.is_empty() {
+            break;
+        }
+        match live.as_mut() {
+            Some(l) => {
+                if !call(l, &mut r) {
+                    live = None;
+                }
+            }
+            None => live = start(&mut r),
+        }
+    }
+}
+
 impl Harness for Target {
     fn run<M: Fmu>(kind: Kind, data: &[u8]) {
-        let mut r = Bytes(data);
-        let mut live: Option<Live<M>> = None;
-        for _ in 0..256 {
-            if r.is_empty() {
-                break;
+        sequence(data, Live::<M>::call, |r| match r.below(4) {
+            0 => {
+                null_instance::<M>(r);
+                None
             }
-            match live.as_mut() {
-                Some(l) => {
-                    if !l.call(&mut r) {
-                        // fmi2FreeInstance also frees the states not freed.
-                        live = None;
-                    }
-                }
-                None => match r.below(4) {
-                    0 => null_instance::<M>(&mut r),
-                    _ => {
-                        live = instantiate::<M>(kind, &mut r).map(|c| Live {
-                            kind: c.kind,
-                            c,
-                            r: Ref::fresh(),
-                            states: vec![],
-                            blobs: vec![],
-                        })
-                    }
-                },
-            }
-        }
+            _ => instantiate::<M>(kind, r).map(|c| Live {
+                kind: c.kind,
+                c,
+                r: Ref::fresh(),
+                states: vec![],
+                blobs: vec![],
+            }),
+        })
     }
 
     fn run3<M: Fmu>(kind: Kind, data: &[u8]) {

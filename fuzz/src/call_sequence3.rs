@@ -27,7 +27,7 @@
 //! always a failure.
 
 use crate::call_sequence::{categories, fmu_state, judge, length, real, values, vr};
-use crate::call_sequence::{live_accessors, Expect, StateSequence};
+use crate::call_sequence::{live_accessors, sequence, Expect, StateSequence};
 use crate::call_sequence::{STEPS, TIMES};
 use crate::exchange::Array;
 use crate::fmi3::{array_call, array_len, array_name, own_type};
@@ -901,24 +901,15 @@ fn instantiate<M: Fmu>(kind: Kind, r: &mut Bytes) -> Option<Live<M>> {
 
 /// The FMI 3.0 run of an input.
 pub fn run<M: Fmu>(kind: Kind, data: &[u8]) {
-    let mut r = Bytes(data);
-    let mut live: Option<Live<M>> = None;
-    for _ in 0..256 {
-        if r.is_empty() {
-            break;
+    sequence(data, Live::<M>::call, |r| match r.below(8) {
+        0 | 1 => {
+            null_instance::<M>(r);
+            None
         }
-        match live.as_mut() {
-            Some(l) => {
-                if !l.call(&mut r) {
-                    // fmi3FreeInstance also frees the states not freed.
-                    live = None;
-                }
-            }
-            None => match r.below(8) {
-                0 | 1 => null_instance::<M>(&mut r),
-                2 => scheduled(&mut r),
-                _ => live = instantiate::<M>(kind, &mut r),
-            },
+        2 => {
+            scheduled(r);
+            None
         }
-    }
+        _ => instantiate::<M>(kind, r),
+    })
 }
