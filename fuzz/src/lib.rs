@@ -8,7 +8,8 @@
 //! models in both FMI versions. The first byte of every input picks the version, interface
 //! and model ([`by_model`]): FMI 2.0 or FMI 3.0, co-simulation or model exchange, the rover or
 //! the terrain. The component wrapper [`fmi2`] makes the FMI 2.0 calls of both interfaces
-//! (those of model exchange in [`exchange`]), [`fmi3`] the FMI 3.0 ones.
+//! (those of model exchange in [`exchange`]), [`fmi3`] the FMI 3.0 ones; what the targets
+//! do the same way in both versions goes through the traits of [`instance`].
 
 #[path = "../../tests/common/fsm.rs"]
 mod fsm;
