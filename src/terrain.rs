@@ -923,7 +923,12 @@ impl Model for TerrainFmu {
             }
         }
         r.finish()?;
-        m.validate()?;
+        // An initialised terrain (its last event set, at the start time or later) holds valid
+        // parameters; one not yet initialised holds what was set, valid or not, as the live
+        // instance does (fmi2ExitInitializationMode checks them).
+        if epoch != f64::NEG_INFINITY {
+            m.validate()?;
+        }
         if !(start_time.is_finite() && time.is_finite()) {
             return Err("non-finite time in the state".into());
         }

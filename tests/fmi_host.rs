@@ -2618,3 +2618,32 @@ fn parameters_whose_ratios_overflow_are_refused_at_initialisation() {
         inst.exit_init()
     });
 }
+
+/// Found by fuzzing (FMI 3.0 call_sequence): a terrain state saved before initialisation,
+/// holding a parameter set out of its range (checked only at fmi2ExitInitializationMode), was
+/// refused by fmi2DeSerializeFMUstate: the FMU could not read back its own state. It is read
+/// back as it was, and initialising from it refuses the value as the original would; a state
+/// saved after initialisation still has valid parameters.
+#[test]
+fn a_terrain_state_saved_before_initialisation_reads_back_with_what_was_set() {
+    let fmu = Fmu::load(&host::default_dir().with_file_name("Terrain")).expect("Terrain FMU");
+    let inst = instance(&fmu, "staged");
+    set_reals(&inst, &[("fade_in_length", -2.9567110888727804e-195)]);
+    let (st, s) = inst.get_state();
+    ok(&inst, st, "fmi2GetFMUstate");
+    let bytes = inst.serialize(s).expect("fmi2SerializeFMUstate");
+    let (st, restored) = inst.deserialize(&bytes);
+    ok(&inst, st, "fmi2DeSerializeFMUstate of the staged state");
+    ok(&inst, inst.set_state(restored), "fmi2SetFMUstate");
+    ok(&inst, inst.setup(0.0, None), "setup");
+    // The value restored is the one set (the message prints it).
+    refused(
+        &inst,
+        "staged fade_in_length",
+        &["fade_in_length", "-2.95671108887e-195"],
+        || inst.exit_init(),
+    );
+    for p in [s, restored] {
+        ok(&inst, inst.free_state(p), "fmi2FreeFMUstate");
+    }
+}
