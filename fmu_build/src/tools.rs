@@ -19,15 +19,67 @@ pub const ZIGLANG: &str = "0.17.1";
 pub struct ZigBuild {
     exe: PathBuf,
     python: PathBuf,
+    // The system's unwinder, linked as a shared library (None: zig's static libunwind).
+    gcc_s: Option<PathBuf>,
 }
 
 impl ZigBuild {
-    /// `cargo-zigbuild`, told to run zig as `<venv python> -m ziglang`.
+    /// `cargo-zigbuild`, told to run zig as `<venv python> -m ziglang`, with the link
+    /// arguments of [`link_args`] added to whatever rustflags the environment has.
     pub fn command(&self) -> Command {
         let mut cmd = Command::new(&self.exe);
         cmd.env("CARGO_ZIGBUILD_PYTHON_PATH", &self.python);
+        let mut flags: Vec<String> = match std::env::var("CARGO_ENCODED_RUSTFLAGS") {
+            Ok(f) if !f.is_empty() => f.split('\x1f').map(String::from).collect(),
+            _ => std::env::var("RUSTFLAGS")
+                .unwrap_or_default()
+                .split_whitespace()
+                .map(String::from)
+                .collect(),
+        };
+        flags.extend(link_args(self.gcc_s.as_deref()));
+        cmd.env_remove("RUSTFLAGS")
+            .env("CARGO_ENCODED_RUSTFLAGS", flags.join("\x1f"));
         cmd
     }
+}
+
+/// The libraries' extra link arguments. Rust's std unwinds through libgcc_s, which
+/// cargo-zigbuild replaces by zig's static libunwind (about 13 KB of the compressed library);
+/// given the system's libgcc_s.so.1, the libraries link to it instead, as natively built Rust
+/// libraries do (its `_Unwind_*` symbols carry versions from GCC 3.0 to 4.2.0). One symbol
+/// table (the GNU hash) rather than two: every glibc since 2.5 reads it.
+fn link_args(gcc_s: Option<&Path>) -> Vec<String> {
+    let mut args = vec!["-Clink-arg=-Wl,--hash-style=gnu".to_string()];
+    if let Some(p) = gcc_s {
+        args.push(format!("-Clink-arg={}", p.display()));
+    }
+    args
+}
+
+/// The system's libgcc_s.so.1: where the C compiler that links Rust programs finds it, else in
+/// the usual library directories. Every machine that runs rustc has it (rustc links to it).
+fn find_gcc_s() -> Option<PathBuf> {
+    let cc = std::env::var_os("CC").unwrap_or_else(|| "cc".into());
+    let asked = Command::new(cc)
+        .arg("-print-file-name=libgcc_s.so.1")
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()));
+    let usual = [
+        "/lib/x86_64-linux-gnu",
+        "/usr/lib/x86_64-linux-gnu",
+        "/lib64",
+        "/usr/lib64",
+        "/usr/lib",
+        "/lib",
+    ]
+    .map(|d| Path::new(d).join("libgcc_s.so.1"));
+    asked
+        .into_iter()
+        .chain(usual)
+        .find(|p| p.is_absolute() && p.is_file())
 }
 
 fn base_dir() -> Result<PathBuf, String> {
@@ -57,7 +109,11 @@ pub fn install() -> Result<ZigBuild, String> {
     let dir = base_dir()?.join(format!("tools-zigbuild{CARGO_ZIGBUILD}-zig{ZIGLANG}"));
     let python = install_ziglang(&dir.join("venv"))?;
     let exe = install_cargo_zigbuild(&dir.join("cargo"))?;
-    Ok(ZigBuild { exe, python })
+    let gcc_s = find_gcc_s();
+    if gcc_s.is_none() {
+        eprintln!("fmu_build: no libgcc_s.so.1 found: the libraries carry zig's static libunwind");
+    }
+    Ok(ZigBuild { exe, python, gcc_s })
 }
 
 fn run(cmd: &mut Command, what: &str) -> Result<(), String> {

@@ -2,13 +2,15 @@
 # Symbol-version audit of shared libraries: fails unless every library
 #   - links (DT_NEEDED) to nothing beyond libc, libm, libpthread, libdl, librt, libgcc_s and the
 #     dynamic loader, and
-#   - needs no glibc symbol version above 2.17 (its version-needs section and its dynamic symbols).
+#   - needs no glibc symbol version above 2.17 (its version-needs section and its dynamic symbols)
+#     and no libgcc_s version above GCC_4.8.0 (manylinux2014's baseline for both).
 #
 #   bash tests/portability/audit_libs.sh LIB.so...        (one line per library, exit 1 on any fault)
 set -euo pipefail
 trap 'echo "audit_libs.sh: failed at line $LINENO" >&2' ERR
 
 MAX_GLIBC=2.17
+MAX_GCC=4.8.0
 ALLOWED_NEEDED="libc.so.6 libm.so.6 libpthread.so.0 libdl.so.2 librt.so.1 libgcc_s.so.1 ld-linux-x86-64.so.2"
 
 # true when version $1 is above version $2 (dotted decimals)
@@ -32,6 +34,9 @@ for lib in "$@"; do
   versions=$(readelf -V "$lib" | sed -n 's/.*Name: GLIBC_\([0-9.]*\).*/\1/p' | sort -uV)
   for v in $versions; do
     above "$v" "$MAX_GLIBC" && bad+=("needs GLIBC_$v")
+  done
+  for v in $(readelf -V "$lib" | sed -n 's/.*Name: GCC_\([0-9.]*\).*/\1/p' | sort -uV); do
+    above "$v" "$MAX_GCC" && bad+=("needs GCC_$v")
   done
   # the undefined dynamic symbols and their versions, named in the report
   while read -r sym ver; do
