@@ -11,7 +11,7 @@ use crate::fmi2::{Mode, Model};
 use crate::variables::{Access, BaseType, Causality, Initial, Variability, Variable};
 use serde::Serialize;
 
-mod dependencies;
+pub mod dependencies;
 pub mod fmi3;
 pub use dependencies::{Dependencies, DependencyKind};
 

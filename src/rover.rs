@@ -11,7 +11,7 @@ use crate::model::{
 use crate::variables::Causality::{self, CalculatedParameter, Input, Local, Output, Parameter};
 use crate::variables::Initial::{Calculated, Exact};
 use crate::variables::Variability::{Continuous, Discrete, Fixed, Tunable};
-use crate::variables::{Access, DisplayUnit, EnumItem, EnumType, ModelInfo, Unit, Variable};
+use crate::variables::{text, Access, DisplayUnit, EnumItem, EnumType, ModelInfo, Unit, Variable};
 use std::sync::OnceLock;
 
 /// The rover behind the FMI layer: the parameters as set, the inputs set before
@@ -129,6 +129,7 @@ impl RoverFmu {
         }
     }
 
+    #[inline]
     fn set_input(&mut self, i: usize, v: f64) {
         // The rate kept for model exchange was made for the inputs before.
         self.me_rate.clear();
@@ -332,12 +333,12 @@ static FRONT_MOUNT: EnumType = EnumType {
         EnumItem {
             name: "pinned",
             value: 1,
-            description: "Front axle pin-jointed to the frame (the thesis model)",
+            description: text!("Front axle pin-jointed to the frame (the thesis model)"),
         },
         EnumItem {
             name: "compliant",
             value: 2,
-            description: "Spring k_2 and damper c_2 between frame and axle (Appendix B)",
+            description: text!("Spring k_2 and damper c_2 between frame and axle (Appendix B)"),
         },
     ],
 };
@@ -349,12 +350,14 @@ static COUPLING: EnumType = EnumType {
         EnumItem {
             name: "thesis",
             value: 1,
-            description: "Equations (15) of the thesis: no roll-pitch cross terms",
+            description: text!("Equations (15) of the thesis: no roll-pitch cross terms"),
         },
         EnumItem {
             name: "full",
             value: 2,
-            description: "Consistent four-wheel geometry with the rear pair's roll-pitch coupling",
+            description: text!(
+                "Consistent four-wheel geometry with the rear pair's roll-pitch coupling"
+            ),
         },
     ],
 };
@@ -366,12 +369,12 @@ static SOLVER: EnumType = EnumType {
         EnumItem {
             name: "exact",
             value: 1,
-            description: "Exact discrete map (matrix exponential), any step size",
+            description: text!("Exact discrete map (matrix exponential), any step size"),
         },
         EnumItem {
             name: "euler",
             value: 2,
-            description: "DYNAMO's forward Euler at solver_step (reproduces the thesis)",
+            description: text!("DYNAMO's forward Euler at solver_step (reproduces the thesis)"),
         },
     ],
 };
@@ -383,19 +386,19 @@ static CONTACT: EnumType = EnumType {
         EnumItem {
             name: "bilateral",
             value: 1,
-            description: "The thesis's linear wheels: a wheel whose load would fall below zero pulls at the ground",
+            description: text!("The thesis's linear wheels: a wheel whose load would fall below zero pulls at the ground"),
         },
         EnumItem {
             name: "unilateral",
             value: 2,
-            description: "Wheels push and never pull: a support leaves the ground when its load reaches zero and touches down again",
+            description: text!("Wheels push and never pull: a support leaves the ground when its load reaches zero and touches down again"),
         },
     ],
 };
 
 static INFO: ModelInfo = ModelInfo {
     model_name: "MarsRover",
-    description: "Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)",
+    description: text!("Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)"),
     author: "MarsRover FMU project",
     version: env!("CARGO_PKG_VERSION"),
     copyright: "MarsRover FMU project",
@@ -415,7 +418,7 @@ macro_rules! param {
             initial: Exact,
             unit: Some($unit),
             display_unit: $disp,
-            description: $desc,
+            description: text!($desc),
             access: Access::Real(
                 |m| m.params.$field,
                 Some(|m, v| {
@@ -438,7 +441,7 @@ macro_rules! enum_param {
             initial: Exact,
             unit: None,
             display_unit: None,
-            description: $desc,
+            description: text!($desc),
             access: Access::Enumeration(
                 &$ty,
                 |m| m.params.$field as i32,
@@ -464,7 +467,7 @@ macro_rules! input {
             initial: Exact,
             unit: Some($unit),
             display_unit: None,
-            description: $desc,
+            description: text!($desc),
             access: Access::Real(|m| m.input($i), Some(|m, v| m.set_input($i, v))),
             depends_like: &[],
         }
@@ -481,7 +484,7 @@ macro_rules! ground_rate {
             initial: Exact,
             unit: Some("m/s"),
             display_unit: None,
-            description: $desc,
+            description: text!($desc),
             access: Access::Real(|m| m.slope($i), Some(|m, v| m.set_slope($i, v))),
             depends_like: &[],
         }
@@ -498,7 +501,7 @@ macro_rules! output {
             initial: Calculated,
             unit: Some($unit),
             display_unit: None,
-            description: $desc,
+            description: text!($desc),
             access: Access::Real(
                 |m| {
                     let $o = &m.out;
@@ -521,7 +524,7 @@ macro_rules! modal {
             initial: Calculated,
             unit: Some($unit),
             display_unit: None,
-            description: $desc,
+            description: text!($desc),
             access: Access::Real(|m| m.$f($i), None),
             depends_like: &[],
         }
@@ -538,7 +541,7 @@ macro_rules! contact {
             initial: Calculated,
             unit: None,
             display_unit: None,
-            description: $desc,
+            description: text!($desc),
             access: Access::Boolean(|m| m.out.contact[$s], None),
             // A support's flag follows its own load's sign.
             depends_like: $like,
@@ -558,7 +561,7 @@ macro_rules! local {
             initial: Calculated,
             unit: Some($unit),
             display_unit: None,
-            description: $desc,
+            description: text!($desc),
             access: Access::Real(|m| m.$get($i), None),
             depends_like: &[],
         }
@@ -660,7 +663,7 @@ static VARS: [Variable<RoverFmu>; N_VARS] = [
         initial: Calculated,
         unit: None,
         display_unit: None,
-        description: "Bilateral: true while any wheel load is below zero (the linear model goes on as if the wheel pulled); unilateral: true while any support is off the ground",
+        description: text!("Bilateral: true while any wheel load is below zero (the linear model goes on as if the wheel pulled); unilateral: true while any support is off the ground"),
         access: Access::Boolean(|m| m.out.lift_off, None),
         depends_like: &["N_rl", "N_rr", "N_fl", "N_fr"],
     },
@@ -782,11 +785,7 @@ impl Model for RoverFmu {
     }
 
     fn dependencies() -> &'static crate::description::Dependencies {
-        static DEPENDENCIES: OnceLock<crate::description::Dependencies> = OnceLock::new();
-        crate::description::Dependencies::cached::<Self>(
-            &DEPENDENCIES,
-            option_env!("MARSROVER_DEPENDENCIES"),
-        )
+        crate::embedded_dependencies!("MARSROVER_DEPENDENCIES")
     }
 
     fn dependency_probes() -> Vec<Vec<(&'static str, f64)>> {

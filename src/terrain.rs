@@ -11,7 +11,7 @@ use crate::num::Num;
 use crate::variables::Causality::{Output, Parameter};
 use crate::variables::Initial::{Calculated, Exact};
 use crate::variables::Variability::{Continuous, Fixed};
-use crate::variables::{Access, DisplayUnit, EnumItem, EnumType, ModelInfo, Unit, Variable};
+use crate::variables::{text, Access, DisplayUnit, EnumItem, EnumType, ModelInfo, Unit, Variable};
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
@@ -360,27 +360,29 @@ static PROFILE: EnumType = EnumType {
         EnumItem {
             name: "flat",
             value: 1,
-            description: "Level ground",
+            description: text!("Level ground"),
         },
         EnumItem {
             name: "step",
             value: 2,
-            description: "A step of height at feature_start",
+            description: text!("A step of height at feature_start"),
         },
         EnumItem {
             name: "bump",
             value: 3,
-            description: "A half-sine bump of height and length from feature_start",
+            description: text!("A half-sine bump of height and length from feature_start"),
         },
         EnumItem {
             name: "washboard",
             value: 4,
-            description: "A sinusoid of amplitude height and wavelength length from feature_start",
+            description: text!(
+                "A sinusoid of amplitude height and wavelength length from feature_start"
+            ),
         },
         EnumItem {
             name: "random",
             value: 5,
-            description: "A random road of ISO 8608 class road_class from seed",
+            description: text!("A random road of ISO 8608 class road_class from seed"),
         },
     ],
 };
@@ -392,42 +394,42 @@ static ROAD_CLASS: EnumType = EnumType {
         EnumItem {
             name: "A",
             value: 1,
-            description: "ISO 8608 class A, Gd(0.1/m) = 16e-6 m^3",
+            description: text!("ISO 8608 class A, Gd(0.1/m) = 16e-6 m^3"),
         },
         EnumItem {
             name: "B",
             value: 2,
-            description: "ISO 8608 class B, 64e-6 m^3",
+            description: text!("ISO 8608 class B, 64e-6 m^3"),
         },
         EnumItem {
             name: "C",
             value: 3,
-            description: "ISO 8608 class C, 256e-6 m^3",
+            description: text!("ISO 8608 class C, 256e-6 m^3"),
         },
         EnumItem {
             name: "D",
             value: 4,
-            description: "ISO 8608 class D, 1024e-6 m^3",
+            description: text!("ISO 8608 class D, 1024e-6 m^3"),
         },
         EnumItem {
             name: "E",
             value: 5,
-            description: "ISO 8608 class E, 4096e-6 m^3",
+            description: text!("ISO 8608 class E, 4096e-6 m^3"),
         },
         EnumItem {
             name: "F",
             value: 6,
-            description: "ISO 8608 class F, 16384e-6 m^3",
+            description: text!("ISO 8608 class F, 16384e-6 m^3"),
         },
         EnumItem {
             name: "G",
             value: 7,
-            description: "ISO 8608 class G, 65536e-6 m^3",
+            description: text!("ISO 8608 class G, 65536e-6 m^3"),
         },
         EnumItem {
             name: "H",
             value: 8,
-            description: "ISO 8608 class H, 262144e-6 m^3",
+            description: text!("ISO 8608 class H, 262144e-6 m^3"),
         },
     ],
 };
@@ -439,29 +441,29 @@ static TRACKS: EnumType = EnumType {
         EnumItem {
             name: "both",
             value: 1,
-            description: "Both tracks see the profile",
+            description: text!("Both tracks see the profile"),
         },
         EnumItem {
             name: "left",
             value: 2,
-            description: "Only the left track",
+            description: text!("Only the left track"),
         },
         EnumItem {
             name: "right",
             value: 3,
-            description: "Only the right track",
+            description: text!("Only the right track"),
         },
         EnumItem {
             name: "independent",
             value: 4,
-            description: "Random road: independent left and right realisations",
+            description: text!("Random road: independent left and right realisations"),
         },
     ],
 };
 
 static INFO: ModelInfo = ModelInfo {
     model_name: "Terrain",
-    description: "Ground displacement under the four wheels of a vehicle moving at constant speed (step, bump, washboard, ISO 8608 random road)",
+    description: text!("Ground displacement under the four wheels of a vehicle moving at constant speed (step, bump, washboard, ISO 8608 random road)"),
     author: "MarsRover FMU project",
     version: env!("CARGO_PKG_VERSION"),
     copyright: "MarsRover FMU project",
@@ -481,7 +483,7 @@ macro_rules! real {
             initial: Exact,
             unit: Some($unit),
             display_unit: None,
-            description: $desc,
+            description: text!($desc),
             access: Access::Real(|m| m.p.$field, Some(|m, v| m.p.$field = v)),
             depends_like: &[],
         }
@@ -498,7 +500,7 @@ macro_rules! wheel {
             initial: Calculated,
             unit: Some("m"),
             display_unit: None,
-            description: $desc,
+            description: text!($desc),
             access: Access::Real(|m| m.z($i), None),
             depends_like: &[],
         }
@@ -515,7 +517,7 @@ macro_rules! rate {
             initial: Calculated,
             unit: Some("m/s"),
             display_unit: None,
-            description: $desc,
+            description: text!($desc),
             access: Access::Real(|m| m.zdot($i), None),
             depends_like: &[],
         }
@@ -551,7 +553,7 @@ static VARS: [Variable<TerrainFmu>; 20] = [
         initial: Exact,
         unit: None,
         display_unit: None,
-        description: "Road profile",
+        description: text!("Road profile"),
         access: Access::Enumeration(
             &PROFILE,
             |m| m.p.profile as i32,
@@ -596,7 +598,7 @@ static VARS: [Variable<TerrainFmu>; 20] = [
         initial: Exact,
         unit: None,
         display_unit: None,
-        description: "ISO 8608 road class of the random road",
+        description: text!("ISO 8608 road class of the random road"),
         access: Access::Enumeration(
             &ROAD_CLASS,
             |m| m.p.road_class,
@@ -612,7 +614,7 @@ static VARS: [Variable<TerrainFmu>; 20] = [
         initial: Exact,
         unit: None,
         display_unit: None,
-        description: "Seed of the random road (the same seed gives the same road)",
+        description: text!("Seed of the random road (the same seed gives the same road)"),
         access: Access::Integer(|m| m.p.seed, Some(|m, v| m.p.seed = v)),
         depends_like: &[],
     },
@@ -624,7 +626,7 @@ static VARS: [Variable<TerrainFmu>; 20] = [
         initial: Exact,
         unit: None,
         display_unit: None,
-        description: "Which wheel tracks carry the profile",
+        description: text!("Which wheel tracks carry the profile"),
         access: Access::Enumeration(
             &TRACKS,
             |m| m.p.tracks as i32,
@@ -671,7 +673,7 @@ static VARS: [Variable<TerrainFmu>; 20] = [
         initial: Calculated,
         unit: Some("m"),
         display_unit: None,
-        description: "Position of the front axle",
+        description: text!("Position of the front axle"),
         access: Access::Real(|m| m.p.x_start + m.p.speed * (m.time - m.start_time), None),
         depends_like: &[],
     },
@@ -736,11 +738,7 @@ impl Model for TerrainFmu {
     }
 
     fn dependencies() -> &'static crate::description::Dependencies {
-        static DEPENDENCIES: OnceLock<crate::description::Dependencies> = OnceLock::new();
-        crate::description::Dependencies::cached::<Self>(
-            &DEPENDENCIES,
-            option_env!("TERRAIN_DEPENDENCIES"),
-        )
+        crate::embedded_dependencies!("TERRAIN_DEPENDENCIES")
     }
 
     fn dependency_probes() -> Vec<Vec<(&'static str, f64)>> {

@@ -3,6 +3,20 @@
 //! and writes to the model. modelDescription.xml, the HTML documentation and the get/set
 //! dispatch of the FMI layer are all produced from it.
 
+/// A text of the table that only the description and the documentation show (what a variable,
+/// an enumeration item or the model is): "" in a shipped library (feature `single-version`),
+/// which writes neither (fmu_build gives it the identities computed from the full texts).
+macro_rules! text {
+    ($s:expr) => {
+        if cfg!(feature = "single-version") {
+            ""
+        } else {
+            $s
+        }
+    };
+}
+pub(crate) use text;
+
 /// FMI 2.0 causality.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Causality {

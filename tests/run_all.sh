@@ -30,8 +30,8 @@ step "cargo fmt --check, cargo clippy -D warnings"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 # The FMI 3.0 libraries are the same crate with other features.
-cargo clippy --lib --features fmi3 -- -D warnings
-cargo clippy --lib --features terrain-fmu,fmi3 -- -D warnings
+cargo clippy --lib --features single-version,fmi3 -- -D warnings
+cargo clippy --lib --features single-version,terrain-fmu,fmi3 -- -D warnings
 
 step "Release build: library, FMU, examples"
 cargo build --release --workspace --examples
@@ -71,16 +71,12 @@ step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries o
 shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so
   target/fmu/MarsRover-fmi3/binaries/x86_64-linux/MarsRover.so target/fmu/Terrain-fmi3/binaries/x86_64-linux/Terrain.so)
 bash tests/portability/audit_libs.sh "${shipped[@]}"
-# The size guard, zipped: 330,000 bytes (FMI 2.0), 350,000 (FMI 3.0, whose library also
-# carries the dependency table and 75 exports). The goal is 300,000; the FMUs are about 321 and
-# 339 kB (BENCHMARKS.md), so the guard catches growth.
+# Every FMU stays under 300,000 bytes, zipped.
 for a in "${archives[@]}"; do
   bytes=$(stat -c %s "$a")
-  guard=330000
-  case "$a" in *-fmi3.fmu) guard=350000 ;; esac
-  echo "$a: $bytes bytes (goal: under 300,000)"
-  if [ "$bytes" -ge "$guard" ]; then
-    echo "$a is $bytes bytes: over the $guard-byte guard" >&2
+  echo "$a: $bytes bytes (limit 300,000)"
+  if [ "$bytes" -ge 300000 ]; then
+    echo "$a is $bytes bytes: not under 300,000" >&2
     exit 1
   fi
 done
@@ -184,17 +180,17 @@ else
   done
   # (Each build embeds the identities fmu_build gives the shipped ones.)
   export_identities
-  cargo +nightly build --release --lib --target "$triple" --features terrain-fmu
+  cargo +nightly build --release --lib --target "$triple" --features single-version,terrain-fmu
   cp "$lib" "$asan/fmu/Terrain/binaries/linux64/Terrain.so"
-  cargo +nightly build --release --lib --target "$triple" --features terrain-fmu,fmi3
+  cargo +nightly build --release --lib --target "$triple" --features single-version,terrain-fmu,fmi3
   cp "$lib" "$asan/fmu/Terrain-fmi3/binaries/x86_64-linux/Terrain.so"
   cargo +nightly build --release --lib --target "$triple" --features panic-injection
   cp "$lib" "$asan/panic-injection.so"
   cargo +nightly build --release --lib --target "$triple" --features panic-injection,fmi3
   cp "$lib" "$asan/panic-injection-fmi3.so"
-  cargo +nightly build --release --lib --target "$triple" --features fmi3
+  cargo +nightly build --release --lib --target "$triple" --features single-version,fmi3
   cp "$lib" "$asan/fmu/MarsRover-fmi3/binaries/x86_64-linux/MarsRover.so"
-  cargo +nightly build --release --lib --target "$triple"
+  cargo +nightly build --release --lib --target "$triple" --features single-version
   cp "$lib" "$asan/fmu/MarsRover/binaries/linux64/MarsRover.so"
   # RUST_BACKTRACE=0: a backtrace printed for an injected panic fills std's symbol cache inside
   # the panic-injection library, which is lost when the library is unloaded (a report that is

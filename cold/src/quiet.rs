@@ -63,6 +63,8 @@ struct Cols<const C: usize>([[f64; 2 * NS]; C]);
 #[allow(clippy::needless_range_loop)]
 impl Quiet {
     /// The proof's data for the system with every support on the ground.
+    // Out of line: inlined into its one caller it would be compiled at the caller's level.
+    #[inline(never)]
     pub fn new(sys: &System, supports: &[Support; NS]) -> Self {
         // The functions, from x = xi + B1 u and x' = A xi + B u + B1 u' (every support on the
         // ground: no constant forcing).

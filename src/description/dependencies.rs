@@ -2,9 +2,9 @@
 //! answers fmi3GetVariableDependencies: the same table as the description's ModelStructure.
 //!
 //! fmu_build measures them (the probing of [`super`]) and embeds their text
-//! ([`Dependencies::encode`]) at compile time, so the library only parses it
-//! ([`Dependencies::parse`]). The table lives in fixed arrays: a host that unloads the library
-//! leaves no heap block behind.
+//! ([`Dependencies::encode`]) at compile time, where it is read into static arrays
+//! ([`embedded_dependencies!`](crate::embedded_dependencies), a const parser): the library
+//! carries the table, not a parser, and a host that unloads it leaves no heap block behind.
 
 use crate::fmi2::Model;
 
@@ -34,11 +34,17 @@ impl DependencyKind {
     }
 
     /// The kind of an fmi3DependencyKind code.
-    pub fn from_code(code: u8) -> Option<Self> {
+    pub const fn from_code(code: u8) -> Option<Self> {
         use DependencyKind::*;
-        [Independent, Constant, Fixed, Tunable, Discrete, Dependent]
-            .get(code as usize)
-            .copied()
+        match code {
+            0 => Some(Independent),
+            1 => Some(Constant),
+            2 => Some(Fixed),
+            3 => Some(Tunable),
+            4 => Some(Discrete),
+            5 => Some(Dependent),
+            _ => None,
+        }
     }
 
     /// Its name in a description's dependenciesKind.
@@ -54,22 +60,20 @@ impl DependencyKind {
     }
 }
 
-/// The most unknowns a table holds.
-const MAX_UNKNOWNS: usize = 256;
-/// The most (unknown, known) pairs a table holds.
-const MAX_PAIRS: usize = 4096;
+/// One unknown: its value reference and the range of its pairs.
+type Unknown = (u32, u16, u16);
+/// One (known, kind) pair.
+type Pair = (u32, DependencyKind);
 
 /// Every unknown of the FMI 3.0 ModelStructure (outputs, continuous-state derivatives, event
 /// indicators, initial unknowns) with the knowns it depends on, by value reference. An unknown
 /// in several lists has the dependencies of its Output, ContinuousStateDerivative or
 /// EventIndicator entry (those after initialisation), not those of its InitialUnknown entry.
-#[derive(Clone)]
+#[derive(Clone, Copy)]
 pub struct Dependencies {
     /// (unknown's value reference, first pair, end of its pairs), sorted by value reference.
-    unknowns: [(u32, u16, u16); MAX_UNKNOWNS],
-    n_unknowns: usize,
-    pairs: [(u32, DependencyKind); MAX_PAIRS],
-    n_pairs: usize,
+    unknowns: &'static [Unknown],
+    pairs: &'static [Pair],
 }
 
 impl std::fmt::Debug for Dependencies {
@@ -96,16 +100,21 @@ impl std::fmt::Display for Dependencies {
 impl Dependencies {
     /// The knowns the unknown `vr` depends on, with their kinds, in ascending value reference
     /// (empty: it depends on none); None if `vr` is not an unknown of the ModelStructure.
-    pub fn of(&self, vr: u32) -> Option<&[(u32, DependencyKind)]> {
-        let u = &self.unknowns[..self.n_unknowns];
-        let i = u.binary_search_by_key(&vr, |e| e.0).ok()?;
-        let (_, start, end) = u[i];
+    pub fn of(&self, vr: u32) -> Option<&'static [Pair]> {
+        let i = self.unknowns.binary_search_by_key(&vr, |e| e.0).ok()?;
+        let (_, start, end) = self.unknowns[i];
         Some(&self.pairs[start as usize..end as usize])
     }
 
     /// The unknowns' value references, ascending.
     pub fn unknowns(&self) -> impl Iterator<Item = u32> + '_ {
-        self.unknowns[..self.n_unknowns].iter().map(|e| e.0)
+        self.unknowns.iter().map(|e| e.0)
+    }
+
+    /// A table of static arrays (what [`embedded_dependencies!`](crate::embedded_dependencies)
+    /// makes).
+    pub const fn new(unknowns: &'static [Unknown], pairs: &'static [Pair]) -> Self {
+        Dependencies { unknowns, pairs }
     }
 
     /// The measured dependencies of model M as text (what fmu_build embeds through
@@ -125,60 +134,164 @@ impl Dependencies {
             .join(";")
     }
 
-    /// The table from [`Dependencies::encode`]'s text.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        let mut d = Dependencies {
-            unknowns: [(0, 0, 0); MAX_UNKNOWNS],
-            n_unknowns: 0,
-            pairs: [(0, DependencyKind::Independent); MAX_PAIRS],
-            n_pairs: 0,
-        };
-        let bad = |what: &str| format!("dependency table: {what}");
-        for entry in text.split(';').filter(|e| !e.is_empty()) {
-            let (vr, deps) = entry.split_once(':').ok_or_else(|| bad(entry))?;
-            let vr: u32 = vr.parse().map_err(|_| bad(entry))?;
-            if d.n_unknowns > 0 && d.unknowns[d.n_unknowns - 1].0 >= vr {
-                return Err(bad("unknowns out of order"));
-            }
-            if d.n_unknowns == MAX_UNKNOWNS {
-                return Err(bad("too many unknowns"));
-            }
-            let start = d.n_pairs;
-            for pair in deps.split(',').filter(|p| !p.is_empty()) {
-                let (k, kind) = pair.split_once('.').ok_or_else(|| bad(pair))?;
-                let k: u32 = k.parse().map_err(|_| bad(pair))?;
-                let kind = kind
-                    .parse()
-                    .ok()
-                    .and_then(DependencyKind::from_code)
-                    .ok_or_else(|| bad(pair))?;
-                if d.n_pairs == MAX_PAIRS {
-                    return Err(bad("too many dependencies"));
-                }
-                d.pairs[d.n_pairs] = (k, kind);
-                d.n_pairs += 1;
-            }
-            d.unknowns[d.n_unknowns] = (vr, start as u16, d.n_pairs as u16);
-            d.n_unknowns += 1;
-        }
-        Ok(d)
+    /// The table from [`Dependencies::encode`]'s text, in arrays of its own (a program's
+    /// measured table is kept for the program's life; the shipped libraries embed theirs).
+    pub fn parse(text: &str) -> Result<Self, &'static str> {
+        let (n_unknowns, n_pairs) = scan(text.as_bytes(), &mut [], &mut [])?;
+        let mut unknowns = vec![(0, 0, 0); n_unknowns];
+        let mut pairs = vec![(0, DependencyKind::Independent); n_pairs];
+        scan(text.as_bytes(), &mut unknowns, &mut pairs)?;
+        Ok(Dependencies {
+            unknowns: Box::leak(unknowns.into_boxed_slice()),
+            pairs: Box::leak(pairs.into_boxed_slice()),
+        })
     }
 
-    /// Model M's table: the one fmu_build embedded (`embedded`), or else measured once.
-    // Always inlined, and the branch taken outside the initialiser: with `embedded` a
-    // constant, the measuring branch is dead code and the shipped library carries no probing.
-    #[inline(always)]
+    /// Model M's table: the one fmu_build embedded, or else measured once.
     pub fn cached<M: Model>(
-        cell: &'static std::sync::OnceLock<Dependencies>,
-        embedded: Option<&'static str>,
+        measured: &'static std::sync::OnceLock<Dependencies>,
+        embedded: Option<Dependencies>,
     ) -> &'static Dependencies {
         match embedded {
-            Some(t) => cell.get_or_init(|| Self::parse(t).expect("the embedded table parses")),
-            None => cell.get_or_init(|| {
+            Some(d) => measured.get_or_init(|| d),
+            None => measured.get_or_init(|| {
                 Self::parse(&Self::encode::<M>()).expect("the measured dependency table parses")
             }),
         }
     }
+}
+
+/// A decimal number at `b[i..]`, up to the next separator: (value, index after it).
+const fn number(b: &[u8], mut i: usize) -> Result<(u32, usize), &'static str> {
+    let start = i;
+    let mut v: u32 = 0;
+    while i < b.len() && b[i].is_ascii_digit() {
+        v = match v.checked_mul(10) {
+            Some(x) => match x.checked_add((b[i] - b'0') as u32) {
+                Some(y) => y,
+                None => return Err("dependency table: a number out of range"),
+            },
+            None => return Err("dependency table: a number out of range"),
+        };
+        i += 1;
+    }
+    if i == start {
+        return Err("dependency table: a number expected");
+    }
+    Ok((v, i))
+}
+
+/// Reads `vr:known.kind,known.kind;...` (empty entries skipped), writing the unknowns and the
+/// pairs into the arrays as far as they reach; returns how many of each the text has. With
+/// empty arrays it only counts (const: embedded tables are read at compile time).
+const fn scan(
+    b: &[u8],
+    unknowns: &mut [Unknown],
+    pairs: &mut [Pair],
+) -> Result<(usize, usize), &'static str> {
+    let (mut nu, mut np, mut i) = (0usize, 0usize, 0usize);
+    let mut last: Option<u32> = None;
+    while i < b.len() {
+        if b[i] == b';' {
+            i += 1;
+            continue;
+        }
+        let (vr, j) = match number(b, i) {
+            Ok(r) => r,
+            Err(e) => return Err(e),
+        };
+        if j >= b.len() || b[j] != b':' {
+            return Err("dependency table: an unknown without ':'");
+        }
+        if let Some(l) = last {
+            if l >= vr {
+                return Err("dependency table: unknowns out of order");
+            }
+        }
+        last = Some(vr);
+        i = j + 1;
+        let first = np;
+        while i < b.len() && b[i] != b';' {
+            if b[i] == b',' {
+                i += 1;
+                continue;
+            }
+            let (k, j) = match number(b, i) {
+                Ok(r) => r,
+                Err(e) => return Err(e),
+            };
+            if j >= b.len() || b[j] != b'.' {
+                return Err("dependency table: a known without '.kind'");
+            }
+            let (code, j) = match number(b, j + 1) {
+                Ok(r) => r,
+                Err(e) => return Err(e),
+            };
+            let kind = match DependencyKind::from_code(if code < 256 { code as u8 } else { 255 }) {
+                Some(kind) => kind,
+                None => return Err("dependency table: an unknown dependency kind"),
+            };
+            if j < b.len() && b[j] != b',' && b[j] != b';' {
+                return Err("dependency table: a pair not followed by ',' or ';'");
+            }
+            if np < pairs.len() {
+                pairs[np] = (k, kind);
+            }
+            np += 1;
+            i = j;
+        }
+        if np > u16::MAX as usize {
+            return Err("dependency table: too many dependencies");
+        }
+        if nu < unknowns.len() {
+            unknowns[nu] = (vr, first as u16, np as u16);
+        }
+        nu += 1;
+    }
+    Ok((nu, np))
+}
+
+/// The counts of an embedded table's unknowns and pairs (compile time).
+pub const fn counts(text: &str) -> (usize, usize) {
+    match scan(text.as_bytes(), &mut [], &mut []) {
+        Ok(n) => n,
+        Err(e) => panic!("{}", e),
+    }
+}
+
+/// An embedded table's arrays, of the sizes [`counts`] gives (compile time).
+pub const fn arrays<const U: usize, const P: usize>(text: &str) -> ([Unknown; U], [Pair; P]) {
+    let mut u = [(0, 0, 0); U];
+    let mut p = [(0, DependencyKind::Independent); P];
+    if let Err(e) = scan(text.as_bytes(), &mut u, &mut p) {
+        panic!("{}", e);
+    }
+    (u, p)
+}
+
+/// Model M's `fn dependencies()`: the table fmu_build embedded through the environment
+/// variable `$var`, read at compile time into static arrays, or else measured once.
+#[macro_export]
+#[doc(hidden)]
+macro_rules! embedded_dependencies {
+    ($var:literal) => {{
+        use $crate::description::dependencies as d;
+        const TEXT: Option<&str> = option_env!($var);
+        const N: (usize, usize) = match TEXT {
+            Some(t) => d::counts(t),
+            None => (0, 0),
+        };
+        static ARRAYS: ([(u32, u16, u16); N.0], [(u32, d::DependencyKind); N.1]) = match TEXT {
+            Some(t) => d::arrays(t),
+            None => d::arrays(""),
+        };
+        static TABLE: std::sync::OnceLock<d::Dependencies> = std::sync::OnceLock::new();
+        let embedded = match TEXT {
+            Some(_) => Some(d::Dependencies::new(&ARRAYS.0, &ARRAYS.1)),
+            None => None,
+        };
+        d::Dependencies::cached::<Self>(&TABLE, embedded)
+    }};
 }
 
 #[cfg(test)]

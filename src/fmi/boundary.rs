@@ -139,6 +139,7 @@ pub fn bad_array(function: &str, what: &str, n: usize, null: bool) -> Failure {
 }
 
 /// A checked input array: NULL is fine only when n = 0.
+#[inline]
 pub unsafe fn slice<'a, T>(
     p: *const T,
     n: usize,
@@ -156,6 +157,7 @@ pub unsafe fn slice<'a, T>(
 }
 
 /// A checked output array.
+#[inline]
 pub unsafe fn slice_mut<'a, T>(
     p: *mut T,
     n: usize,

@@ -11,7 +11,7 @@ pub use fmi3::StepEnd;
 use super::model::{Mode, Model};
 use super::serial::{self, Reader, Writer};
 use crate::num::Num;
-use crate::variables::{Access, BaseType, Causality, Variability, Variable};
+use crate::variables::{text, Access, BaseType, Causality, Variability, Variable};
 use std::borrow::Cow;
 use std::fmt;
 
@@ -23,6 +23,15 @@ pub enum Api {
     Fmi2,
     /// FMI 3.0.
     Fmi3,
+}
+
+impl Api {
+    /// The version this build's C exports speak (feature `fmi3`).
+    pub const EXPORTED: Api = if cfg!(feature = "fmi3") {
+        Api::Fmi3
+    } else {
+        Api::Fmi2
+    };
 }
 
 /// FMI 2.0 names whose FMI 3.0 counterpart is not the same name with the other prefix.
@@ -49,29 +58,44 @@ impl Api {
     /// `text` (a function name or a message naming functions in FMI 2.0's names) in this
     /// version's names: each whole name `fmi2...` is replaced by its FMI 3.0 counterpart.
     pub fn translate(self, text: &str) -> Cow<'_, str> {
-        if self == Api::Fmi2 || !text.contains("fmi2") {
+        if self == Api::Fmi2 {
             return Cow::Borrowed(text);
         }
-        let mut out = String::with_capacity(text.len() + 16);
-        let mut rest = text;
-        while let Some(i) = rest.find("fmi2") {
-            out.push_str(&rest[..i]);
-            let word = &rest[i..];
-            let end = 4 + word[4..]
-                .find(|c: char| !c.is_ascii_alphanumeric())
-                .unwrap_or(word.len() - 4);
-            let name = &word[..end];
+        // By bytes: the names are ASCII, so every cut below falls on a character boundary
+        // (and no substring search is compiled in).
+        let b = text.as_bytes();
+        let mut out: Option<String> = None;
+        let (mut copied, mut i) = (0, 0);
+        while i + 4 <= b.len() {
+            if &b[i..i + 4] != b"fmi2" {
+                i += 1;
+                continue;
+            }
+            let end = i
+                + 4
+                + b[i + 4..]
+                    .iter()
+                    .take_while(|c| c.is_ascii_alphanumeric())
+                    .count();
+            let name = &text[i..end];
+            let o = out.get_or_insert_with(|| String::with_capacity(text.len() + 16));
+            o.push_str(&text[copied..i]);
             match FMI3_NAMES.iter().find(|(a, _)| *a == name) {
-                Some((_, b)) => out.push_str(b),
+                Some((_, n)) => o.push_str(n),
                 None => {
-                    out.push_str("fmi3");
-                    out.push_str(&name[4..]);
+                    o.push_str("fmi3");
+                    o.push_str(&name[4..]);
                 }
             }
-            rest = &word[end..];
+            (copied, i) = (end, end);
         }
-        out.push_str(rest);
-        Cow::Owned(out)
+        match out {
+            None => Cow::Borrowed(text),
+            Some(mut o) => {
+                o.push_str(&text[copied..]);
+                Cow::Owned(o)
+            }
+        }
     }
 }
 
@@ -247,21 +271,21 @@ pub mod allowed {
 
 /// The logging categories, in the order of the description's LogCategories.
 pub const LOG_CATEGORIES: [(&str, &str); 6] = [
-    ("logStatusWarning", "Calls that return fmi2Warning"),
-    ("logStatusDiscard", "Calls that return fmi2Discard"),
+    ("logStatusWarning", text!("Calls that return fmi2Warning")),
+    ("logStatusDiscard", text!("Calls that return fmi2Discard")),
     (
         "logStatusError",
-        "Calls that return fmi2Error (always logged)",
+        text!("Calls that return fmi2Error (always logged)"),
     ),
     (
         "logStatusFatal",
-        "Calls that return fmi2Fatal (always logged)",
+        text!("Calls that return fmi2Fatal (always logged)"),
     ),
     (
         "logCalls",
-        "Every FMI call by name; fmi2DoStep with its communication point and step size",
+        text!("Every FMI call by name; fmi2DoStep with its communication point and step size"),
     ),
-    ("logAll", "All of the above"),
+    ("logAll", text!("All of the above")),
 ];
 const CAT_WARNING: usize = 0;
 const CAT_DISCARD: usize = 1;
@@ -541,13 +565,20 @@ impl<M: Model> Instance<M> {
     /// Sets the FMI version the instance speaks and its co-simulation options (at
     /// instantiation).
     pub fn configure(&mut self, api: Api, cs: CsOptions) {
+        debug_assert!(!cfg!(feature = "single-version") || api == Api::EXPORTED);
         self.api = api;
         self.cs = cs;
     }
 
-    /// The FMI version the instance speaks.
+    /// The FMI version the instance speaks. A shipped library (feature `single-version`)
+    /// exports one version, so every instance speaks it: a constant, with which the other
+    /// version's names and paths fold away at compile time.
     pub fn api(&self) -> Api {
-        self.api
+        if cfg!(feature = "single-version") {
+            Api::EXPORTED
+        } else {
+            self.api
+        }
     }
 
     /// Moves the machine to `state`, telling the model its mode.
@@ -573,7 +604,7 @@ impl<M: Model> Instance<M> {
 
     /// Logs a message if its category is on; errors and fatal errors always.
     pub fn log(&self, status: Status, message: &str) {
-        self.log_as_is(status, &self.api.translate(message))
+        self.log_as_is(status, &self.api().translate(message))
     }
 
     /// [`Instance::log`] of a message already in the instance's version's names (or quoting the
@@ -624,7 +655,7 @@ impl<M: Model> Instance<M> {
         (self.log)(
             Status::Ok,
             LOG_CATEGORIES[CAT_CALLS].0,
-            &self.api.translate(&what()),
+            &self.api().translate(&what()),
         );
     }
 
@@ -656,11 +687,11 @@ impl<M: Model> Instance<M> {
     fn fail(&mut self, function: &str, f: Failure) -> Status {
         // Most messages already say which function they come from (in either version's
         // names: an FMI 3.0 export may run a body that names its FMI 2.0 counterpart).
-        let function = self.api.translate(function);
+        let function = self.api().translate(function);
         if f.verbatim {
             self.log_as_is(f.status, &format!("{function}: {}", f.message));
         } else {
-            let message = self.api.translate(&f.message);
+            let message = self.api().translate(&f.message);
             if message.starts_with(&*function) {
                 self.log_as_is(f.status, &message);
             } else {
@@ -838,7 +869,7 @@ impl<M: Model> Instance<M> {
     fn bad_reference(&self, function: &str, t: BaseType, vr: u32) -> Failure {
         let other = M::variables().iter().find(|v| v.vr == vr);
         // What the call reads or writes: FMI 3.0 names it in the function (fmi3GetInt8, ...).
-        let wanted = match self.api {
+        let wanted = match self.api() {
             Api::Fmi2 => format!("{t:?}"),
             Api::Fmi3 => function.get(7..).unwrap_or("").to_string(),
         };
@@ -854,7 +885,7 @@ impl<M: Model> Instance<M> {
 
     /// A variable's type as this FMI version declares it.
     fn type_name(&self, v: &Variable<M>) -> &'static str {
-        match (self.api, v.base_type(), v.access.enumeration().is_some()) {
+        match (self.api(), v.base_type(), v.access.enumeration().is_some()) {
             (Api::Fmi2, BaseType::Real, _) => "Real",
             (Api::Fmi2, BaseType::Integer, _) => "Integer",
             (_, BaseType::Boolean, _) => "Boolean",
@@ -878,7 +909,7 @@ impl<M: Model> Instance<M> {
     /// Where values may be read: FMI 3.0 also reads the start values in Instantiated.
     #[inline]
     fn get_mask(&self) -> u8 {
-        match self.api {
+        match self.api() {
             Api::Fmi2 => allowed::GET,
             Api::Fmi3 => allowed::GET | State::Instantiated as u8,
         }
@@ -1259,7 +1290,7 @@ impl<M: Model> Instance<M> {
         let mut ki = Vec::with_capacity(knowns.len());
         for &vr in knowns {
             // FMI 3.0's independent variable: a known of what depends on it (the terrain).
-            if self.api == Api::Fmi3 && vr == self.time_vr {
+            if self.api() == Api::Fmi3 && vr == self.time_vr {
                 ki.push(TIME);
                 continue;
             }
@@ -1293,7 +1324,7 @@ impl<M: Model> Instance<M> {
             if !dv.is_finite() {
                 return Err(error(format!(
                     "{function}: {} for '{}' = {} is not finite",
-                    match self.api {
+                    match self.api() {
                         Api::Fmi2 => "dvKnown",
                         Api::Fmi3 => "seed",
                     },
@@ -1523,5 +1554,33 @@ impl<M: Model> Instance<M> {
         self.earliest = s.time;
         self.last_step = f64::NEG_INFINITY;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Api;
+
+    /// Whole names are translated, the rest of the text is kept byte for byte.
+    #[test]
+    fn fmi3_messages_name_fmi3_functions() {
+        let cases = [
+            ("fmi2DoStep: h = 0", "fmi3DoStep: h = 0"),
+            (
+                "after fmi2Error only fmi2SetFMUstate, fmi2Reset and fmi2FreeInstance",
+                "after fmi3Error only fmi3SetFMUState, fmi3Reset and fmi3FreeInstance",
+            ),
+            ("fmi2GetReal(vr 3)", "fmi3GetFloat64(vr 3)"),
+            ("fmi2GetRealOutputDerivatives", "fmi3GetOutputDerivatives"),
+            ("no name here", "no name here"),
+            ("fmi2", "fmi3"),
+            ("fmi", "fmi"),
+            ("é fmi2SetIntegerü, fmi2Get", "é fmi3SetInt64ü, fmi3Get"),
+            ("xfmi2CoSimulation.", "xfmi3InstantiateCoSimulation."),
+        ];
+        for (fmi2, fmi3) in cases {
+            assert_eq!(Api::Fmi3.translate(fmi2), fmi3);
+            assert_eq!(Api::Fmi2.translate(fmi2), fmi2);
+        }
     }
 }

@@ -256,16 +256,65 @@ setter3!(set_boolean, "fmi3SetBoolean", fmi3Boolean, |h, vr, v| {
     h.inst.set_bool(vr, &b)
 });
 
-/// Getters and setters of the types the model has no variables of: the arrays are checked,
-/// then the call is refused naming the first value reference.
+/// The getters and setters of the types the model has no variables of (Float32, the 8-, 16-
+/// and unsigned 32- and 64-bit integers, String): one body for all of them, out of line, the
+/// values' element type entering only as its size. The arrays are checked, then the call is
+/// refused naming the first value reference.
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn absent_type<M: Model>(
+    c: fmi3Instance,
+    function: &'static str,
+    set: bool,
+    vr: *const u32,
+    nvr: usize,
+    values: *const u8,
+    nv: usize,
+    size: usize,
+) -> fmi3Status {
+    let body = |h: &mut boundary::Handle<M>| {
+        let vr = unsafe { slice(vr, nvr, function, "valueReferences[]") }?;
+        Instance::<M>::check_value_count(function, nvr, nv)?;
+        if nv > 0 && (values.is_null() || nv > isize::MAX as usize / size) {
+            return Err(boundary::bad_array(
+                function,
+                "values[]",
+                nv,
+                values.is_null(),
+            ));
+        }
+        h.inst.refuse_type(function, vr, set)
+    };
+    // SAFETY: c is checked by with_instance; the body checks its own pointers.
+    unsafe { boundary::with_instance::<M>(c, function, body) }
+}
+
 macro_rules! absent_type {
     ($get:ident, $get_name:literal, $set:ident, $set_name:literal, $t:ty) => {
-        getter3!($get, $get_name, $t, |h, vr, _out| h
-            .inst
-            .refuse_type($get_name, vr, false));
-        setter3!($set, $set_name, $t, |h, vr, _v| h
-            .inst
-            .refuse_type($set_name, vr, true));
+        #[doc = concat!($get_name, ": the model has no variables of its type.")]
+        pub unsafe fn $get<M: Model>(
+            c: fmi3Instance,
+            vr: *const u32,
+            nvr: usize,
+            values: *mut $t,
+            nv: usize,
+        ) -> fmi3Status {
+            let size = std::mem::size_of::<$t>();
+            // SAFETY: the importer's arrays, checked there.
+            unsafe { absent_type::<M>(c, $get_name, false, vr, nvr, values as *const u8, nv, size) }
+        }
+        #[doc = concat!($set_name, ": the model has no variables of its type.")]
+        pub unsafe fn $set<M: Model>(
+            c: fmi3Instance,
+            vr: *const u32,
+            nvr: usize,
+            values: *const $t,
+            nv: usize,
+        ) -> fmi3Status {
+            let size = std::mem::size_of::<$t>();
+            // SAFETY: as above.
+            unsafe { absent_type::<M>(c, $set_name, true, vr, nvr, values as *const u8, nv, size) }
+        }
     };
 }
 absent_type!(

@@ -507,7 +507,8 @@ impl System {
 
     /// The physical initial state: displacements and rates from the parameters; the compliant
     /// mount's pin at its static force balance with the current inputs.
-    #[inline]
+    // Not run by a step: out of line, compiled for size.
+    #[inline(never)]
     pub fn initial_state(&self, u: &VecU) -> VecX {
         let p = &self.p;
         let mut x = VecX::zeros();
@@ -569,7 +570,8 @@ impl System {
     }
 
     /// The time derivatives of the Real outputs (inputs linear, so u'' = 0).
-    #[inline]
+    // Not run by a step: out of line, compiled for size.
+    #[inline(never)]
     pub fn output_rates(&self, x: &VecX, u: &VecU, ud: &VecU) -> VecY {
         let xd = self.a * x + self.b0 * u + self.b1 * ud;
         self.out.cx * xd + self.out.du * ud
@@ -577,14 +579,16 @@ impl System {
 
     /// d(outputs)/d(inputs) when the inputs change at a communication point (the state xi
     /// held, so the physical state moves by B1 du): cx B1 + du.
-    #[inline]
+    // Not run by a step: out of line, compiled for size.
+    #[inline(never)]
     pub fn feedthrough(&self) -> MatYU {
         self.out.cx * self.b1 + self.out.du
     }
 
     /// d(outputs)/d(inputs) at initialisation: the initial rates are fixed, only the compliant
     /// pin's static balance follows the inputs.
-    #[inline]
+    // Not run by a step: out of line, compiled for size.
+    #[inline(never)]
     pub fn initial_feedthrough(&self) -> MatYU {
         self.out.cx * self.x0u + self.out.du
     }

@@ -35,7 +35,7 @@ impl<M: Model> Instance<M> {
     /// in Instantiated).
     #[inline]
     fn fmi3_or(&self, fmi2: u8) -> u8 {
-        match self.api {
+        match self.api() {
             Api::Fmi2 => fmi2,
             Api::Fmi3 => allowed::STATES,
         }
@@ -92,7 +92,7 @@ impl<M: Model> Instance<M> {
             self.me_call(function, allowed::EVENT_OR_CONTINUOUS)?;
             // FMI 3.0: fmi3SetTime may not go back before the last fmi3EnterEventMode (even
             // when Event Mode is left without fmi3UpdateDiscreteStates).
-            if self.api == Api::Fmi3 {
+            if self.api() == Api::Fmi3 {
                 self.settle();
             }
         }
@@ -135,7 +135,7 @@ impl<M: Model> Instance<M> {
     /// (enterEventMode, terminateSimulation).
     pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Failure> {
         self.me_call("fmi2CompletedIntegratorStep", allowed::CONTINUOUS)?;
-        match self.api {
+        match self.api() {
             Api::Fmi2 => self.earliest = self.now.time,
             // FMI 3.0: back to the second last completed step (or the last event, if later).
             Api::Fmi3 => {

@@ -259,6 +259,6 @@ impl<M: Model> Instance<M> {
 
     /// Whether this is an FMI 3.0 instance (for the boundary's checks).
     pub fn is_fmi3(&self) -> bool {
-        self.api == Api::Fmi3
+        self.api() == Api::Fmi3
     }
 }
