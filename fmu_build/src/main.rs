@@ -178,14 +178,23 @@ fn build_library(
 ) -> Result<PathBuf, String> {
     if let Some(zb) = zigbuild {
         let mut cmd = zb.command();
-        cmd.args(["zigbuild", "--release", "--lib", "-p", "mars_rover"])
+        // `rustc --crate-type cdylib`: the library compiled as the shared library alone. Built
+        // together with the crate's rlib (both of Cargo.toml's crate types), every public item
+        // stays in the object for the rlib; the linker drops the dead code, but LLD keeps the
+        // exception tables (.gcc_except_table) of every function, about a third of the
+        // library's.
+        cmd.args(["rustc", "--release", "--lib", "-p", "mars_rover"])
+            .args(["--crate-type", "cdylib"])
             .args(["--target", TARGET])
             .current_dir(root)
             .env("CARGO_TARGET_DIR", target)
             .envs(env.iter().copied());
-        if let Some(f) = features {
-            cmd.args(["--features", f]);
-        }
+        // single-version: each library serves the one FMI version it exports.
+        let all = match features {
+            Some(f) => format!("single-version,{f}"),
+            None => "single-version".to_string(),
+        };
+        cmd.args(["--features", &all]);
         let status = cmd
             .status()
             .map_err(|e| format!("cannot run cargo-zigbuild: {e}"))?;

@@ -24,8 +24,8 @@ pub struct ZigBuild {
 }
 
 impl ZigBuild {
-    /// `cargo-zigbuild`, told to run zig as `<venv python> -m ziglang`, with the link
-    /// arguments of [`link_args`] added to whatever rustflags the environment has.
+    /// `cargo-zigbuild`, told to run zig as `<venv python> -m ziglang`, with the flags of
+    /// [`rustflags`] added to whatever rustflags the environment has.
     pub fn command(&self) -> Command {
         let mut cmd = Command::new(&self.exe);
         cmd.env("CARGO_ZIGBUILD_PYTHON_PATH", &self.python);
@@ -37,24 +37,44 @@ impl ZigBuild {
                 .map(String::from)
                 .collect(),
         };
-        flags.extend(link_args(self.gcc_s.as_deref()));
+        flags.extend(rustflags(self.gcc_s.as_deref()));
         cmd.env_remove("RUSTFLAGS")
             .env("CARGO_ENCODED_RUSTFLAGS", flags.join("\x1f"));
         cmd
     }
 }
 
-/// The libraries' extra link arguments. Rust's std unwinds through libgcc_s, which
-/// cargo-zigbuild replaces by zig's static libunwind (about 13 KB of the compressed library);
-/// given the system's libgcc_s.so.1, the libraries link to it instead, as natively built Rust
-/// libraries do (its `_Unwind_*` symbols carry versions from GCC 3.0 to 4.2.0). One symbol
-/// table (the GNU hash) rather than two: every glibc since 2.5 reads it.
-fn link_args(gcc_s: Option<&Path>) -> Vec<String> {
-    let mut args = vec!["-Clink-arg=-Wl,--hash-style=gnu".to_string()];
+/// The libraries' extra rustflags.
+/// - Rust's std unwinds through libgcc_s, which cargo-zigbuild replaces by zig's static
+///   libunwind (about 13 KB of the compressed library); given the system's libgcc_s.so.1, the
+///   libraries link to it instead, as natively built Rust libraries do (its `_Unwind_*`
+///   symbols carry versions from GCC 3.0 to 4.2.0).
+/// - One symbol hash table (the GNU one, which every glibc since 2.5 reads), not two.
+/// - LLVM's inline threshold 25 for functions without an inline hint (opt-level 3 has 250):
+///   about 10 KB less compressed library. What the step runs is marked `#[inline]` (nalgebra's
+///   small functions, the model's, the boundary's array checks) and keeps the hinted threshold,
+///   so its instruction counts stay as they were (examples/bench).
+/// - The dependencies' source paths (in panic locations) without the cargo home they were
+///   built from, so that the bytes do not depend on where the registry is.
+fn rustflags(gcc_s: Option<&Path>) -> Vec<String> {
+    let mut flags = vec![
+        "-Clink-arg=-Wl,--hash-style=gnu".to_string(),
+        "-Cllvm-args=-inline-threshold=25".to_string(),
+    ];
     if let Some(p) = gcc_s {
-        args.push(format!("-Clink-arg={}", p.display()));
+        flags.push(format!("-Clink-arg={}", p.display()));
     }
-    args
+    let home = std::env::var_os("CARGO_HOME")
+        .filter(|h| !h.is_empty())
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cargo")));
+    if let Some(home) = home {
+        let canonical = home.canonicalize().ok().filter(|c| *c != home);
+        for h in std::iter::once(home).chain(canonical) {
+            flags.push(format!("--remap-path-prefix={}=/cargo", h.display()));
+        }
+    }
+    flags
 }
 
 /// The system's libgcc_s.so.1: where the C compiler that links Rust programs finds it, else in
