@@ -71,6 +71,16 @@ step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries o
 shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so
   target/fmu/MarsRover-fmi3/binaries/x86_64-linux/MarsRover.so target/fmu/Terrain-fmi3/binaries/x86_64-linux/Terrain.so)
 bash tests/portability/audit_libs.sh "${shipped[@]}"
+# No path of this machine in them (fmu_build remaps the cargo home): their bytes must not
+# depend on where they were built.
+for lib in "${shipped[@]}"; do
+  for p in "$PWD" "${CARGO_HOME:-$HOME/.cargo}"; do
+    if grep -aqF "$p" "$lib"; then
+      echo "$lib names the build machine's path $p" >&2
+      exit 1
+    fi
+  done
+done
 # Every FMU stays under 300,000 bytes, zipped.
 for a in "${archives[@]}"; do
   bytes=$(stat -c %s "$a")
