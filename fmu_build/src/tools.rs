@@ -52,8 +52,8 @@ impl ZigBuild {
 /// - One symbol hash table (the GNU one, which every glibc since 2.5 reads), not two.
 /// - LLVM's inline threshold 25 for functions without an inline hint (opt-level 3 has 250):
 ///   about 10 KB less compressed library. What the step runs is marked `#[inline]` (nalgebra's
-///   small functions, the model's, the boundary's array checks) and keeps the hinted threshold,
-///   so its instruction counts stay as they were (examples/bench).
+///   small functions, the model's, the boundary's array checks) and keeps the hinted threshold:
+///   examples/bench counts the same instructions per call at 25 as at 250.
 /// - The dependencies' source paths (in panic locations) without the cargo home they were
 ///   built from, so that the bytes do not depend on where the registry is.
 fn rustflags(gcc_s: Option<&Path>) -> Vec<String> {

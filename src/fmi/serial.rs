@@ -50,11 +50,17 @@ impl<'a> Reader<'a> {
     }
     fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
         if self.buf.len() - self.pos < n {
-            return Err(format!("truncated at byte {} (needs {} more)", self.pos, n));
+            return Err(self.truncated(n));
         }
         let s = &self.buf[self.pos..self.pos + n];
         self.pos += n;
         Ok(s)
+    }
+    // The message out of line: every read inlines the check, not the formatting.
+    #[cold]
+    #[inline(never)]
+    fn truncated(&self, n: usize) -> String {
+        format!("truncated at byte {} (needs {} more)", self.pos, n)
     }
     /// A float.
     pub fn f64(&mut self) -> Result<f64, String> {

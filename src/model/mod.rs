@@ -581,15 +581,22 @@ impl Rover {
         let mut t = 0.0;
         for k in 0..n {
             let u = self.u + self.ud * t;
-            xi += (a * xi + b * u) * dt;
+            xi += euler_rate(a, b, &xi, &u) * dt;
             t = (k + 1) as f64 * dt;
         }
         if rest > 0.0 {
             let u = self.u + self.ud * t;
-            xi += (a * xi + b * u) * rest;
+            xi += euler_rate(a, b, &xi, &u) * rest;
         }
         xi
     }
+}
+
+/// The rate A x + B u of an internal euler step, out of line: inlined into the loop of a
+/// library compiled alone it costs about 28 more instructions a step (examples/bench, euler).
+#[inline(never)]
+fn euler_rate(a: &system::MatX, b: &system::MatXU, x: &VecX, u: &VecU) -> VecX {
+    a * x + b * u
 }
 
 /// DYNAMO's internal steps of a step h: n steps of dt and a shorter rest (0 when h is a whole
