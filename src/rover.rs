@@ -129,6 +129,7 @@ impl RoverFmu {
         }
     }
 
+    // Hinted: the setters of the inputs call it, on the master's SetReal path.
     #[inline]
     fn set_input(&mut self, i: usize, v: f64) {
         // The rate kept for model exchange was made for the inputs before.

@@ -7,6 +7,7 @@
 //! carries the table, not a parser, and a host that unloads it leaves no heap block behind.
 
 use crate::fmi2::Model;
+use std::borrow::Cow;
 
 /// How an unknown depends on a known, ordered by generality, with the fmi3DependencyKind codes
 /// (FMI 2.0's dependenciesKind uses the same names, without `independent`).
@@ -69,11 +70,11 @@ type Pair = (u32, DependencyKind);
 /// indicators, initial unknowns) with the knowns it depends on, by value reference. An unknown
 /// in several lists has the dependencies of its Output, ContinuousStateDerivative or
 /// EventIndicator entry (those after initialisation), not those of its InitialUnknown entry.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct Dependencies {
     /// (unknown's value reference, first pair, end of its pairs), sorted by value reference.
-    unknowns: &'static [Unknown],
-    pairs: &'static [Pair],
+    unknowns: Cow<'static, [Unknown]>,
+    pairs: Cow<'static, [Pair]>,
 }
 
 impl std::fmt::Debug for Dependencies {
@@ -100,7 +101,7 @@ impl std::fmt::Display for Dependencies {
 impl Dependencies {
     /// The knowns the unknown `vr` depends on, with their kinds, in ascending value reference
     /// (empty: it depends on none); None if `vr` is not an unknown of the ModelStructure.
-    pub fn of(&self, vr: u32) -> Option<&'static [Pair]> {
+    pub fn of(&self, vr: u32) -> Option<&[Pair]> {
         let i = self.unknowns.binary_search_by_key(&vr, |e| e.0).ok()?;
         let (_, start, end) = self.unknowns[i];
         Some(&self.pairs[start as usize..end as usize])
@@ -114,7 +115,10 @@ impl Dependencies {
     /// A table of static arrays (what [`embedded_dependencies!`](crate::embedded_dependencies)
     /// makes).
     pub const fn new(unknowns: &'static [Unknown], pairs: &'static [Pair]) -> Self {
-        Dependencies { unknowns, pairs }
+        Dependencies {
+            unknowns: Cow::Borrowed(unknowns),
+            pairs: Cow::Borrowed(pairs),
+        }
     }
 
     /// The measured dependencies of model M as text (what fmu_build embeds through
@@ -134,16 +138,15 @@ impl Dependencies {
             .join(";")
     }
 
-    /// The table from [`Dependencies::encode`]'s text, in arrays of its own (a program's
-    /// measured table is kept for the program's life; the shipped libraries embed theirs).
+    /// The table from [`Dependencies::encode`]'s text, in arrays of its own.
     pub fn parse(text: &str) -> Result<Self, &'static str> {
         let (n_unknowns, n_pairs) = scan(text.as_bytes(), &mut [], &mut [])?;
         let mut unknowns = vec![(0, 0, 0); n_unknowns];
         let mut pairs = vec![(0, DependencyKind::Independent); n_pairs];
         scan(text.as_bytes(), &mut unknowns, &mut pairs)?;
         Ok(Dependencies {
-            unknowns: Box::leak(unknowns.into_boxed_slice()),
-            pairs: Box::leak(pairs.into_boxed_slice()),
+            unknowns: Cow::Owned(unknowns),
+            pairs: Cow::Owned(pairs),
         })
     }
 

@@ -139,6 +139,7 @@ pub fn bad_array(function: &str, what: &str, n: usize, null: bool) -> Failure {
 }
 
 /// A checked input array: NULL is fine only when n = 0.
+// (Hinted, as slice_mut: every get and set call checks its arrays.)
 #[inline]
 pub unsafe fn slice<'a, T>(
     p: *const T,
