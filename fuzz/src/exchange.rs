@@ -112,28 +112,13 @@ impl<M: Fmu> Component<M> {
 }
 
 impl<M: Fmu> Integrator for Component<M> {
-    fn set_time(&self, t: f64) -> i32 {
-        unsafe { f::set_time::<M>(self.c, t) }
-    }
-    /// fmi2SetContinuousStates.
-    fn set_states(&self, x: Option<&[f64]>, n: usize) -> i32 {
-        let p = x.map_or(std::ptr::null(), <[f64]>::as_ptr);
-        unsafe { f::set_continuous_states::<M>(self.c, p, n) }
+    type Model = M;
+    fn component(&self) -> *mut std::ffi::c_void {
+        self.c
     }
     fn completed(&self) -> (i32, u64, u64) {
         let (s, e, t) = self.completed_step(false);
         (s, e as u64, t as u64)
-    }
-    fn read(&self, a: Array, out: Option<&mut [f64]>, n: usize) -> i32 {
-        let p = out.map_or(std::ptr::null_mut(), <[f64]>::as_mut_ptr);
-        unsafe {
-            match a {
-                Array::States => f::get_continuous_states::<M>(self.c, p, n),
-                Array::Indicators => f::get_event_indicators::<M>(self.c, p, n),
-                Array::Derivatives => f::get_derivatives::<M>(self.c, p, n),
-                Array::Nominals => f::get_nominals_of_continuous_states::<M>(self.c, p, n),
-            }
-        }
     }
     fn array_len(a: Array) -> usize {
         a.len::<M>()

@@ -5,6 +5,7 @@
 use crate::exchange::Array;
 use crate::fsm::Description;
 use crate::host::{Log, ERROR, OK};
+use mars_rover::fmi::boundary as b;
 use std::borrow::Cow;
 use std::ffi::c_void;
 
@@ -129,15 +130,37 @@ pub enum StepCall {
 
 /// The model-exchange calls an integrator makes, in either version.
 pub trait Integrator: Instance {
-    fn set_time(&self, t: f64) -> i32;
-    /// Sets the continuous states to `x` (a NULL array of `n` when `x` is None).
-    fn set_states(&self, x: Option<&[f64]>, n: usize) -> i32;
+    /// The model the instance runs.
+    type Model: crate::Fmu;
+    /// The instance pointer the exports take.
+    fn component(&self) -> *mut c_void;
     /// The completed integrator step: (status, enterEventMode, terminateSimulation).
     fn completed(&self) -> (i32, u64, u64);
-    /// One of the array reads into `out` (a NULL array of `n` when `out` is None).
-    fn read(&self, a: Array, out: Option<&mut [f64]>, n: usize) -> i32;
     /// The length the model declares of an array (nx or ni).
     fn array_len(a: Array) -> usize;
+
+    /// fmi2SetTime / fmi3SetTime (one body in the boundary for both versions).
+    fn set_time(&self, t: f64) -> i32 {
+        unsafe { b::set_time::<Self::Model>(self.component(), t) }
+    }
+    /// Sets the continuous states to `x` (a NULL array of `n` when `x` is None).
+    fn set_states(&self, x: Option<&[f64]>, n: usize) -> i32 {
+        let p = x.map_or(std::ptr::null(), <[f64]>::as_ptr);
+        unsafe { b::set_continuous_states::<Self::Model>(self.component(), p, n) }
+    }
+    /// One of the array reads into `out` (a NULL array of `n` when `out` is None).
+    fn read(&self, a: Array, out: Option<&mut [f64]>, n: usize) -> i32 {
+        let p = out.map_or(std::ptr::null_mut(), <[f64]>::as_mut_ptr);
+        let c = self.component();
+        unsafe {
+            match a {
+                Array::States => b::get_continuous_states::<Self::Model>(c, p, n),
+                Array::Indicators => b::get_event_indicators::<Self::Model>(c, p, n),
+                Array::Derivatives => b::get_derivatives::<Self::Model>(c, p, n),
+                Array::Nominals => b::get_nominals_of_continuous_states::<Self::Model>(c, p, n),
+            }
+        }
+    }
 
     /// One of the array reads at the model's length: (status, values).
     fn array(&self, a: Array) -> (i32, Vec<f64>) {
