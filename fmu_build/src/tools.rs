@@ -53,7 +53,8 @@ impl ZigBuild {
 /// - LLVM's inline threshold 25 for functions without an inline hint (opt-level 3 has 250):
 ///   about 10 KB less compressed library. What the step runs is marked `#[inline]` (nalgebra's
 ///   small functions, the model's, the boundary's array checks) and keeps the hinted threshold:
-///   examples/bench counts the same instructions per call at 25 as at 250.
+///   examples/bench counts the same instructions per step at 25 as at 250, fewer for the
+///   master's cycle, more for an FMU state's serialization (BENCHMARKS.md).
 /// - The dependencies' source paths (in panic locations) without the cargo home they were
 ///   built from, so that the bytes do not depend on where the registry is.
 fn rustflags(gcc_s: Option<&Path>) -> Vec<String> {
