@@ -35,8 +35,8 @@ mod host;
 mod host3;
 
 use mars_rover::fmi2::Model;
+use mars_rover::fmu::rover::RoverFmu;
 use mars_rover::model::{units, Discretisation, Params, Rover, Solver, System, VecU, NU, NX};
-use mars_rover::rover::RoverFmu;
 use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::hint::black_box;
@@ -186,7 +186,7 @@ impl Api {
     }
 }
 
-/// The crate's own exports (`export_fmi2!(rover::RoverFmu)` in lib.rs), linked into this binary.
+/// The crate's own exports (`export_fmi2!(fmu::rover::RoverFmu)` in lib.rs), linked into this binary.
 mod linked {
     use super::{c_char, c_int, host, Api, C};
 

@@ -19,7 +19,7 @@ fn main() {
         return;
     }
     use mars_rover::description::{fmi3, model_description};
-    use mars_rover::{rover::RoverFmu, terrain::TerrainFmu};
+    use mars_rover::fmu::{rover::RoverFmu, terrain::TerrainFmu};
     let (mut terrain, mut v3) = (false, false);
     for a in &args {
         match a.as_str() {

@@ -4,8 +4,8 @@
 
 use mars_rover::description::{documentation_html, fmi3, model_description};
 use mars_rover::fmi2::Model;
-use mars_rover::rover::RoverFmu;
-use mars_rover::terrain::TerrainFmu;
+use mars_rover::fmu::rover::RoverFmu;
+use mars_rover::fmu::terrain::TerrainFmu;
 use mars_rover::variables::{Access, Causality};
 
 #[test]
@@ -31,7 +31,7 @@ fn checked_in_terrain_description_is_current() {
     let checked_in =
         std::fs::read_to_string(path).expect("modelDescription/Terrain/modelDescription.xml");
     assert!(
-        checked_in == model_description::<mars_rover::terrain::TerrainFmu>(),
+        checked_in == model_description::<mars_rover::fmu::terrain::TerrainFmu>(),
         "modelDescription/Terrain/modelDescription.xml is stale: run `cargo run --release -p fmu_build`"
     );
 }
@@ -137,8 +137,8 @@ fn the_dated_description_differs_only_by_its_date() {
             model_description_dated::<RoverFmu>(Some(1_234_567_890)),
         ),
         (
-            model_description::<mars_rover::terrain::TerrainFmu>(),
-            model_description_dated::<mars_rover::terrain::TerrainFmu>(Some(1_234_567_890)),
+            model_description::<mars_rover::fmu::terrain::TerrainFmu>(),
+            model_description_dated::<mars_rover::fmu::terrain::TerrainFmu>(Some(1_234_567_890)),
         ),
     ] {
         let attr = " generationDateAndTime=\"2009-02-13T23:31:30Z\"";

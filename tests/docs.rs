@@ -6,8 +6,8 @@ use mars_rover::description::{
     documentation_html, markdown_to_html, model_description, variables_markdown,
 };
 use mars_rover::fmi2::Model;
-use mars_rover::rover::RoverFmu;
-use mars_rover::terrain::TerrainFmu;
+use mars_rover::fmu::rover::RoverFmu;
+use mars_rover::fmu::terrain::TerrainFmu;
 use mars_rover::variables::Causality;
 
 fn read(rel: &str) -> String {

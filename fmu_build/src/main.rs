@@ -30,8 +30,8 @@ mod tools;
 
 use mars_rover::description;
 use mars_rover::fmi2::Model;
-use mars_rover::rover::RoverFmu;
-use mars_rover::terrain::TerrainFmu;
+use mars_rover::fmu::rover::RoverFmu;
+use mars_rover::fmu::terrain::TerrainFmu;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -30,7 +30,7 @@ pub mod string_args;
 
 use fsm::{Description, Kind};
 use mars_rover::fmi2::Model;
-use mars_rover::{rover::RoverFmu, terrain::TerrainFmu};
+use mars_rover::fmu::{rover::RoverFmu, terrain::TerrainFmu};
 use std::sync::OnceLock;
 
 /// A model as the fuzz targets see it: the FMI model plus its checked-in modelDescription.xml

@@ -300,8 +300,8 @@ macro_rules! embedded_dependencies {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rover::RoverFmu;
-    use crate::terrain::TerrainFmu;
+    use crate::fmu::rover::RoverFmu;
+    use crate::fmu::terrain::TerrainFmu;
 
     #[test]
     fn kinds_keep_their_fmi3_codes() {

@@ -286,8 +286,8 @@ pub fn cached_token<M: Model>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rover::RoverFmu;
-    use crate::terrain::TerrainFmu;
+    use crate::fmu::rover::RoverFmu;
+    use crate::fmu::terrain::TerrainFmu;
 
     /// The token is the hash of the description with the placeholder in its place: another
     /// byte of content gives another token.

@@ -406,7 +406,7 @@ static INFO: ModelInfo = ModelInfo {
     license: "MIT",
     units: &UNITS,
     default_experiment: (0.0, 2.0, 0.001),
-    documentation: include_str!("../docs/rover.md"),
+    documentation: include_str!("../../../docs/rover.md"),
 };
 
 macro_rules! param {

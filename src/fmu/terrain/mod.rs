@@ -470,7 +470,7 @@ static INFO: ModelInfo = ModelInfo {
     license: "MIT",
     units: &UNITS,
     default_experiment: (0.0, 2.0, 0.001),
-    documentation: include_str!("../docs/terrain.md"),
+    documentation: include_str!("../../../docs/terrain.md"),
 };
 
 macro_rules! real {
