@@ -11,9 +11,8 @@ use crate::fmi2::{Mode, Model};
 use crate::variables::{Access, BaseType, Causality, Initial, Variability, Variable};
 use serde::Serialize;
 
-pub mod dependencies;
 pub mod fmi3;
-pub use dependencies::{Dependencies, DependencyKind};
+pub use crate::fmi::dependencies::{Dependencies, DependencyKind};
 
 /// A ModelStructure unknown (its table index) with the knowns it depends on (table indices).
 pub(crate) type Unknown = (usize, Vec<(usize, DependencyKind)>);

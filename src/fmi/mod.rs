@@ -3,6 +3,7 @@
 //! boundary every export goes through ([`boundary`]).
 
 pub mod boundary;
+pub mod dependencies;
 pub mod instance;
 pub mod model;
 pub mod serial;

@@ -43,7 +43,7 @@ pub trait Model: Clone + Send + Sized + 'static {
     fn instantiation_token() -> &'static str;
     /// The measured dependencies of the FMI 3.0 ModelStructure's unknowns, by value reference
     /// (fmi3GetVariableDependencies), computed once.
-    fn dependencies() -> &'static crate::description::Dependencies;
+    fn dependencies() -> &'static crate::fmi::dependencies::Dependencies;
     /// Start-value assignments (by variable name) that cover the model's structural variants,
     /// for the dependency analysis of the description; the first is usually empty (defaults).
     fn dependency_probes() -> Vec<Vec<(&'static str, f64)>>;

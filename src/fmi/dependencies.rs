@@ -1,7 +1,7 @@
 //! The measured dependencies of a model's unknowns, by value reference, as the FMI 3.0 layer
 //! answers fmi3GetVariableDependencies: the same table as the description's ModelStructure.
 //!
-//! fmu_build measures them (the probing of [`super`]) and embeds their text
+//! fmu_build measures them (the probing of [`crate::description`]) and embeds their text
 //! ([`Dependencies::encode`]) at compile time, where it is read into static arrays
 //! ([`embedded_dependencies!`](crate::embedded_dependencies), a const parser): the library
 //! carries the table, not a parser, and a host that unloads it leaves no heap block behind.
@@ -125,7 +125,7 @@ impl Dependencies {
     /// MARSROVER_DEPENDENCIES / TERRAIN_DEPENDENCIES): `vr:known.kind,known.kind;...`, the
     /// unknowns ascending, each kind its fmi3DependencyKind code.
     pub fn encode<M: Model>() -> String {
-        super::fmi3::structure_by_vr::<M>()
+        crate::description::fmi3::structure_by_vr::<M>()
             .iter()
             .map(|(vr, deps)| {
                 let d: Vec<String> = deps
@@ -278,7 +278,7 @@ pub const fn arrays<const U: usize, const P: usize>(text: &str) -> ([Unknown; U]
 #[doc(hidden)]
 macro_rules! embedded_dependencies {
     ($var:literal) => {{
-        use $crate::description::dependencies as d;
+        use $crate::fmi::dependencies as d;
         const TEXT: Option<&str> = option_env!($var);
         const N: (usize, usize) = match TEXT {
             Some(t) => d::counts(t),
