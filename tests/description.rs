@@ -2,7 +2,8 @@
 //! generates, and the descriptions are well formed in the ways the standards' schemas and tools
 //! rely on.
 
-use mars_rover::description::{documentation_html, fmi3, model_description};
+use mars_rover::description::{dependencies, documentation_html, fmi3, model_description};
+use mars_rover::fmi::dependencies::{Dependencies, DependencyKind};
 use mars_rover::fmi2::Model;
 use mars_rover::fmu::rover::RoverFmu;
 use mars_rover::fmu::terrain::TerrainFmu;
@@ -373,5 +374,143 @@ fn fmi3_capabilities_follow_the_design() {
         assert!(cs.contains(&format!("mightReturnEarlyFromDoStep=\"{early}\"")));
         assert!(me.contains("needsCompletedIntegratorStep=\"false\""));
         assert!(xml.contains("fmiVersion=\"3.0\""));
+    }
+}
+
+#[test]
+fn time_comes_after_the_table() {
+    assert_eq!(fmi3::time_value_reference::<RoverFmu>(), 82);
+    assert_eq!(fmi3::time_value_reference::<TerrainFmu>(), 20);
+    for v in RoverFmu::variables() {
+        assert!(v.vr < fmi3::time_value_reference::<RoverFmu>());
+    }
+}
+
+/// The text encodes the table and reads back to the same table, for both models.
+fn round_trip<M: Model>() {
+    let text = dependencies::encode::<M>();
+    let d = Dependencies::parse(&text).expect("parses");
+    assert_eq!(d.to_string(), text);
+    assert_eq!(
+        Dependencies::parse(&d.to_string()).unwrap().to_string(),
+        text
+    );
+    assert_eq!(M::dependencies().to_string(), text);
+}
+
+#[test]
+fn encode_and_parse_round_trip() {
+    round_trip::<RoverFmu>();
+    round_trip::<TerrainFmu>();
+}
+
+/// The (valueReference, dependencies, dependenciesKind) of the elements `tag` of an FMI 3.0
+/// ModelStructure.
+fn listed(xml: &str, tag: &str) -> Vec<(u32, Vec<(u32, DependencyKind)>)> {
+    let attr = |e: &str, name: &str| -> String {
+        let at = e.find(&format!(" {name}=\"")).expect(name) + name.len() + 3;
+        e[at..at + e[at..].find('"').unwrap()].to_string()
+    };
+    let names = [
+        "independent",
+        "constant",
+        "fixed",
+        "tunable",
+        "discrete",
+        "dependent",
+    ];
+    xml.split(&format!("<{tag} "))
+        .skip(1)
+        .map(|e| {
+            let e = &format!(" {}", &e[..e.find("/>").unwrap()]);
+            let deps = attr(e, "dependencies");
+            let kinds = attr(e, "dependenciesKind");
+            let pairs = deps
+                .split_whitespace()
+                .zip(kinds.split_whitespace())
+                .map(|(k, kind)| {
+                    let code = names.iter().position(|n| *n == kind).unwrap() as u8;
+                    (k.parse().unwrap(), DependencyKind::from_code(code).unwrap())
+                })
+                .collect();
+            (attr(e, "valueReference").parse().unwrap(), pairs)
+        })
+        .collect()
+}
+
+/// `of` answers for exactly the unknowns of the description's ModelStructure, with the
+/// dependencies it lists: those after initialisation where an unknown is listed twice.
+fn of_agrees_with_the_description<M: Model>() {
+    let xml = fmi3::model_description::<M>();
+    let d = M::dependencies();
+    let mut seen = vec![];
+    for tag in ["Output", "ContinuousStateDerivative", "EventIndicator"] {
+        for (vr, deps) in listed(&xml, tag) {
+            assert_eq!(d.of(vr), Some(&deps[..]), "{tag} {vr}");
+            seen.push(vr);
+        }
+    }
+    for (vr, deps) in listed(&xml, "InitialUnknown") {
+        if !seen.contains(&vr) {
+            assert_eq!(d.of(vr), Some(&deps[..]), "InitialUnknown {vr}");
+            seen.push(vr);
+        }
+    }
+    seen.sort_unstable();
+    assert_eq!(d.unknowns().collect::<Vec<_>>(), seen);
+}
+
+#[test]
+fn of_agrees_with_the_generated_description() {
+    of_agrees_with_the_description::<RoverFmu>();
+    of_agrees_with_the_description::<TerrainFmu>();
+}
+
+#[test]
+fn dependencies_follow_the_physics() {
+    let vr = |name: &str| {
+        RoverFmu::variables()
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap()
+            .vr
+    };
+    let knowns = |name: &str| -> Vec<u32> {
+        let d = RoverFmu::dependencies().of(vr(name)).unwrap();
+        d.iter().map(|p| p.0).collect()
+    };
+    // The displacements are states: no known of their own after initialisation.
+    for name in ["y", "theta_x", "theta_z"] {
+        assert_eq!(knowns(name), [], "{name}");
+    }
+    // The rear-left spring is compressed by its own ground only (and the body's states);
+    // its total load adds the damper, so the ground's rate under it.
+    let spring = knowns("switch_spring_rl");
+    assert!(spring.contains(&vr("z_rl")) && spring.contains(&vr("y")));
+    for other in ["z_rr", "z_fl", "z_fr", "zdot_rl", "F_y"] {
+        assert!(!spring.contains(&vr(other)), "{other}");
+    }
+    let load = knowns("switch_load_rl");
+    assert!(load.contains(&vr("zdot_rl")) && !load.contains(&vr("zdot_rr")));
+    // The rover is time-invariant; the terrain moves with the time alone.
+    let time = fmi3::time_value_reference::<RoverFmu>();
+    assert!(RoverFmu::dependencies()
+        .unknowns()
+        .all(|u| RoverFmu::dependencies()
+            .of(u)
+            .unwrap()
+            .iter()
+            .all(|p| p.0 != time)));
+    let time = fmi3::time_value_reference::<TerrainFmu>();
+    for v in TerrainFmu::variables()
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+    {
+        assert_eq!(
+            TerrainFmu::dependencies().of(v.vr),
+            Some(&[(time, DependencyKind::Dependent)][..]),
+            "{}",
+            v.name
+        );
     }
 }

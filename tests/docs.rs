@@ -2,12 +2,11 @@
 //! and rule tables generate, every variable is in it and in the FMU's index.html, and the
 //! hand-written physics (docs/rover.md, docs/terrain.md) names every variable of its FMU.
 
-use mars_rover::description::{
-    documentation_html, markdown_to_html, model_description, variables_markdown,
-};
+use mars_rover::description::{documentation_html, markdown_to_html, model_description};
 use mars_rover::fmi2::Model;
 use mars_rover::fmu::rover::RoverFmu;
 use mars_rover::fmu::terrain::TerrainFmu;
+use mars_rover::fmu::variables_markdown;
 use mars_rover::variables::Causality;
 
 fn read(rel: &str) -> String {

@@ -74,11 +74,11 @@ fn run() -> Result<(), String> {
     if args.iter().any(|a| a == "--dependencies") {
         println!(
             "export MARSROVER_DEPENDENCIES='{}'",
-            description::Dependencies::encode::<RoverFmu>()
+            description::dependencies::encode::<RoverFmu>()
         );
         println!(
             "export TERRAIN_DEPENDENCIES='{}'",
-            description::Dependencies::encode::<TerrainFmu>()
+            description::dependencies::encode::<TerrainFmu>()
         );
         return Ok(());
     }
@@ -91,7 +91,7 @@ fn run() -> Result<(), String> {
         for (path, xml) in &fmi3_xml {
             check(path, &xml())?;
         }
-        return check(&variables_md, &description::variables_markdown());
+        return check(&variables_md, &mars_rover::fmu::variables_markdown());
     }
     let cargo = !args.iter().any(|a| a == "--no-cargo");
     let zigbuild = if cargo { Some(tools::install()?) } else { None };
@@ -100,13 +100,13 @@ fn run() -> Result<(), String> {
     // it (the dependencies are built once).
     // Every build of a model gets all of its identities (GUID, instantiation token) and its
     // dependency table, so that no library carries the code that computes them.
-    let rover_deps = description::Dependencies::encode::<RoverFmu>();
+    let rover_deps = description::dependencies::encode::<RoverFmu>();
     let rover_env = [
         ("MARSROVER_GUID", RoverFmu::guid()),
         ("MARSROVER_TOKEN", RoverFmu::instantiation_token()),
         ("MARSROVER_DEPENDENCIES", &rover_deps),
     ];
-    let terrain_deps = description::Dependencies::encode::<TerrainFmu>();
+    let terrain_deps = description::dependencies::encode::<TerrainFmu>();
     let terrain_env = [
         ("TERRAIN_GUID", TerrainFmu::guid()),
         ("TERRAIN_TOKEN", TerrainFmu::instantiation_token()),
@@ -121,7 +121,10 @@ fn run() -> Result<(), String> {
     package::<TerrainFmu>(&target, &terrain_lib, &terrain_xml, epoch, Version::Fmi2)?;
     package::<RoverFmu>(&target, &rover3_lib, &rover3_xml, epoch, Version::Fmi3)?;
     package::<TerrainFmu>(&target, &terrain3_lib, &terrain3_xml, epoch, Version::Fmi3)?;
-    write(&variables_md, description::variables_markdown().as_bytes())?;
+    write(
+        &variables_md,
+        mars_rover::fmu::variables_markdown().as_bytes(),
+    )?;
     println!("wrote {}", variables_md.display());
     for (path, xml) in &fmi3_xml {
         write(path, xml().as_bytes())?;

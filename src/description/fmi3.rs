@@ -10,7 +10,7 @@ use super::{
     time_dependent, to_xml, variability_name, Attributes, DependencyKind, EnumerationTypeX, ItemX,
     TypeDefs, Unknown, UnknownX, PLACEHOLDER,
 };
-use crate::fmi2::Model;
+use crate::fmi::model::Model;
 use crate::variables::{Access, Variable};
 use serde::Serialize;
 
@@ -281,39 +281,4 @@ pub fn cached_token<M: Model>(
     embedded: Option<&'static str>,
 ) -> &'static str {
     super::cached_hash(cell, embedded, token::<M>)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::fmu::rover::RoverFmu;
-    use crate::fmu::terrain::TerrainFmu;
-
-    /// The token is the hash of the description with the placeholder in its place: another
-    /// byte of content gives another token.
-    fn token_is_the_content_hash<M: Model>() {
-        let t = token::<M>();
-        let xml = model_description::<M>();
-        assert_eq!(xml.matches(&t).count(), 1);
-        let with_placeholder = xml.replace(&t, PLACEHOLDER);
-        assert_eq!(content_hash(&with_placeholder), t);
-        let edited = with_placeholder.replacen("Simulation time", "Simulation  time", 1);
-        assert_ne!(content_hash(&edited), t);
-        assert_eq!(M::instantiation_token(), t);
-    }
-
-    #[test]
-    fn the_token_follows_the_content() {
-        token_is_the_content_hash::<RoverFmu>();
-        token_is_the_content_hash::<TerrainFmu>();
-    }
-
-    #[test]
-    fn time_comes_after_the_table() {
-        assert_eq!(time_value_reference::<RoverFmu>(), 82);
-        assert_eq!(time_value_reference::<TerrainFmu>(), 20);
-        for v in RoverFmu::variables() {
-            assert!(v.vr < time_value_reference::<RoverFmu>());
-        }
-    }
 }

@@ -1,12 +1,11 @@
-//! The measured dependencies of a model's unknowns, by value reference, as the FMI 3.0 layer
-//! answers fmi3GetVariableDependencies: the same table as the description's ModelStructure.
+//! The dependencies of a model's unknowns, by value reference, as the FMI 3.0 layer answers
+//! fmi3GetVariableDependencies: the same table as the description's ModelStructure.
 //!
-//! fmu_build measures them (the probing of [`crate::description`]) and embeds their text
-//! ([`Dependencies::encode`]) at compile time, where it is read into static arrays
-//! ([`embedded_dependencies!`](crate::embedded_dependencies), a const parser): the library
-//! carries the table, not a parser, and a host that unloads it leaves no heap block behind.
+//! The description layer measures them ([`crate::description::dependencies`]) and fmu_build
+//! embeds their text at compile time, where this module's const parser reads it into static
+//! arrays ([`embedded_dependencies!`](crate::embedded_dependencies)): the library carries the
+//! table, not a parser, and a host that unloads it leaves no heap block behind.
 
-use crate::fmi2::Model;
 use std::borrow::Cow;
 
 /// How an unknown depends on a known, ordered by generality, with the fmi3DependencyKind codes
@@ -85,7 +84,7 @@ impl std::fmt::Debug for Dependencies {
     }
 }
 
-/// The text [`Dependencies::parse`] reads (and [`Dependencies::encode`] writes).
+/// The text [`Dependencies::parse`] reads (what the description layer's measuring writes).
 impl std::fmt::Display for Dependencies {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         for (i, vr) in self.unknowns().enumerate() {
@@ -121,24 +120,7 @@ impl Dependencies {
         }
     }
 
-    /// The measured dependencies of model M as text (what fmu_build embeds through
-    /// MARSROVER_DEPENDENCIES / TERRAIN_DEPENDENCIES): `vr:known.kind,known.kind;...`, the
-    /// unknowns ascending, each kind its fmi3DependencyKind code.
-    pub fn encode<M: Model>() -> String {
-        crate::description::fmi3::structure_by_vr::<M>()
-            .iter()
-            .map(|(vr, deps)| {
-                let d: Vec<String> = deps
-                    .iter()
-                    .map(|(k, kind)| format!("{k}.{}", kind.code()))
-                    .collect();
-                format!("{vr}:{}", d.join(","))
-            })
-            .collect::<Vec<_>>()
-            .join(";")
-    }
-
-    /// The table from [`Dependencies::encode`]'s text, in arrays of its own.
+    /// The table from its text (`vr:known.kind,...;...`), in arrays of its own.
     pub fn parse(text: &str) -> Result<Self, &'static str> {
         let (n_unknowns, n_pairs) = scan(text.as_bytes(), &mut [], &mut [])?;
         let mut unknowns = vec![(0, 0, 0); n_unknowns];
@@ -148,19 +130,6 @@ impl Dependencies {
             unknowns: Cow::Owned(unknowns),
             pairs: Cow::Owned(pairs),
         })
-    }
-
-    /// Model M's table: the one fmu_build embedded, or else measured once.
-    pub fn cached<M: Model>(
-        measured: &'static std::sync::OnceLock<Dependencies>,
-        embedded: Option<Dependencies>,
-    ) -> &'static Dependencies {
-        match embedded {
-            Some(d) => measured.get_or_init(|| d),
-            None => measured.get_or_init(|| {
-                Self::parse(&Self::encode::<M>()).expect("the measured dependency table parses")
-            }),
-        }
     }
 }
 
@@ -272,36 +241,9 @@ pub const fn arrays<const U: usize, const P: usize>(text: &str) -> ([Unknown; U]
     (u, p)
 }
 
-/// Model M's `fn dependencies()`: the table fmu_build embedded through the environment
-/// variable `$var`, read at compile time into static arrays, or else measured once.
-#[macro_export]
-#[doc(hidden)]
-macro_rules! embedded_dependencies {
-    ($var:literal) => {{
-        use $crate::fmi::dependencies as d;
-        const TEXT: Option<&str> = option_env!($var);
-        const N: (usize, usize) = match TEXT {
-            Some(t) => d::counts(t),
-            None => (0, 0),
-        };
-        static ARRAYS: ([(u32, u16, u16); N.0], [(u32, d::DependencyKind); N.1]) = match TEXT {
-            Some(t) => d::arrays(t),
-            None => d::arrays(""),
-        };
-        static TABLE: std::sync::OnceLock<d::Dependencies> = std::sync::OnceLock::new();
-        let embedded = match TEXT {
-            Some(_) => Some(d::Dependencies::new(&ARRAYS.0, &ARRAYS.1)),
-            None => None,
-        };
-        d::Dependencies::cached::<Self>(&TABLE, embedded)
-    }};
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmu::rover::RoverFmu;
-    use crate::fmu::terrain::TerrainFmu;
 
     #[test]
     fn kinds_keep_their_fmi3_codes() {
@@ -318,24 +260,6 @@ mod tests {
             assert_eq!(DependencyKind::from_code(code), Some(kind));
         }
         assert_eq!(DependencyKind::from_code(6), None);
-    }
-
-    /// The text encodes the table and reads back to the same table, for both models.
-    fn round_trip<M: Model>() {
-        let text = Dependencies::encode::<M>();
-        let d = Dependencies::parse(&text).expect("parses");
-        assert_eq!(d.to_string(), text);
-        assert_eq!(
-            Dependencies::parse(&d.to_string()).unwrap().to_string(),
-            text
-        );
-        assert_eq!(M::dependencies().to_string(), text);
-    }
-
-    #[test]
-    fn encode_and_parse_round_trip() {
-        round_trip::<RoverFmu>();
-        round_trip::<TerrainFmu>();
     }
 
     #[test]
@@ -365,117 +289,6 @@ mod tests {
             } else {
                 assert!(parsed.is_err(), "{bad} parsed as {parsed:?}");
             }
-        }
-    }
-
-    /// The (valueReference, dependencies, dependenciesKind) of the elements `tag` of an FMI 3.0
-    /// ModelStructure.
-    fn listed(xml: &str, tag: &str) -> Vec<(u32, Vec<(u32, DependencyKind)>)> {
-        let attr = |e: &str, name: &str| -> String {
-            let at = e.find(&format!(" {name}=\"")).expect(name) + name.len() + 3;
-            e[at..at + e[at..].find('"').unwrap()].to_string()
-        };
-        let names = [
-            "independent",
-            "constant",
-            "fixed",
-            "tunable",
-            "discrete",
-            "dependent",
-        ];
-        xml.split(&format!("<{tag} "))
-            .skip(1)
-            .map(|e| {
-                let e = &format!(" {}", &e[..e.find("/>").unwrap()]);
-                let deps = attr(e, "dependencies");
-                let kinds = attr(e, "dependenciesKind");
-                let pairs = deps
-                    .split_whitespace()
-                    .zip(kinds.split_whitespace())
-                    .map(|(k, kind)| {
-                        let code = names.iter().position(|n| *n == kind).unwrap() as u8;
-                        (k.parse().unwrap(), DependencyKind::from_code(code).unwrap())
-                    })
-                    .collect();
-                (attr(e, "valueReference").parse().unwrap(), pairs)
-            })
-            .collect()
-    }
-
-    /// `of` answers for exactly the unknowns of the description's ModelStructure, with the
-    /// dependencies it lists: those after initialisation where an unknown is listed twice.
-    fn of_agrees_with_the_description<M: Model>() {
-        let xml = crate::description::fmi3::model_description::<M>();
-        let d = M::dependencies();
-        let mut seen = vec![];
-        for tag in ["Output", "ContinuousStateDerivative", "EventIndicator"] {
-            for (vr, deps) in listed(&xml, tag) {
-                assert_eq!(d.of(vr), Some(&deps[..]), "{tag} {vr}");
-                seen.push(vr);
-            }
-        }
-        for (vr, deps) in listed(&xml, "InitialUnknown") {
-            if !seen.contains(&vr) {
-                assert_eq!(d.of(vr), Some(&deps[..]), "InitialUnknown {vr}");
-                seen.push(vr);
-            }
-        }
-        seen.sort_unstable();
-        assert_eq!(d.unknowns().collect::<Vec<_>>(), seen);
-    }
-
-    #[test]
-    fn of_agrees_with_the_generated_description() {
-        of_agrees_with_the_description::<RoverFmu>();
-        of_agrees_with_the_description::<TerrainFmu>();
-    }
-
-    #[test]
-    fn dependencies_follow_the_physics() {
-        let vr = |name: &str| {
-            RoverFmu::variables()
-                .iter()
-                .find(|v| v.name == name)
-                .unwrap()
-                .vr
-        };
-        let knowns = |name: &str| -> Vec<u32> {
-            let d = RoverFmu::dependencies().of(vr(name)).unwrap();
-            d.iter().map(|p| p.0).collect()
-        };
-        // The displacements are states: no known of their own after initialisation.
-        for name in ["y", "theta_x", "theta_z"] {
-            assert_eq!(knowns(name), [], "{name}");
-        }
-        // The rear-left spring is compressed by its own ground only (and the body's states);
-        // its total load adds the damper, so the ground's rate under it.
-        let spring = knowns("switch_spring_rl");
-        assert!(spring.contains(&vr("z_rl")) && spring.contains(&vr("y")));
-        for other in ["z_rr", "z_fl", "z_fr", "zdot_rl", "F_y"] {
-            assert!(!spring.contains(&vr(other)), "{other}");
-        }
-        let load = knowns("switch_load_rl");
-        assert!(load.contains(&vr("zdot_rl")) && !load.contains(&vr("zdot_rr")));
-        // The rover is time-invariant; the terrain moves with the time alone.
-        let time = crate::description::fmi3::time_value_reference::<RoverFmu>();
-        assert!(RoverFmu::dependencies()
-            .unknowns()
-            .all(|u| RoverFmu::dependencies()
-                .of(u)
-                .unwrap()
-                .iter()
-                .all(|p| p.0 != time)));
-        let time = crate::description::fmi3::time_value_reference::<TerrainFmu>();
-        for v in TerrainFmu::variables()
-            .iter()
-            .filter(|v| v.causality == crate::variables::Causality::Output)
-        {
-            assert_eq!(
-                TerrainFmu::dependencies().of(v.vr),
-                Some(&[(time, DependencyKind::Dependent)][..]),
-                "{}",
-                v.name
-            );
         }
     }
 }

@@ -1,8 +1,8 @@
 //! The rover as an FMI model: its variable table, units, enumerations, and the glue between
 //! FMI values and [`crate::model::Rover`].
 
-use crate::fmi2::serial::{Reader, Writer};
-use crate::fmi2::{EventUpdate, Mode, Model};
+use crate::fmi::model::{EventUpdate, Mode, Model};
+use crate::fmi::serial::{Reader, Writer};
 use crate::model::exchange::MeRate;
 use crate::model::{
     Contact, Coupling, FrontMount, Outputs, Params, QuietRun, Rover, RoverState, Solver, VecU,
@@ -785,7 +785,7 @@ impl Model for RoverFmu {
         crate::description::fmi3::cached_token::<Self>(&TOKEN, option_env!("MARSROVER_TOKEN"))
     }
 
-    fn dependencies() -> &'static crate::description::Dependencies {
+    fn dependencies() -> &'static crate::fmi::dependencies::Dependencies {
         crate::embedded_dependencies!("MARSROVER_DEPENDENCIES")
     }
 

@@ -4,8 +4,8 @@
 //! inputs: the displacements z_* its z_*, the exact ground rates zdot_* its zdot_* (or, as
 //! output derivatives of z_*, the rover's input derivatives).
 
-use crate::fmi2::serial::{Reader, Writer};
-use crate::fmi2::{EventUpdate, Mode, Model};
+use crate::fmi::model::{EventUpdate, Mode, Model};
+use crate::fmi::serial::{Reader, Writer};
 use crate::model::Rule;
 use crate::num::Num;
 use crate::variables::Causality::{Output, Parameter};
@@ -737,7 +737,7 @@ impl Model for TerrainFmu {
         crate::description::fmi3::cached_token::<Self>(&TOKEN, option_env!("TERRAIN_TOKEN"))
     }
 
-    fn dependencies() -> &'static crate::description::Dependencies {
+    fn dependencies() -> &'static crate::fmi::dependencies::Dependencies {
         crate::embedded_dependencies!("TERRAIN_DEPENDENCIES")
     }
 
