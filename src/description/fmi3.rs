@@ -4,12 +4,15 @@
 //! its EnumerationType), the independent variable `time`, the interface elements' capability
 //! flags, and a ModelStructure by value reference that lists the event indicators.
 
-use super::{
-    causality_name, content_hash, derivative_dependencies, derivative_of, derived,
-    event_indicator_dependencies, initial_dependencies, initial_name, output_dependencies, root,
-    time_dependent, to_xml, variability_name, Attributes, DependencyKind, EnumerationTypeX, ItemX,
-    TypeDefs, Unknown, UnknownX, PLACEHOLDER,
+use super::probe::{
+    derivative_dependencies, derivative_of, derived, event_indicator_dependencies,
+    initial_dependencies, output_dependencies, time_dependent, Unknown,
 };
+use super::{
+    causality_name, content_hash, initial_name, root, to_xml, variability_name, Attributes,
+    EnumerationTypeX, ItemX, TypeDefs, UnknownX, PLACEHOLDER,
+};
+use crate::fmi::dependencies::DependencyKind;
 use crate::fmi::model::Model;
 use crate::variables::{Access, Variable};
 use serde::Serialize;
