@@ -1,7 +1,8 @@
-//! The FMI 2.0 C boundary: its types, the bodies of the exports that only FMI 2.0 has, and
-//! [`crate::export_fmi2!`], which declares all 44 exports. What FMI 2.0 and 3.0 share (the panic
-//! and pointer boundary, FMU states, the model-exchange arrays) is [`crate::fmi::boundary`]'s,
-//! re-exported here.
+//! The FMI 2.0 C boundary: its types and [`crate::export_fmi2!`], which declares all 44 exports,
+//! each a forward to its body. The bodies of the exports that only FMI 2.0 has are in the
+//! layer's files by concern (`lifecycle.rs`, `values.rs`, `derivatives.rs`, `step.rs`,
+//! `exchange.rs`); what FMI 2.0 and 3.0 share (the panic and pointer boundary, FMU states, the
+//! model-exchange arrays) is [`crate::fmi::boundary`]'s. Both are re-exported here.
 //!
 //! Unsafe code lives only in these boundary modules: they turn the C arguments into checked
 //! slices and strings, then hand them to [`Instance`](crate::fmi::instance::Instance), which is
@@ -9,16 +10,21 @@
 
 #![allow(non_camel_case_types, clippy::missing_safety_doc)]
 
-use crate::fmi::boundary::{self, call, slice, slice_mut, Instantiation, LogFn};
+use crate::fmi::boundary;
 pub use crate::fmi::boundary::{
     deserialize_fmu_state, enter_continuous_time_mode, enter_event_mode, exit_initialization_mode,
     free_fmu_state, free_instance, get_continuous_states, get_derivatives, get_event_indicators,
     get_fmu_state, get_nominals_of_continuous_states, reset, resource_path, serialize_fmu_state,
     serialized_fmu_state_size, set_continuous_states, set_fmu_state, set_time, terminate, Handle,
 };
-use crate::fmi::instance::{error, Api, EventInfo, Kind};
-use crate::fmi::model::Model;
 use std::ffi::{c_char, c_int, c_void};
+
+// The bodies, by concern; the exports below forward to them by these paths.
+pub use super::derivatives::*;
+pub use super::exchange::*;
+pub use super::lifecycle::*;
+pub use super::step::*;
+pub use super::values::*;
 
 /// fmi2Component.
 pub type fmi2Component = *mut c_void;
@@ -51,298 +57,6 @@ pub struct fmi2CallbackFunctions {
     pub component_environment: *mut c_void,
 }
 
-/// fmi2Instantiate.
-pub unsafe fn instantiate<M: Model>(
-    instance_name: fmi2String,
-    fmu_type: c_int,
-    guid: fmi2String,
-    resource_location: fmi2String,
-    functions: *const fmi2CallbackFunctions,
-    _visible: fmi2Boolean,
-    logging_on: fmi2Boolean,
-) -> fmi2Component {
-    // SAFETY: checked for NULL; the struct is the environment's (FMI contract). What the
-    // instance needs of it is copied. Without a logger nothing could be reported: refused.
-    let Some(functions) = (unsafe { functions.as_ref() }) else {
-        return std::ptr::null_mut();
-    };
-    let Some(f) = functions.logger else {
-        return std::ptr::null_mut();
-    };
-    let args = Instantiation {
-        api: Api::Fmi2,
-        function: "fmi2Instantiate",
-        log: LogFn::Fmi2(f),
-        env: functions.component_environment as usize,
-        name: instance_name,
-        token: guid,
-        resources: resource_location,
-        logging_on: logging_on != 0,
-    };
-    // SAFETY: the strings are the environment's (FMI contract), checked there.
-    unsafe {
-        boundary::instantiate::<M>(args, |_| match Kind::from_fmi(fmu_type) {
-            Some(kind) => Ok((kind, Default::default())),
-            None => Err(format!(
-                "fmuType = {fmu_type} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
-            )),
-        })
-    }
-}
-
-/// fmi2SetDebugLogging.
-pub unsafe fn set_debug_logging<M: Model>(
-    c: fmi2Component,
-    on: fmi2Boolean,
-    n: usize,
-    cats: *const fmi2String,
-) -> fmi2Status {
-    // SAFETY: the environment's arguments (FMI contract), checked there.
-    unsafe { boundary::set_debug_logging::<M>(c, on != 0, n, cats) }
-}
-
-/// fmi2SetupExperiment.
-pub unsafe fn setup_experiment<M: Model>(
-    c: fmi2Component,
-    _tol_defined: fmi2Boolean,
-    _tol: f64,
-    start: f64,
-    stop_defined: fmi2Boolean,
-    stop: f64,
-) -> fmi2Status {
-    call!(M, c, "fmi2SetupExperiment", |h| h
-        .inst
-        .setup_experiment(start, (stop_defined != 0).then_some(stop)))
-}
-
-/// fmi2EnterInitializationMode.
-pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    call!(M, c, "fmi2EnterInitializationMode", |h| h
-        .inst
-        .enter_initialization_mode())
-}
-
-macro_rules! getter {
-    ($fn:ident, $name:literal, $t:ty, $method:ident) => {
-        #[doc = concat!("fmi2", $name, ".")]
-        pub unsafe fn $fn<M: Model>(
-            c: fmi2Component,
-            vr: *const u32,
-            n: usize,
-            value: *mut $t,
-        ) -> fmi2Status {
-            call!(M, c, $name, |h| {
-                let vr = unsafe { slice(vr, n, $name, "vr[]") }?;
-                let out = unsafe { slice_mut(value, n, $name, "value[]") }?;
-                h.inst.$method(vr, out)
-            })
-        }
-    };
-}
-macro_rules! setter {
-    ($fn:ident, $name:literal, $t:ty, $method:ident) => {
-        #[doc = concat!("fmi2", $name, ".")]
-        pub unsafe fn $fn<M: Model>(
-            c: fmi2Component,
-            vr: *const u32,
-            n: usize,
-            value: *const $t,
-        ) -> fmi2Status {
-            call!(M, c, $name, |h| {
-                let vr = unsafe { slice(vr, n, $name, "vr[]") }?;
-                let v = unsafe { slice(value, n, $name, "value[]") }?;
-                h.inst.$method(vr, v)
-            })
-        }
-    };
-}
-getter!(get_real, "fmi2GetReal", f64, get_real);
-getter!(get_integer, "fmi2GetInteger", c_int, get_integer);
-getter!(get_boolean, "fmi2GetBoolean", fmi2Boolean, get_boolean);
-setter!(set_real, "fmi2SetReal", f64, set_real);
-setter!(set_integer, "fmi2SetInteger", c_int, set_integer);
-setter!(set_boolean, "fmi2SetBoolean", fmi2Boolean, set_boolean);
-
-/// fmi2GetString: the model has no String variables.
-pub unsafe fn get_string<M: Model>(
-    c: fmi2Component,
-    vr: *const u32,
-    n: usize,
-    value: *mut fmi2String,
-) -> fmi2Status {
-    call!(M, c, "fmi2GetString", |h| {
-        h.inst
-            .require("fmi2GetString", super::instance::allowed::GET)?;
-        let vr = unsafe { slice(vr, n, "fmi2GetString", "vr[]") }?;
-        let _ = unsafe { slice_mut(value, n, "fmi2GetString", "value[]") }?;
-        match vr.first() {
-            Some(v) => Err(error(format!(
-                "fmi2GetString: unknown value reference {v} (the model has no String variables)"
-            ))),
-            None => Ok(()),
-        }
-    })
-}
-
-/// fmi2SetString: the model has no String variables.
-pub unsafe fn set_string<M: Model>(
-    c: fmi2Component,
-    vr: *const u32,
-    n: usize,
-    value: *const fmi2String,
-) -> fmi2Status {
-    call!(M, c, "fmi2SetString", |h| {
-        h.inst
-            .require("fmi2SetString", super::instance::allowed::SET)?;
-        let vr = unsafe { slice(vr, n, "fmi2SetString", "vr[]") }?;
-        let _ = unsafe { slice(value, n, "fmi2SetString", "value[]") }?;
-        match vr.first() {
-            Some(v) => Err(error(format!(
-                "fmi2SetString: unknown value reference {v} (the model has no String variables)"
-            ))),
-            None => Ok(()),
-        }
-    })
-}
-
-/// fmi2GetDirectionalDerivative.
-pub unsafe fn get_directional_derivative<M: Model>(
-    c: fmi2Component,
-    unknown: *const u32,
-    n_unknown: usize,
-    known: *const u32,
-    n_known: usize,
-    dv_known: *const f64,
-    dv_unknown: *mut f64,
-) -> fmi2Status {
-    const F: &str = "fmi2GetDirectionalDerivative";
-    call!(M, c, "fmi2GetDirectionalDerivative", |h| {
-        let u = unsafe { slice(unknown, n_unknown, F, "vUnknown_ref[]") }?;
-        let k = unsafe { slice(known, n_known, F, "vKnown_ref[]") }?;
-        let dk = unsafe { slice(dv_known, n_known, F, "dvKnown[]") }?;
-        let du = unsafe { slice_mut(dv_unknown, n_unknown, F, "dvUnknown[]") }?;
-        h.inst.get_directional_derivative(u, k, dk, du)
-    })
-}
-
-/// fmi2SetRealInputDerivatives.
-pub unsafe fn set_real_input_derivatives<M: Model>(
-    c: fmi2Component,
-    vr: *const u32,
-    n: usize,
-    order: *const c_int,
-    value: *const f64,
-) -> fmi2Status {
-    const F: &str = "fmi2SetRealInputDerivatives";
-    call!(M, c, "fmi2SetRealInputDerivatives", |h| {
-        let vr = unsafe { slice(vr, n, F, "vr[]") }?;
-        let o = unsafe { slice(order, n, F, "order[]") }?;
-        let v = unsafe { slice(value, n, F, "value[]") }?;
-        h.inst.set_real_input_derivatives(vr, o, v)
-    })
-}
-
-/// fmi2GetRealOutputDerivatives.
-pub unsafe fn get_real_output_derivatives<M: Model>(
-    c: fmi2Component,
-    vr: *const u32,
-    n: usize,
-    order: *const c_int,
-    value: *mut f64,
-) -> fmi2Status {
-    const F: &str = "fmi2GetRealOutputDerivatives";
-    call!(M, c, "fmi2GetRealOutputDerivatives", |h| {
-        let vr = unsafe { slice(vr, n, F, "vr[]") }?;
-        let o = unsafe { slice(order, n, F, "order[]") }?;
-        let v = unsafe { slice_mut(value, n, F, "value[]") }?;
-        h.inst.get_real_output_derivatives(vr, o, v)
-    })
-}
-
-/// fmi2DoStep.
-pub unsafe fn do_step<M: Model>(
-    c: fmi2Component,
-    current: f64,
-    h_step: f64,
-    _no_prior: fmi2Boolean,
-) -> fmi2Status {
-    call!(M, c, "fmi2DoStep", |h| h.inst.do_step(current, h_step))
-}
-
-/// fmi2CancelStep: steps are never asynchronous, so there is never one to cancel.
-pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
-    call!(M, c, "fmi2CancelStep", |h| {
-        h.inst.require("fmi2CancelStep", 0)?;
-        Ok(())
-    })
-}
-
-/// fmi2GetStatus.
-pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: c_int, value: *mut c_int) -> fmi2Status {
-    call!(M, c, "fmi2GetStatus", |h| {
-        if value.is_null() {
-            return Err(error("fmi2GetStatus: value is NULL"));
-        }
-        h.inst.get_other_status("fmi2GetStatus", kind)
-    })
-}
-
-/// fmi2GetRealStatus.
-pub unsafe fn get_real_status<M: Model>(
-    c: fmi2Component,
-    kind: c_int,
-    value: *mut f64,
-) -> fmi2Status {
-    call!(M, c, "fmi2GetRealStatus", |h| {
-        // SAFETY: checked for NULL.
-        let v =
-            unsafe { value.as_mut() }.ok_or_else(|| error("fmi2GetRealStatus: value is NULL"))?;
-        h.inst.get_real_status(kind, v)
-    })
-}
-
-/// fmi2GetIntegerStatus.
-pub unsafe fn get_integer_status<M: Model>(
-    c: fmi2Component,
-    kind: c_int,
-    value: *mut c_int,
-) -> fmi2Status {
-    call!(M, c, "fmi2GetIntegerStatus", |h| {
-        if value.is_null() {
-            return Err(error("fmi2GetIntegerStatus: value is NULL"));
-        }
-        h.inst.get_other_status("fmi2GetIntegerStatus", kind)
-    })
-}
-
-/// fmi2GetBooleanStatus.
-pub unsafe fn get_boolean_status<M: Model>(
-    c: fmi2Component,
-    kind: c_int,
-    value: *mut fmi2Boolean,
-) -> fmi2Status {
-    call!(M, c, "fmi2GetBooleanStatus", |h| {
-        // SAFETY: checked for NULL.
-        let v = unsafe { value.as_mut() }
-            .ok_or_else(|| error("fmi2GetBooleanStatus: value is NULL"))?;
-        h.inst.get_boolean_status(kind, v)
-    })
-}
-
-/// fmi2GetStringStatus.
-pub unsafe fn get_string_status<M: Model>(
-    c: fmi2Component,
-    kind: c_int,
-    value: *mut fmi2String,
-) -> fmi2Status {
-    call!(M, c, "fmi2GetStringStatus", |h| {
-        if value.is_null() {
-            return Err(error("fmi2GetStringStatus: value is NULL"));
-        }
-        h.inst.get_other_status("fmi2GetStringStatus", kind)
-    })
-}
-
 /// fmi2EventInfo.
 #[repr(C)]
 pub struct fmi2EventInfo {
@@ -358,51 +72,6 @@ pub struct fmi2EventInfo {
     pub next_event_time_defined: fmi2Boolean,
     /// nextEventTime.
     pub next_event_time: f64,
-}
-
-/// fmi2NewDiscreteStates.
-pub unsafe fn new_discrete_states<M: Model>(
-    c: fmi2Component,
-    info: *mut fmi2EventInfo,
-) -> fmi2Status {
-    call!(M, c, "fmi2NewDiscreteStates", |h| {
-        // SAFETY: checked for NULL; the master's struct (FMI contract).
-        let info = unsafe { info.as_mut() }
-            .ok_or_else(|| error("fmi2NewDiscreteStates: fmi2eventInfo is NULL"))?;
-        let e: EventInfo = h.inst.new_discrete_states()?;
-        *info = fmi2EventInfo {
-            new_discrete_states_needed: e.new_discrete_states_needed as fmi2Boolean,
-            terminate_simulation: e.terminate_simulation as fmi2Boolean,
-            nominals_of_continuous_states_changed: e.nominals_changed as fmi2Boolean,
-            values_of_continuous_states_changed: e.values_changed as fmi2Boolean,
-            next_event_time_defined: e.next_event_time.is_some() as fmi2Boolean,
-            next_event_time: e.next_event_time.unwrap_or(0.0),
-        };
-        Ok(())
-    })
-}
-
-/// fmi2CompletedIntegratorStep.
-pub unsafe fn completed_integrator_step<M: Model>(
-    c: fmi2Component,
-    _no_prior: fmi2Boolean,
-    enter_event_mode: *mut fmi2Boolean,
-    terminate: *mut fmi2Boolean,
-) -> fmi2Status {
-    call!(M, c, "fmi2CompletedIntegratorStep", |h| {
-        if enter_event_mode.is_null() || terminate.is_null() {
-            return Err(error(
-                "fmi2CompletedIntegratorStep: enterEventMode or terminateSimulation is NULL",
-            ));
-        }
-        let (event, stop) = h.inst.completed_integrator_step()?;
-        // SAFETY: checked for NULL; the master's variables (FMI contract).
-        unsafe {
-            *enter_event_mode = event as fmi2Boolean;
-            *terminate = stop as fmi2Boolean;
-        }
-        Ok(())
-    })
 }
 
 /// Declares every FMI 2.0 export (common, co-simulation and model exchange: all 44) for one
