@@ -122,3 +122,258 @@ fn markdown_renders_the_subset_the_docs_use() {
 <table>\n<tr><th>h</th><th>k</th></tr>\n<tr><td><code>c</code></td><td>d | e</td></tr>\n</table>\n"
     );
 }
+
+/// The spans written in backticks in a piece of Markdown.
+fn code_spans(block: &str) -> Vec<&str> {
+    block.split('`').skip(1).step_by(2).collect()
+}
+
+/// A span that names a file or folder of the repository: path characters only, with a `/` or a
+/// file extension the repository uses.
+fn is_path(s: &str) -> bool {
+    !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_./-".contains(c))
+        && (s.contains('/')
+            || [".rs", ".md", ".toml", ".sh", ".py", ".cff"]
+                .iter()
+                .any(|e| s.ends_with(e)))
+}
+
+/// Whether the Rust `source` defines `name`: as a function, type, constant, static or module,
+/// or (a name ending in `!`) as a macro. Comment lines do not count.
+fn defines(source: &str, name: &str) -> bool {
+    let (kinds, name): (&[&str], &str) = match name.strip_suffix('!') {
+        Some(m) => (&["macro_rules!"], m),
+        None => (
+            &[
+                "fn", "struct", "enum", "trait", "type", "const", "static", "mod", "union",
+            ],
+            name,
+        ),
+    };
+    source
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("//"))
+        .any(|line| {
+            let words: Vec<&str> = line
+                .split(|c: char| !(c.is_alphanumeric() || c == '_' || c == '!'))
+                .filter(|w| !w.is_empty())
+                .collect();
+            words
+                .windows(2)
+                .any(|w| kinds.contains(&w[0]) && w[1] == name)
+        })
+}
+
+/// The paragraphs, list items, table rows and headings of a Markdown text, outside fenced
+/// code.
+fn blocks(md: &str) -> Vec<String> {
+    let (mut blocks, mut block, mut fenced) = (vec![], String::new(), false);
+    for line in md.lines() {
+        let t = line.trim_start();
+        let numbered = t
+            .split_once(". ")
+            .is_some_and(|(n, _)| !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()));
+        let fence = t.starts_with("```");
+        if fence
+            || t.is_empty()
+            || t.starts_with("- ")
+            || t.starts_with('|')
+            || t.starts_with('#')
+            || numbered
+        {
+            blocks.push(std::mem::take(&mut block));
+        }
+        if fence {
+            fenced = !fenced;
+        } else if !fenced {
+            block.push_str(line);
+            block.push('\n');
+        }
+    }
+    blocks.push(block);
+    blocks.retain(|b| !b.trim().is_empty());
+    blocks
+}
+
+/// A span `path.rs::Name`: the file and the item.
+fn item_of(s: &str) -> Option<(&str, &str)> {
+    s.rsplit_once("::")
+        .filter(|(file, _)| file.ends_with(".rs") && is_path(file))
+}
+
+/// What a Markdown text names that is not there, under the repository root `root`: a file or
+/// folder in backticks that does not exist; an item `path.rs::Name` that the file does not
+/// define; a function `fn name` that none of the Rust files its block names defines.
+fn naming_problems(md: &str, root: &std::path::Path) -> Vec<String> {
+    let source = |file: &str| std::fs::read_to_string(root.join(file)).ok();
+    let mut problems = vec![];
+    for block in blocks(md) {
+        let spans = code_spans(&block);
+        let files: Vec<&str> = spans
+            .iter()
+            .filter_map(|&s| match item_of(s) {
+                Some((file, _)) => Some(file),
+                None => (is_path(s) && s.ends_with(".rs")).then_some(s),
+            })
+            .collect();
+        for &s in &spans {
+            if let Some((file, item)) = item_of(s) {
+                match source(file) {
+                    Some(src) if defines(&src, item) => {}
+                    Some(_) => problems.push(format!("`{s}`: {file} does not define {item}")),
+                    None => problems.push(format!("`{s}`: there is no file {file}")),
+                }
+            } else if let Some(name) = s.strip_prefix("fn ") {
+                if !files
+                    .iter()
+                    .any(|f| source(f).is_some_and(|src| defines(&src, name)))
+                {
+                    problems.push(format!(
+                        "`{s}`: none of the files its block names defines it ({files:?})"
+                    ));
+                }
+            } else if is_path(s) && !root.join(s).exists() {
+                problems.push(format!("`{s}`: there is no such file or folder"));
+            }
+        }
+    }
+    problems
+}
+
+#[test]
+fn architecture_md_names_only_what_exists() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let problems = naming_problems(&read("ARCHITECTURE.md"), root);
+    assert!(
+        problems.is_empty(),
+        "ARCHITECTURE.md names what is not there:\n{}",
+        problems.join("\n")
+    );
+}
+
+/// The check of ARCHITECTURE.md finds each kind of wrong name, and only those.
+#[test]
+fn the_naming_check_finds_what_is_wrong() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let md = "\
+Here `src/lib.rs`, `src/fmi/`, `Cargo.toml` and `a value`, but not `src/nowhere.rs`.
+
+- `src/fmi/model.rs::Model` and `src/fmi/model.rs::update`, not `src/fmi/model.rs::Absent`;
+  `fn update` is there, `fn absent` not.
+
+```text
+`src/fenced.rs` is not read.
+```
+
+1. `fn update` with no file in its block.
+";
+    let mut problems = naming_problems(md, root);
+    problems.sort();
+    assert_eq!(
+        problems,
+        [
+            "`fn absent`: none of the files its block names defines it ([\"src/fmi/model.rs\", \"src/fmi/model.rs\", \"src/fmi/model.rs\"])",
+            "`fn update`: none of the files its block names defines it ([])",
+            "`src/fmi/model.rs::Absent`: src/fmi/model.rs does not define Absent",
+            "`src/nowhere.rs`: there is no such file or folder",
+        ]
+    );
+}
+
+/// The layers each `crate::` path of `code` names that `forbidden` lists (comments skipped):
+/// `crate::a::...` and each member of `crate::{a, b::c}`.
+fn named_layers<'a>(code: &str, forbidden: &[&'a str]) -> Vec<&'a str> {
+    let ident = |s: &str| -> String {
+        s.trim_start()
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let mut found = vec![];
+    for line in code.lines() {
+        let line = line.split("//").next().unwrap_or("");
+        for (at, _) in line.match_indices("crate::") {
+            let rest = &line[at + "crate::".len()..];
+            let names: Vec<String> = match rest.strip_prefix('{') {
+                Some(group) => group
+                    .split('}')
+                    .next()
+                    .unwrap_or("")
+                    .split(',')
+                    .map(ident)
+                    .collect(),
+                None => vec![ident(rest)],
+            };
+            for n in names {
+                if let Some(f) = forbidden.iter().find(|f| **f == n) {
+                    found.push(*f);
+                }
+            }
+        }
+    }
+    found
+}
+
+/// The Rust files at `rel` (a file, or a folder searched recursively).
+fn rust_files(rel: &str) -> Vec<std::path::PathBuf> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(rel);
+    if path.is_file() {
+        return vec![path];
+    }
+    let mut files = vec![];
+    for entry in std::fs::read_dir(&path).unwrap_or_else(|e| panic!("{rel}: {e}")) {
+        let p = entry.unwrap().path();
+        if p.is_dir() {
+            files.extend(rust_files(
+                p.strip_prefix(env!("CARGO_MANIFEST_DIR"))
+                    .unwrap()
+                    .to_str()
+                    .unwrap(),
+            ));
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            files.push(p);
+        }
+    }
+    files
+}
+
+/// The dependencies run one way (ARCHITECTURE.md): model and variables <- fmi <- fmi2, fmi3;
+/// fmi <- description <- fmu. No layer's code names a layer above it.
+#[test]
+fn layers_name_only_the_layers_below() {
+    let model: &[&str] = &["variables", "fmi", "fmi2", "fmi3", "description", "fmu"];
+    let rules: [(&str, &[&str]); 7] = [
+        ("src/model", model),
+        ("src/num.rs", model),
+        (
+            "src/variables.rs",
+            &["model", "fmi", "fmi2", "fmi3", "description", "fmu"],
+        ),
+        ("src/fmi", &["fmi2", "fmi3", "description", "fmu"]),
+        ("src/fmi2", &["fmi3", "description", "fmu"]),
+        ("src/fmi3", &["fmi2", "description", "fmu"]),
+        ("src/description", &["fmi2", "fmi3", "fmu"]),
+    ];
+    let mut problems = vec![];
+    for (rel, forbidden) in rules {
+        for file in rust_files(rel) {
+            let code = std::fs::read_to_string(&file).unwrap();
+            for layer in named_layers(&code, forbidden) {
+                problems.push(format!("{} names crate::{layer}", file.display()));
+            }
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+#[test]
+fn the_layer_check_reads_paths_and_groups() {
+    let code = "use crate::fmi2::ffi;\nuse crate::{fmi, fmu::rover};\n// crate::description\nlet x = $crate::description::f();\n";
+    assert_eq!(
+        named_layers(code, &["fmi2", "fmu", "description"]),
+        ["fmi2", "fmu", "description"]
+    );
+    assert!(named_layers(code, &["model"]).is_empty());
+}
