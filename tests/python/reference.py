@@ -46,6 +46,12 @@ continuous, but the dampers transmit an impulse.  Integrating the equations of m
 Unilateral wheel contact (wheels that push and never pull): the section at the end of this file;
 `simulate_contact` drives it as a co-simulation master would, with solve_ivp event location at
 every contact switch.
+
+Defaults and variants.  The defaults are the FMU's: coupling 'full' and, in `simulate_contact`,
+contact 'unilateral'.  `simulate` (and `state_matrices`, `outputs_from_state`) is the bilateral
+linear model whatever the coupling.  The thesis's model is coupling 'thesis' with the bilateral
+law: `thesis_params()` with `simulate`, or `simulate_contact(..., contact='bilateral')`;
+coupling 'thesis' with unilateral contact is refused (ValueError), as the FMU refuses it.
 """
 
 from __future__ import annotations
@@ -102,7 +108,7 @@ def default_params(**overrides) -> dict:
         "c_f": 29.187805874412724,
         "k_2": 2.0e4,
         "c_2": 200.0,
-        "coupling": "thesis",
+        "coupling": "full",
         "front_mount": "pinned",
     }
     for key, val in overrides.items():
@@ -113,6 +119,40 @@ def default_params(**overrides) -> dict:
         raise ValueError(f"coupling must be 'thesis' or 'full', not {p['coupling']!r}")
     if p["front_mount"] not in ("pinned", "compliant"):
         raise ValueError(f"front_mount must be 'pinned' or 'compliant', not {p['front_mount']!r}")
+    return p
+
+
+def thesis_params(**overrides) -> dict:
+    """The thesis's model: default_params with coupling 'thesis' (equations (15), the Appendix A
+    listing); use it with the bilateral law (`simulate`, or `simulate_contact(...,
+    contact='bilateral')`)."""
+    return default_params(**dict({"coupling": "thesis"}, **overrides))
+
+
+def check_valid(p=None):
+    """Raise ValueError for a parameter set the model does not describe (model.md section 8):
+    derived ratios that are not finite (overflow or underflow to zero, e.g. m_r = 1e-300), or an
+    all-contact system with an eigenvalue of real part >= 0 (e.g. h = 20 m: the destabilising
+    m_r g h above the roll or pitch stiffness)."""
+    p = _params(p)
+    m, Ixx, Izz, g, h = p["m_r"], p["I_xx"], p["I_zz"], p["g"], p["h"]
+    ratios = {"k_r/m_r": p["k_r"] / m, "c_r/m_r": p["c_r"] / m, "k_f/m_r": p["k_f"] / m,
+              "c_f/m_r": p["c_f"] / m, "m_r g h/I_xx": m * g * h / Ixx,
+              "m_r g h/I_zz": m * g * h / Izz, "k_r/I_xx": p["k_r"] / Ixx,
+              "k_f/I_zz": p["k_f"] / Izz, "m_r g/k_r": m * g / p["k_r"]}
+    bad = [k for k, v in ratios.items() if not (math.isfinite(v) and v != 0.0)]
+    if bad:
+        raise ValueError(f"derived ratios not finite or zero: {', '.join(bad)}")
+    A, _, _ = state_matrices(p)
+    with np.errstate(over="ignore", invalid="ignore"):
+        # (the squared entries: a mode's rate squared, as the accelerations' own rates need it)
+        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(A @ A))):
+            raise ValueError("the state matrix overflows (springs and dampers over a mass or "
+                             "inertia many orders of magnitude smaller)")
+    worst = float(np.max(np.linalg.eigvals(A).real))
+    if not worst < 0.0:
+        raise ValueError(f"the all-contact system is not asymptotically stable (an eigenvalue "
+                         f"with real part {worst:.3g} 1/s)")
     return p
 
 
@@ -139,15 +179,16 @@ def _axle_rate(p, yF, yFd, ya, zbar, zbard):
 
 
 
-def _accelerations(consts, angles, forces, moment_forces, loads):
+def _accelerations(consts, angles, forces, moment_forces, loads, W):
     """The equations of motion: y'', theta_x'', theta_z'' from the wheel forces (the rear
-    forces as they enter the roll and the pitch equation) and the external loads."""
+    forces as they enter the roll and the pitch equation) and the external loads; W h theta is
+    the destabilising moment of the reactions W of the supports on the ground, linearised at
+    their static loads (m_r g with every support on the ground)."""
     m, Ixx, Izz, g, h, a, b, l1, l2 = consts
     tx, tz = angles
     F_rr, F_rl, F_f = forces
     F_rr_roll, F_rl_roll, F_rr_pitch, F_rl_pitch = moment_forces
     F_y, M_x, M_z = loads
-    W = m * g
     ydd = (F_rr + F_rl + F_f + F_y) / m
     txdd = (-l1 * F_rr_roll + l2 * F_rl_roll + W * h * tx + M_x) / Ixx
     tzdd = (-a * (F_rr_pitch + F_rl_pitch) + b * F_f + W * h * tz + M_z) / Izz
@@ -198,7 +239,7 @@ def _direct_rates(p, x, u, ud):
 
     ydd, txdd, tzdd = _accelerations(
         (m, Ixx, Izz, g, h, a, b, l1, l2), (tx, tz), (F_rr, F_rl, F_f),
-        (F_rr_roll, F_rl_roll, F_rr_pitch, F_rl_pitch), (F_y, M_x, M_z))
+        (F_rr_roll, F_rl_roll, F_rr_pitch, F_rl_pitch), (F_y, M_x, M_z), m * g)
 
     rates = [yd, txd, tzd, ydd, txdd, tzdd]
     if yad is not None:
@@ -597,9 +638,13 @@ def modal_data(p=None):
 # length is p_s = W_s/k_s - d_s (d_s the deflection of the bilateral model; for the compliant
 # mount measured at the pin, d_f = y_a - zbar).  In contact its load is N_s = k_s p_s + c_s p_s'
 # (= W_s + F_s, the bilateral load); off the ground N_s = 0, i.e. its dynamic force on the body is
-# -W_s (with the thesis coupling in every equation it enters, the rear wheels without their
-# dropped cross terms).  With the compliant mount and the pair off the ground the mount carries
-# no load: W_f - k_2 (y_F - y_a) - c_2 (y_F' - y_a') = 0 sets y_a'.
+# -W_s.  With the compliant mount and the pair off the ground the mount carries no load:
+# W_f - k_2 (y_F - y_a) - c_2 (y_F' - y_a') = 0 sets y_a'.  The destabilising moments m_r g h theta
+# of the bilateral model are the moment h theta of the supports' reactions linearised at their
+# static loads: W_on h theta, W_on the sum of W_s over the supports on the ground (all on: m_r g;
+# in flight none, so y'' = -g and the roll and pitch rates stay constant).  The law takes the full
+# coupling: the thesis's dropped cross terms make the equations with a support off the ground
+# gain energy, and that combination is refused.
 #
 # Switching: a support in contact leaves when min(p_s, N_s) reaches zero from above; a support
 # off the ground touches down when min(p_s, k_s p_s + c_s p_s') becomes positive (p_s' from the
@@ -618,6 +663,14 @@ def modal_data(p=None):
 # effective jump passes the two dampers in series as in the bilateral model.  After the inputs,
 # the slopes and the impulse, every support's state is decided afresh by the touchdown test
 # (exactly zero counts as off).
+#
+# Simultaneous switches: supports whose switching functions are equal in exact arithmetic (a
+# symmetric vehicle's) differ in their last bits, which depend on the BLAS kernel's summation
+# order; solve_ivp would locate one of them and leave the others a hair past zero, to be decided
+# at the next communication point.  So once a switch is located, every other support whose own
+# switch follows within SIMULTANEOUS_S (extrapolating its rows p_s, L_s linearly in the new
+# state) switches with it: the answer does not depend on the last bit of a dot product.
+SIMULTANEOUS_S = 1e-10
 SUPPORTS = ("rl", "rr", "f")
 ALL_ON = (True, True, True)
 ALL_OFF = (False, False, False)
@@ -639,6 +692,10 @@ def support_constants(p=None) -> dict:
 def _unilateral_rates(p, x, u, ud, on):
     """(x', info) for the contact state on = (rl, rr, f) (True: on the ground).
 
+    The destabilising moments are W_on h theta, W_on the static loads of the supports on the
+    ground (m_r g with all of them, none in flight).  A support off the ground needs the full
+    coupling: with the thesis's dropped cross terms such a state is refused (ValueError).
+
     info: per support s the compression p_s, its rate pd_s (in this contact state) and the load
     function L_s = k_s p_s + c_s pd_s; the load N_s (L_s in contact, 0 off); the wheel forces
     F_rl, F_rr, F_fl, F_fr, the loads N_rl..N_fr and y_a."""
@@ -648,6 +705,13 @@ def _unilateral_rates(p, x, u, ud, on):
     sc = support_constants(p)
     W_rl, W_rr, W_f = sc["rl"][2], sc["rr"][2], sc["f"][2]
     on_rl, on_rr, on_f = on
+    if all(on):
+        W_on = m * g  # the thesis's m_r g h theta
+    else:
+        if p["coupling"] == "thesis":
+            raise ValueError("a support off the ground needs coupling 'full' (the thesis's "
+                             "coupling is refused with unilateral contact)")
+        W_on = sum(W_s for W_s, on_s in ((W_rl, on_rl), (W_rr, on_rr), (W_f, on_f)) if on_s)
     y, tx, tz, yd, txd, tzd = x[:6]
     z_rl, z_rr, z_fl, z_fr, F_y, M_x, M_z = u
     z_rld, z_rrd, z_fld, z_frd = ud[:4]
@@ -696,7 +760,7 @@ def _unilateral_rates(p, x, u, ud, on):
 
     ydd, txdd, tzdd = _accelerations(
         (m, Ixx, Izz, g, h, a, b, l1, l2), (tx, tz), (F_rr, F_rl, F_f),
-        (F_rr_roll, F_rl_roll, F_rr_pitch, F_rl_pitch), (F_y, M_x, M_z))
+        (F_rr_roll, F_rl_roll, F_rr_pitch, F_rl_pitch), (F_y, M_x, M_z), W_on)
     rates = [yd, txd, tzd, ydd, txdd, tzdd]
     if yad is not None:
         rates.append(yad)
@@ -911,6 +975,18 @@ class ContactRun:
         return "\n".join(lines)
 
 
+def _switches_soon(sysm, j, on_j, x, tau, u_k, s_k):
+    """Whether support j, in state on_j of the contact system sysm at state x, tau into a step
+    with inputs u_k + s_k tau, switches within SIMULTANEOUS_S: its rows p_j, L_j extrapolated
+    linearly over that time (in contact: one of them reaches zero; off: both are positive)."""
+    rows = slice(2 * j, 2 * j + 2)
+    g1 = sysm.Gu[rows] @ s_k
+    r = sysm.Gx[rows] @ x + sysm.G0[rows] + sysm.Gu[rows] @ u_k + sysm.Gud[rows] @ s_k + g1 * tau
+    xdot = sysm.A @ x + sysm.B0 @ (u_k + s_k * tau) + sysm.B1 @ s_k + sysm.e
+    ahead = r + SIMULTANEOUS_S * (sysm.Gx[rows] @ xdot + g1)
+    return bool(np.min(ahead) <= 0.0) if on_j else bool(np.min(ahead) > 0.0)
+
+
 def simulate_contact(p=None, times=None, values=None, slopes=None, q0=(0.0, 0.0, 0.0),
                      qd0=(0.0, 0.0, 0.0), contact="unilateral", method=None, rtol=1e-12,
                      atol=1e-15, max_step=np.inf) -> ContactRun:
@@ -921,13 +997,20 @@ def simulate_contact(p=None, times=None, values=None, slopes=None, q0=(0.0, 0.0,
     slopes  slopes[k]: their derivatives set with them (first-order hold over the step; default
             zero: held); the inputs over [t_k, t_k+1] are values[k] + slopes[k] (t - t_k)
     Each step is integrated with solve_ivp, restarted at every contact switch it locates (event
-    functions g_s, see above); at each communication point the inputs' jump gives the damper
-    impulse and the contact state is decided afresh.
+    functions g_s, see above, with the supports that switch within SIMULTANEOUS_S of it); at each
+    communication point the inputs' jump gives the damper impulse and the contact state is
+    decided afresh.  coupling 'thesis' takes contact='bilateral' (the thesis's model); with the
+    unilateral law it is refused (ValueError).
     """
     p = _params(p)
     if contact not in ("unilateral", "bilateral"):
         raise ValueError(f"contact must be 'unilateral' or 'bilateral', not {contact!r}")
     bilateral = contact == "bilateral"
+    if not bilateral and p["coupling"] == "thesis":
+        raise ValueError("coupling 'thesis' is refused with contact 'unilateral': the thesis's "
+                         "dropped roll-pitch cross terms make the equations with a support off "
+                         "the ground gain energy; set coupling='full', or contact='bilateral' "
+                         "for the thesis's own model")
     compliant = p["front_mount"] == "compliant"
     if compliant and not bilateral and not p["c_2"] > 0.0:
         raise ValueError("unilateral contact with the compliant mount needs c_2 > 0")
@@ -1017,8 +1100,20 @@ def simulate_contact(p=None, times=None, values=None, slopes=None, q0=(0.0, 0.0,
             x = np.asarray(sol.y_events[i][0], float).copy()
             new = list(on)
             new[i] = not on[i]
+            switched = [i]
+            # the supports whose own switch follows within SIMULTANEOUS_S switch with it
+            more = True
+            while more:
+                more = False
+                for j in range(3):
+                    if j not in switched and _switches_soon(system(tuple(new)), j, new[j], x,
+                                                            t_e - t_k, u_k, s_k):
+                        new[j] = not new[j]
+                        switched.append(j)
+                        more = True
             on = tuple(new)
-            switches.append((t_e, SUPPORTS[i], on[i]))
+            for j in sorted(switched):
+                switches.append((t_e, SUPPORTS[j], on[j]))
             stalls = stalls + 1 if t_e <= t_cur else 0
             if stalls > 10:
                 raise RuntimeError(f"contact switches without progress at t = {t_e}")

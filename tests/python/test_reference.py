@@ -48,7 +48,9 @@ def test_defaults_are_the_exact_conversions():
     }
     for key, val in conv.items():
         assert p[key] == pytest.approx(val, rel=4e-16), key
-    assert p["coupling"] == "thesis" and p["front_mount"] == "pinned"
+    # the FMU's defaults: the full coupling (the thesis's model is thesis_params())
+    assert p["coupling"] == "full" and p["front_mount"] == "pinned"
+    assert ref.thesis_params() == dict(p, coupling="thesis")
     # w_r = 49 lbf
     assert p["m_r"] * p["g"] == pytest.approx(49.0 * ref.LBF, rel=1e-15)
 

@@ -1,8 +1,10 @@
 """Self-test of the unilateral contact law in reference.py (wheels that push and never pull),
 before the FMU is compared against it: closed forms of free flight and of a bouncing heave, the
-bilateral model wherever no support leaves the ground, the impulse rule as the limit of steep
-ramps, energy balance in every contact phase, and switch times that do not move with the
-integrator's tolerance or method."""
+bilateral model wherever no support leaves the ground, the reaction moments W_on h theta of the
+supports on the ground, the refusal of the thesis's coupling with the law, the impulse rule as
+the limit of steep ramps, energy balance in every contact phase, switch times that do not move
+with the integrator's tolerance or method, and symmetric supports that switch together whatever
+the last bits of the BLAS kernel's dot products."""
 
 import math
 import sys
@@ -20,12 +22,17 @@ MARS_G = 3.72076
 # a vehicle whose heave decouples: l_1 = l_2 and a = b (then y sees 4 k, 4 c and nothing else)
 SYMMETRIC = dict(l_1=0.55, l_2=0.55, a=0.7, b=0.7)
 COMPLIANT = dict(front_mount="compliant", k_2=1.0e4, c_2=100.0)
+# Every coupling and mount; the unilateral law takes the full coupling (the thesis's is refused
+# with it), so its own tests run UNILATERAL_VARIANTS, and the thesis's coupling only where every
+# support is on the ground (the bilateral model).
 VARIANTS = [
     dict(coupling="thesis"),
     dict(coupling="full"),
     dict(coupling="thesis", **COMPLIANT),
     dict(coupling="full", **COMPLIANT),
 ]
+UNILATERAL_VARIANTS = [v for v in VARIANTS if v["coupling"] == "full"]
+ALL_STATES = [(rl, rr, f) for rl in (True, False) for rr in (True, False) for f in (True, False)]
 THESIS_Q0 = (0.041 * ref.FT, 0.016, 0.0293)
 
 
@@ -75,7 +82,7 @@ def test_all_supports_on_is_the_bilateral_model(variant):
             assert info["N_" + s] == pytest.approx(info["L_" + s], rel=1e-12, abs=1e-10)
 
 
-@pytest.mark.parametrize("variant", VARIANTS)
+@pytest.mark.parametrize("variant", UNILATERAL_VARIANTS)
 def test_an_off_support_carries_nothing_and_pushes_minus_its_static_load(variant):
     p = ref.default_params(**variant)
     sc = ref.support_constants(p)
@@ -93,6 +100,61 @@ def test_an_off_support_carries_nothing_and_pushes_minus_its_static_load(variant
                     assert out["F_" + w] == pytest.approx(-share * sc[s][2], rel=1e-15)
         assert out["lift_off"] == (not all(on))
         assert [out[f] for f in ref.CONTACT_FLAGS] == list(on)
+
+
+@pytest.mark.parametrize("variant", UNILATERAL_VARIANTS)
+def test_reaction_moments_are_those_of_the_supports_on_the_ground(variant):
+    """In every contact state the roll and pitch equations carry W_on h theta, W_on the static
+    loads of the supports on the ground: read back from the accelerations and the wheel forces
+    (I theta'' = moments of the forces + W_on h theta), m_r g with all on, zero in flight."""
+    p = ref.default_params(g=MARS_G, **variant)
+    sc = ref.support_constants(p)
+    rng = np.random.default_rng(8)
+    n = ref.n_states(p)
+    x, u, ud = rng.normal(size=n) * 0.01, np.zeros(7), np.zeros(7)
+    x[1], x[2] = 0.03, -0.02
+    for on in ALL_STATES:
+        rates, info = ref._unilateral_rates(p, x, u, ud, on)
+        F_rr, F_rl, F_f = info["F_rr"], info["F_rl"], info["F_fl"] + info["F_fr"]
+        w_roll = (p["I_xx"] * rates[4] + p["l_1"] * F_rr - p["l_2"] * F_rl) / (p["h"] * x[1])
+        w_pitch = (p["I_zz"] * rates[5] + p["a"] * (F_rr + F_rl) - p["b"] * F_f) / (p["h"] * x[2])
+        want = sum(sc[s][2] for s, on_s in zip(ref.SUPPORTS, on) if on_s)
+        scale = p["m_r"] * p["g"]
+        assert abs(w_roll - want) <= 1e-12 * scale and abs(w_pitch - want) <= 1e-12 * scale, on
+    # every support on: the bilateral model's m_r g h theta, bit for bit
+    assert np.array_equal(ref._unilateral_rates(p, x, u, ud, ref.ALL_ON)[0],
+                          ref._direct_rates(p, x, u, ud)[0])
+
+
+def test_the_thesis_coupling_is_refused_with_the_unilateral_law():
+    """coupling 'thesis' with contact 'unilateral' is refused, saying why and what to set; with
+    the bilateral law it is the thesis's model, and a support off the ground does not exist."""
+    p = ref.thesis_params(g=MARS_G)
+    times = np.array([0.0, 0.1])
+    with pytest.raises(ValueError, match="coupling='full'.*contact='bilateral'"):
+        ref.simulate_contact(p, times, np.zeros((2, 7)), q0=(0.05, 0.0, 0.0))
+    with pytest.raises(ValueError, match="coupling 'full'"):
+        ref._unilateral_rates(p, np.zeros(6), np.zeros(7), np.zeros(7), (False, True, True))
+    bil = ref.simulate_contact(p, times, np.zeros((2, 7)), q0=(0.05, 0.0, 0.0),
+                               contact="bilateral")
+    simo = ref.simulate(p, times, q0=(0.05, 0.0, 0.0))
+    assert bil.before["y"][-1] == pytest.approx(simo["y"][-1], rel=1e-9)
+
+
+def test_parameter_sets_outside_the_model_are_refused():
+    """model.md section 8: an all-contact system that is not asymptotically stable (h = 20 m
+    tips the rover over), and a set whose state matrix overflows (m_r = 1e-300), are refused;
+    the defaults, the thesis's model and Mars gravity are not."""
+    for ok in (ref.default_params(), ref.thesis_params(), ref.default_params(g=MARS_G),
+               ref.default_params(**COMPLIANT)):
+        ref.check_valid(ok)
+    with pytest.raises(ValueError, match="not asymptotically stable"):
+        ref.check_valid(ref.default_params(h=20.0))
+    with pytest.raises(ValueError, match="overflows"):
+        ref.check_valid(ref.default_params(m_r=1e-300))
+    # h = 20 m: the destabilising m_r g h exceeds the roll stiffness k_r (l_1^2 + l_2^2)
+    p = ref.default_params(h=20.0)
+    assert p["m_r"] * p["g"] * p["h"] > p["k_r"] * (p["l_1"] ** 2 + p["l_2"] ** 2)
 
 
 def test_compliant_pair_decision_is_the_same_in_both_states():
@@ -118,10 +180,10 @@ def test_compliant_mount_without_damper_is_refused():
 # ----------------------------------------------------------------------------------------------
 # Closed forms: free flight, a bouncing heave
 # ----------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_free_flight_falls_at_g_and_tips_at_the_gravity_moments(variant):
-    """Launched well above the ground every support is off: y'' = -g, and roll and pitch follow
-    I theta'' = m g h theta (theta = theta_0 cosh(w t) + theta_0'/w sinh(w t), w^2 = m g h/I)."""
+@pytest.mark.parametrize("variant", UNILATERAL_VARIANTS)
+def test_free_flight_falls_at_g_and_turns_freely(variant):
+    """Launched well above the ground every support is off: no reaction and no reaction moment,
+    so y'' = -g and the roll and pitch rates stay constant (theta = theta_0 + theta_0' t)."""
     p = ref.default_params(g=MARS_G, **variant)
     q0, qd0 = (0.08, 0.004, -0.006), (0.3, 0.02, -0.05)
     times = np.linspace(0.0, 0.2, 21)
@@ -131,11 +193,11 @@ def test_free_flight_falls_at_g_and_tips_at_the_gravity_moments(variant):
     y = q0[0] + qd0[0] * t - 0.5 * p["g"] * t * t
     assert np.max(np.abs(run.before["y"] - y)) <= 1e-12 * 0.1
     assert np.max(np.abs(run.before["y_ddot"] + p["g"])) <= 1e-12 * p["g"]
-    W = p["m_r"] * p["g"]
-    for j, (name, inertia) in enumerate((("theta_x", p["I_xx"]), ("theta_z", p["I_zz"]))):
-        w = math.sqrt(W * p["h"] / inertia)
-        th = q0[1 + j] * np.cosh(w * t) + qd0[1 + j] / w * np.sinh(w * t)
-        assert np.max(np.abs(run.before[name] - th)) <= 1e-11 * np.max(np.abs(th))
+    for j, name in enumerate(("theta_x", "theta_z")):
+        th = q0[1 + j] + qd0[1 + j] * t
+        assert np.max(np.abs(run.before[name] - th)) <= 1e-12 * np.max(np.abs(th)), name
+        assert np.max(np.abs(run.before[name + "_dot"] - qd0[1 + j])) <= 1e-12 * abs(qd0[1 + j])
+        assert np.max(np.abs(run.before[name + "_ddot"])) <= 1e-12, name
     for w in ("N_rl", "N_rr", "N_fl", "N_fr"):
         assert np.all(run.before[w] == 0.0)
     if p["front_mount"] == "compliant":
@@ -249,7 +311,8 @@ def test_no_lift_off_is_the_bilateral_reference(variant, hold):
     """Earth, inputs that never pull at a communication point (a rising staircase held, or a
     continuous piecewise-linear ground given with its slopes) and loads that stay positive: the
     unilateral run, its bilateral twin of the same driver, and ref.simulate (the bilateral
-    reference) agree.  (A pulling jump is where the two laws differ even on the ground: the
+    reference) agree; with the thesis's coupling (the unilateral law refuses it) the bilateral
+    twin and ref.simulate.  (A pulling jump is where the two laws differ even on the ground: the
     unilateral damper transmits nothing of it.)"""
     p = ref.default_params(**variant)
     times = ref.communication_times(1.0, 0.01)
@@ -269,18 +332,24 @@ def test_no_lift_off_is_the_bilateral_reference(variant, hold):
     values[:, ref.I_FY] = 5.0 * np.sin(2 * times)
     values[:, ref.I_MX] = 2.0 * np.cos(3 * times)
     q0 = (0.002, 0.003, -0.002)
-    uni = ref.simulate_contact(p, times, values, slopes, q0=q0)
-    assert uni.initial_contact == ref.ALL_ON and not uni.switches and not uni.decisions
-    assert np.min(uni.before["N_fl"]) > 10.0 and np.min(uni.before["N_rl"]) > 10.0
-    if hold == "held":
-        assert sum(eff > 0 for _, _, _, eff in uni.impulses) > 50
     bil = ref.simulate_contact(p, times, values, slopes, q0=q0, contact="bilateral")
     pieces = ref.sampled_input(times, values, slopes)
     simo = ref.simulate(p, times, q0=q0, inputs=pieces)
-    for name in ref.OUTPUTS:
-        peak = np.max(np.abs(simo[name]))
-        assert np.max(np.abs(uni.after[name] - simo[name])) <= 1e-10 * peak, name
-        assert np.max(np.abs(bil.after[name] - simo[name])) <= 1e-10 * peak, name
+    assert np.min(bil.before["N_fl"]) > 10.0 and np.min(bil.before["N_rl"]) > 10.0
+    runs = [bil]
+    if variant["coupling"] == "full":
+        uni = ref.simulate_contact(p, times, values, slopes, q0=q0)
+        assert uni.initial_contact == ref.ALL_ON and not uni.switches and not uni.decisions
+        if hold == "held":
+            assert sum(eff > 0 for _, _, _, eff in uni.impulses) > 50
+        runs.append(uni)
+    else:
+        with pytest.raises(ValueError, match="thesis"):
+            ref.simulate_contact(p, times, values, slopes, q0=q0)
+    for run in runs:
+        for name in ref.OUTPUTS:
+            peak = np.max(np.abs(simo[name]))
+            assert np.max(np.abs(run.after[name] - simo[name])) <= 1e-10 * peak, name
 
 
 def test_a_pulling_jump_differs_from_the_bilateral_model_by_its_impulse():
@@ -313,7 +382,7 @@ def test_thesis_release_starts_with_the_front_wheels_in_the_air():
 # ----------------------------------------------------------------------------------------------
 # Loads, impulses, energy
 # ----------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("variant", VARIANTS)
+@pytest.mark.parametrize("variant", UNILATERAL_VARIANTS)
 def test_loads_never_negative_over_a_rough_mars_road(variant):
     p = ref.default_params(g=MARS_G, **variant)
     times = ref.communication_times(2.0, 0.01)
@@ -412,13 +481,15 @@ def test_impulse_values():
 
 
 def _energy(p, x, u, on):
-    """Kinetic + gravity + the gravity moments' potential + springs of the supports on the ground
-    (and the compliant mount's spring), full coupling, deviation coordinates."""
+    """Kinetic + gravity + the potential of the reaction moments W_on h theta (the supports on
+    the ground) + springs of the supports on the ground (and the compliant mount's spring), full
+    coupling, deviation coordinates."""
     W = p["m_r"] * p["g"]
     _, info = ref._unilateral_rates(p, x, u, np.zeros(7), on)
     sc = ref.support_constants(p)
+    W_on = sum(sc[s][2] for s, on_s in zip(ref.SUPPORTS, on) if on_s)
     E = 0.5 * (p["m_r"] * x[3] ** 2 + p["I_xx"] * x[4] ** 2 + p["I_zz"] * x[5] ** 2)
-    E += W * x[0] - 0.5 * W * p["h"] * (x[1] ** 2 + x[2] ** 2)
+    E += W * x[0] - 0.5 * W_on * p["h"] * (x[1] ** 2 + x[2] ** 2)
     for s, on_s in zip(ref.SUPPORTS, on):
         if on_s:
             E += 0.5 * sc[s][0] * info["p_" + s] ** 2
