@@ -449,6 +449,11 @@ fn sensitivity<M: Model>(
     for x in trials {
         let mut m = base.clone();
         write(&mut m, k, x);
+        // A switch's other item may make a set the model refuses (coupling = thesis with
+        // unilateral contact): nothing depends on it there.
+        if matches!(k.access, Access::Enumeration(..)) && m.update().is_err() {
+            continue;
+        }
         let m = prepare(m);
         let f = read(&m, u);
         values.push(f);
@@ -457,7 +462,7 @@ fn sensitivity<M: Model>(
     let scale = values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let depends = values.iter().any(|v| (v - f0).abs() > 1e-10 * scale);
     let real = matches!(k.access, Access::Real(..)) && matches!(u.access, Access::Real(..));
-    let s0 = slopes[0];
+    let s0 = slopes.first().copied().unwrap_or(0.0);
     let linear = real
         && slopes
             .iter()

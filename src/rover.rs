@@ -765,9 +765,13 @@ impl Model for RoverFmu {
     }
 
     fn parameter_rules() -> Vec<(&'static str, String)> {
+        let system = crate::model::validity::SYSTEM_RULES
+            .iter()
+            .map(|&(name, rule)| (name, format!("{name} {rule}")));
         crate::model::RULES
             .iter()
             .map(|r| (r.name, r.text()))
+            .chain(system)
             .collect()
     }
 
@@ -790,14 +794,20 @@ impl Model for RoverFmu {
     }
 
     fn dependency_probes() -> Vec<Vec<(&'static str, f64)>> {
+        // The defaults (full coupling, unilateral contact: the event indicators are its
+        // switching functions), then the bilateral variants of both couplings.
+        let bilateral = |coupling: f64| vec![("coupling", coupling), ("contact", 1.0)];
+        let compliant = |mut v: Vec<(&'static str, f64)>| {
+            v.push(("front_mount", 2.0));
+            v
+        };
         vec![
             vec![],
-            vec![("coupling", 2.0)],
-            vec![("front_mount", 2.0)],
-            vec![("coupling", 2.0), ("front_mount", 2.0)],
-            // Unilateral contact: the event indicators are its switching functions.
-            vec![("contact", 2.0)],
-            vec![("contact", 2.0), ("front_mount", 2.0)],
+            compliant(vec![]),
+            bilateral(1.0),
+            bilateral(2.0),
+            compliant(bilateral(1.0)),
+            compliant(bilateral(2.0)),
         ]
     }
 

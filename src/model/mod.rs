@@ -16,6 +16,7 @@ pub mod contact;
 pub mod discrete;
 pub mod exchange;
 pub mod modal;
+pub mod validity;
 // Compiled in the crate built for size (cold/), re-exported here.
 pub use mars_rover_cold::{params, system};
 
@@ -142,14 +143,6 @@ pub struct QuietRun {
 /// The most steps taken on one proof of a quiet stretch.
 pub const QUIET_STEPS: u32 = 1000;
 
-/// The first row of a system's matrices with an entry that is not finite.
-fn overflowing_row(sys: &System) -> Option<usize> {
-    (0..NX).find(|&i| {
-        !((0..NX).all(|j| sys.a[(i, j)].is_finite())
-            && (0..NU).all(|j| sys.b0[(i, j)].is_finite() && sys.b1[(i, j)].is_finite()))
-    })
-}
-
 impl Rover {
     /// A rover at its initial state with all inputs zero.
     pub fn new(params: Params) -> Result<Self, ParamError> {
@@ -161,32 +154,11 @@ impl Rover {
     pub fn with_inputs(params: Params, u: VecU) -> Result<Self, ParamError> {
         params.validate()?;
         let sys = System::new(&params);
-        // Every parameter finite and in range, yet a ratio of them may overflow (a subnormal
-        // inertia under real springs): refused, naming the divisor of the row that overflowed.
-        let refuse = |row: usize| {
-            let (name, value) = match row {
-                3 => ("m_r", params.m_r),
-                4 => ("I_xx", params.i_xx),
-                5 => ("I_zz", params.i_zz),
-                _ => ("c_2", params.c_2),
-            };
-            ParamError {
-                name,
-                value,
-                rule: params::Rule::Scale,
-            }
-        };
-        if let Some(row) = overflowing_row(&sys) {
-            return Err(refuse(row));
-        }
         let contact = (params.contact == Contact::Unilateral)
             .then(|| std::sync::Arc::new(ContactModel::new(&params)));
-        if let Some(c) = &contact {
-            // (The airborne compliant pair's row divides by c_2 alone.)
-            if let Some(row) = (0..8).find_map(|m| overflowing_row(c.system(m))) {
-                return Err(refuse(row));
-            }
-        }
+        // Every parameter finite and in range, yet their ratios may not be numbers (a
+        // subnormal inertia under real springs) or the rover may not stand on its wheels.
+        validity::check(&params, &sys, contact.as_deref())?;
         let mut x = sys.initial_state(&u);
         if let Some(c) = &contact {
             // A compliant pair in the air at the start hangs on a mount that carries nothing.
@@ -346,12 +318,19 @@ impl Rover {
     pub fn set_params(&mut self, params: Params) -> Result<(), ParamError> {
         params.validate()?;
         let sys = System::new(&params);
+        let contact = self
+            .contact
+            .is_some()
+            .then(|| std::sync::Arc::new(ContactModel::new(&params)));
+        // A change that would make the rover unstable on its wheels is refused, the rover
+        // unchanged.
+        validity::check(&params, &sys, contact.as_deref())?;
         if self.contact.is_some() {
             // The state before the impulse of any pending input step, which the new parameters
             // will pass on.
             let x = self.sys.physical(&self.xi, &self.u_cp);
             self.xi = sys.shifted(&x, &self.u_cp);
-            self.contact = Some(std::sync::Arc::new(ContactModel::new(&params)));
+            self.contact = contact;
         } else {
             let x = self.state();
             self.xi = sys.shifted(&x, &self.u);

@@ -132,10 +132,24 @@ pub struct Params {
     pub theta_z_dot_0: f64,
 }
 
+impl Params {
+    /// The thesis's own model of the vehicle: the defaults with `coupling = thesis` and
+    /// `contact = bilateral`, the equations of the Appendix A listing.
+    pub fn thesis() -> Self {
+        Params {
+            coupling: Coupling::Thesis,
+            contact: Contact::Bilateral,
+            ..Params::default()
+        }
+    }
+}
+
 impl Default for Params {
-    /// The 0.4-scale vehicle as the thesis ran it (Appendix A listing), written as the SI decimals
-    /// of the exact conversions (so the description prints them as they are written here); the
-    /// tests check each against its customary value times the conversion factor.
+    /// The 0.4-scale vehicle as the thesis measured and ran it (Appendix A listing), written as
+    /// the SI decimals of the exact conversions (so the description prints them as they are
+    /// written here; the tests check each against its customary value times the conversion
+    /// factor), with the physically consistent equations: the full roll-pitch coupling and
+    /// wheels that push only ([`Params::thesis`] is the thesis's own model).
     fn default() -> Self {
         Params {
             // 1.52 slug
@@ -160,9 +174,9 @@ impl Default for Params {
             k_2: 40_000.0,
             c_2: 200.0,
             front_mount: FrontMount::Pinned,
-            coupling: Coupling::Thesis,
+            coupling: Coupling::Full,
             solver: Solver::Exact,
-            contact: Contact::Bilateral,
+            contact: Contact::Unilateral,
             solver_step: 0.001,
             y_0: 0.0,
             theta_x_0: 0.0,
@@ -191,16 +205,40 @@ pub enum Rule {
     /// With the other parameters the value makes the equations of motion overflow (a mass or
     /// inertia many orders of magnitude below the springs and dampers it carries).
     Scale,
+    /// `coupling = thesis` with `contact = unilateral`: the thesis's dropped cross terms make
+    /// the equations with a support off the ground gain energy.
+    ThesisCouplingUnilateral,
+    /// The rear wheels' roll stiffness k_r (l_1^2 + l_2^2) is not above the destabilising
+    /// moment m_r g h: the rover tips over sideways.
+    RollTipsOver,
+    /// The wheels' pitch stiffness (2 k_r a^2 + the front pair's b^2) is not above m_r g h:
+    /// the rover tips over forwards or backwards.
+    PitchTipsOver,
+    /// A mode of the rover on its wheels is undamped (a damping of zero): it never settles.
+    Undamped,
+    /// The rover on its wheels has a mode that does not decay (an eigenvalue of the system
+    /// with every wheel on the ground has a real part >= 0).
+    Unstable,
 }
 
 impl Rule {
     /// Whether a value keeps the rule on its own (every rule implies finiteness);
-    /// [`Rule::AxleDamping`] and [`Rule::AirborneAxleDamping`] also need the other parameters:
-    /// see [`Params::validate`].
+    /// [`Rule::AxleDamping`], [`Rule::AirborneAxleDamping`] and
+    /// [`Rule::ThesisCouplingUnilateral`] also need the other parameters: see
+    /// [`Params::validate`]; the rules of the assembled system (stability, scale) are checked
+    /// by the model when it is built.
     pub fn admits(self, value: f64) -> bool {
         value.is_finite()
             && match self {
-                Rule::Finite | Rule::AxleDamping | Rule::AirborneAxleDamping | Rule::Scale => true,
+                Rule::Finite
+                | Rule::AxleDamping
+                | Rule::AirborneAxleDamping
+                | Rule::Scale
+                | Rule::ThesisCouplingUnilateral
+                | Rule::RollTipsOver
+                | Rule::PitchTipsOver
+                | Rule::Undamped
+                | Rule::Unstable => true,
                 Rule::Positive => value > 0.0,
                 Rule::NonNegative => value >= 0.0,
             }
@@ -220,7 +258,22 @@ impl fmt::Display for Rule {
                 "with front_mount = compliant and contact = unilateral, c_2 must be > 0 (with the front pair in the air the massless axle hangs on the mount's damper)"
             }
             Rule::Scale => {
-                "makes the equations of motion overflow with the other parameters (the springs and dampers over it are not finite)"
+                "makes the equations of motion overflow or underflow with the other parameters (the ratios of the springs and dampers to it, or the modes they give, are not finite numbers)"
+            }
+            Rule::ThesisCouplingUnilateral => {
+                "(thesis) is refused with contact = unilateral (2): the thesis's coupling drops the rear wheels' roll-pitch cross terms, which with a wheel off the ground makes the equations gain energy (the rover can climb without bound); set coupling = 2 (full), or contact = 1 (bilateral) for the thesis's own model"
+            }
+            Rule::RollTipsOver => {
+                "makes the rover tip over sideways: the rear wheels' roll stiffness k_r (l_1^2 + l_2^2) is not above the destabilising moment m_r g h of the sprung weight, so the equilibrium on its wheels is unstable (lower h or stiffen the wheels)"
+            }
+            Rule::PitchTipsOver => {
+                "makes the rover tip over in pitch: the wheels' pitch stiffness 2 k_r a^2 + (front pair's rate) b^2 is not above the destabilising moment m_r g h of the sprung weight, so the equilibrium on its wheels is unstable (lower h or stiffen the wheels)"
+            }
+            Rule::Undamped => {
+                "leaves a mode of the rover on its wheels undamped: it would never settle (an eigenvalue with a real part of zero); give the wheels some damping"
+            }
+            Rule::Unstable => {
+                "makes the rover on its wheels unstable: the system with every wheel on the ground has an eigenvalue with a real part >= 0"
             }
         })
     }
@@ -246,6 +299,7 @@ impl ParamRule {
     pub fn text(&self) -> String {
         match (self.rule, self.compliant_only) {
             (r @ (Rule::AxleDamping | Rule::AirborneAxleDamping), _) => r.to_string(),
+            (r @ Rule::ThesisCouplingUnilateral, _) => format!("coupling = 1 {r}"),
             (rule, true) => format!("with front_mount = compliant, {} {rule}", self.name),
             (rule, false) => format!("{} {rule}", self.name),
         }
@@ -253,15 +307,17 @@ impl ParamRule {
 }
 
 macro_rules! rules {
-    ($($name:literal $field:ident $rule:ident $($compliant:ident)?),* $(,)?) => {
+    ($($name:literal $get:tt $rule:ident $($compliant:ident)?),* $(,)?) => {
         /// Every validity rule of the parameters, in the order they are checked.
         pub static RULES: &[ParamRule] = &[$(ParamRule {
             name: $name,
-            value: |p| p.$field,
+            value: rules!(@get $get),
             rule: Rule::$rule,
             compliant_only: rules!(@c $($compliant)?),
         }),*];
     };
+    (@get $field:ident) => { |p| p.$field };
+    (@get { $value:expr }) => { $value };
     (@c) => { false };
     (@c compliant) => { true };
 }
@@ -293,6 +349,8 @@ rules! {
     "k_2" k_2 Positive compliant,
     "c_2" c_2 AxleDamping compliant,
     "c_2" c_2 AirborneAxleDamping compliant,
+    // (The switch's FMI integer, for the message.)
+    "coupling" { |p| p.coupling as i32 as f64 } ThesisCouplingUnilateral,
 }
 
 /// A parameter that breaks a rule: its name (as in the FMU's variable table), value and the rule.
@@ -326,6 +384,9 @@ impl Params {
             let axle_damped = match r.rule {
                 Rule::AxleDamping => self.c_2 + 2.0 * self.c_f > 0.0,
                 Rule::AirborneAxleDamping => self.contact != Contact::Unilateral || self.c_2 > 0.0,
+                Rule::ThesisCouplingUnilateral => {
+                    self.coupling != Coupling::Thesis || self.contact != Contact::Unilateral
+                }
                 _ => true,
             };
             if !(r.rule.admits(value) && axle_damped) {
@@ -347,6 +408,21 @@ impl Params {
     /// The sprung weight m_r g, N.
     pub fn weight(&self) -> f64 {
         self.m_r * self.g
+    }
+
+    /// The static loads of the supports in `mask` (bits of the system's `support` module: 1
+    /// rear-left, 2 rear-right, 4 the front pair), N: the whole weight m_r g when every support
+    /// is on the ground (exactly, not as a sum of shares), none when no support is.
+    pub fn supported_weight(&self, mask: u8) -> f64 {
+        if mask & 7 == 7 {
+            return self.weight();
+        }
+        let [rl, rr, fl, fr] = self.static_loads();
+        [(1, rl), (2, rr), (4, fl + fr)]
+            .iter()
+            .filter(|(bit, _)| mask & bit != 0)
+            .map(|(_, w)| w)
+            .sum()
     }
 
     /// Static wheel loads [rl, rr, fl, fr], N: the rear pair carries W b/(a+b), split by the moment
@@ -464,10 +540,12 @@ mod tests {
             "theta_z_dot_0" => p.theta_z_dot_0 = v,
             _ => panic!("no parameter {name}"),
         };
-        for r in RULES
-            .iter()
-            .filter(|r| !matches!(r.rule, Rule::AxleDamping | Rule::AirborneAxleDamping))
-        {
+        for r in RULES.iter().filter(|r| {
+            !matches!(
+                r.rule,
+                Rule::AxleDamping | Rule::AirborneAxleDamping | Rule::ThesisCouplingUnilateral
+            )
+        }) {
             let bad: &[f64] = match r.rule {
                 Rule::Positive => &[0.0, -1.0, f64::NAN],
                 Rule::NonNegative => &[-1e-9, f64::NEG_INFINITY],
@@ -496,17 +574,75 @@ mod tests {
             "m_r must be > 0"
         );
         let n = RULES.len();
-        assert_eq!(RULES[n - 2].text(), Rule::AxleDamping.to_string());
-        assert_eq!(RULES[n - 1].text(), Rule::AirborneAxleDamping.to_string());
+        assert_eq!(RULES[n - 3].text(), Rule::AxleDamping.to_string());
+        assert_eq!(RULES[n - 2].text(), Rule::AirborneAxleDamping.to_string());
+        assert!(RULES[n - 1]
+            .text()
+            .starts_with("coupling = 1 (thesis) is refused"));
         // The mount damping needed in the air under unilateral contact only.
         let mut p = Params {
             front_mount: FrontMount::Compliant,
             c_2: 0.0,
-            ..Params::default()
+            ..Params::thesis()
         };
         assert!(p.validate().is_ok());
         p.contact = Contact::Unilateral;
         assert_eq!(p.validate().unwrap_err().rule, Rule::AirborneAxleDamping);
+    }
+
+    #[test]
+    fn the_thesis_coupling_is_refused_with_unilateral_contact_only() {
+        // The defaults are the consistent model; the thesis's own is the other pair.
+        let p = Params::default();
+        assert_eq!(
+            (p.coupling, p.contact),
+            (Coupling::Full, Contact::Unilateral)
+        );
+        assert!(p.validate().is_ok());
+        let t = Params::thesis();
+        assert_eq!(
+            (t.coupling, t.contact),
+            (Coupling::Thesis, Contact::Bilateral)
+        );
+        assert!(t.validate().is_ok());
+        let full_bilateral = Params {
+            contact: Contact::Bilateral,
+            ..Params::default()
+        };
+        assert!(full_bilateral.validate().is_ok());
+        let bad = Params {
+            coupling: Coupling::Thesis,
+            ..Params::default()
+        };
+        let e = bad.validate().unwrap_err();
+        assert_eq!(
+            (e.name, e.value, e.rule),
+            ("coupling", 1.0, Rule::ThesisCouplingUnilateral)
+        );
+        let text = e.to_string();
+        assert!(
+            text.starts_with(
+                "parameter coupling = 1 (thesis) is refused with contact = unilateral"
+            ),
+            "{text}"
+        );
+        assert!(
+            text.contains("gain energy") && text.contains("set coupling = 2"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn supported_weight_sums_the_static_loads_of_the_supports_down() {
+        let p = Params::default();
+        let [rl, rr, fl, fr] = p.static_loads();
+        assert_eq!(p.supported_weight(7), p.weight());
+        assert_eq!(p.supported_weight(0), 0.0);
+        assert_eq!(p.supported_weight(1), rl);
+        assert_eq!(p.supported_weight(2), rr);
+        assert_eq!(p.supported_weight(4), fl + fr);
+        assert_eq!(p.supported_weight(3), rl + rr);
+        assert!((p.supported_weight(5) + rr - p.weight()).abs() < 1e-12 * p.weight());
     }
 
     #[test]

@@ -245,8 +245,11 @@ impl System {
                 m[(2, 1)] = 0.0;
             }
         }
-        // The sprung weight above the roll and pitch axes destabilises both.
-        let wh = p.weight() * p.h;
+        // The reactions of the supports on the ground, linearised at their static loads, act
+        // at h below the c.g.: a tilt theta moves them by h theta, a destabilising moment
+        // W_on h theta on roll and pitch. Every support down: the whole weight m_r g (the
+        // thesis's w_r h, bit for bit); none: no moment, so a body in flight turns freely.
+        let wh = p.supported_weight(mask) * p.h;
         kq[(1, 1)] -= wh;
         kq[(2, 2)] -= wh;
 
