@@ -1282,8 +1282,12 @@ fn md_inline(s: &str) -> String {
     out
 }
 
+/// docs/vehicle.svg, the drawing docs/rover.md shows: index.html carries it inline.
+const VEHICLE_SVG: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/vehicle.svg"));
+
 /// The Markdown the project's documentation is written in, as HTML: headings, paragraphs,
-/// fenced code blocks, bullet lists (two levels), tables and inline markup.
+/// fenced code blocks, bullet lists (two levels), tables and inline markup; the image line
+/// `![...](vehicle.svg)` is the drawing itself.
 pub fn markdown_to_html(md: &str) -> String {
     let mut out = String::new();
     let mut lines = md.lines().peekable();
@@ -1369,6 +1373,9 @@ pub fn markdown_to_html(md: &str) -> String {
             out.push_str("</ul>\n");
         } else if t.is_empty() {
             flush(&mut para, &mut out);
+        } else if t.starts_with("![") && t.ends_with("](vehicle.svg)") {
+            flush(&mut para, &mut out);
+            out.push_str(&format!("<p>{VEHICLE_SVG}</p>\n"));
         } else {
             para.push(t);
         }

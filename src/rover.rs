@@ -4,6 +4,7 @@
 use crate::fmi2::serial::{Reader, Writer};
 use crate::fmi2::{EventUpdate, Mode, Model};
 use crate::model::exchange::MeRate;
+use crate::model::validity::SMALL_ANGLE;
 use crate::model::{
     Contact, Coupling, FrontMount, Outputs, Params, QuietRun, Rover, RoverState, Solver, VecU,
     VecX, NU, NX, QUIET_STEPS,
@@ -32,6 +33,8 @@ pub struct RoverFmu {
     out_valid: bool,
     // Bilateral contact: whether a negative wheel load was reported in this run.
     warned: bool,
+    // Whether an angle beyond the small-angle limit was reported in this run.
+    angle_warned: bool,
     // A warning for the FMI logger, taken by the layer after the step.
     warning: Option<String>,
     // The interface and mode (model exchange: inputs are continuous signals between events).
@@ -61,6 +64,7 @@ impl RoverFmu {
             out: Outputs::default(),
             out_valid: false,
             warned: false,
+            angle_warned: false,
             warning: None,
             mode: Mode::CoSimulation,
             me_rate: MeRate::default(),
@@ -82,6 +86,29 @@ impl RoverFmu {
              (2) models wheels that push only",
             WHEELS[wheel],
             crate::num::Num(load)
+        ));
+    }
+
+    /// The first time the roll or pitch angle exceeds [`SMALL_ANGLE`] in a run it is reported
+    /// once: the model's small-angle linearisation stops holding there.
+    #[cold]
+    #[inline(never)]
+    fn report_large_angle(&mut self, time: f64, [roll, pitch]: [f64; 2]) {
+        use crate::num::Num;
+        self.angle_warned = true;
+        let (what, name, angle) = if roll.abs() > SMALL_ANGLE {
+            ("roll", "theta_x", roll)
+        } else {
+            ("pitch", "theta_z", pitch)
+        };
+        self.warning = Some(format!(
+            "at t = {} s the {what} angle {name} = {} rad ({} deg) is beyond {} rad: the model \
+             is linear in the angles (sin theta = theta, off by 0.7 % at 0.2 rad and more \
+             beyond), so its results are approximate from here on; they go on (reported once)",
+            Num(time),
+            Num(angle),
+            Num(angle.to_degrees()),
+            Num(SMALL_ANGLE)
         ));
     }
 
@@ -885,6 +912,16 @@ impl Model for RoverFmu {
         self.warning.take()
     }
 
+    #[inline]
+    fn watch(&mut self, time: f64) {
+        if let (false, Some(r)) = (self.angle_warned, &self.rover) {
+            let [roll, pitch] = r.angles();
+            if roll.abs() > SMALL_ANGLE || pitch.abs() > SMALL_ANGLE {
+                self.report_large_angle(time, [roll, pitch]);
+            }
+        }
+    }
+
     fn input_derivative_exists(&self, var: usize) -> Result<(), String> {
         if let Some(i) = ground_rate_of(var) {
             let z = VARS[IN0 + i].name;
@@ -1049,7 +1086,8 @@ impl Model for RoverFmu {
         let mut w = Writer(out);
         w.u8(self.initialized as u8);
         w.u8(self.pending as u8);
-        w.u8(self.warned as u8);
+        // Which warnings were given: bit 0 a negative wheel load, bit 1 a large angle.
+        w.u8(self.warned as u8 | (self.angle_warned as u8) << 1);
         write_vec(&mut w, &self.staged_u);
         write_vec(&mut w, &self.staged_ud);
         match (&self.rover, self.initialized) {
@@ -1079,7 +1117,11 @@ impl Model for RoverFmu {
         let mut m = RoverFmu::with_params(params);
         m.initialized = r.bool()?;
         m.pending = r.bool()?;
-        m.warned = r.bool()?;
+        let warned = r.u8()?;
+        if warned > 3 {
+            return Err(format!("invalid warning flags {warned}"));
+        }
+        (m.warned, m.angle_warned) = (warned & 1 != 0, warned & 2 != 0);
         m.staged_u = read_vec(&mut r)?;
         m.staged_ud = read_vec(&mut r)?;
         let has_rover = r.bool()?;

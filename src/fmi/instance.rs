@@ -505,6 +505,9 @@ pub struct Instance<M: Model> {
     cs: CsOptions,
     // FMI 3.0's independent variable `time` (not a table variable).
     time_vr: u32,
+    // The call under way logged a warning: it returns fmi2Warning (whatever the logging
+    // switches say).
+    warned: bool,
 }
 
 fn type_slot(t: BaseType) -> usize {
@@ -552,6 +555,7 @@ impl<M: Model> Instance<M> {
             api: Api::Fmi2,
             cs: CsOptions::default(),
             time_vr: fmi3::time_reference::<M>(),
+            warned: false,
         };
         inst.enter(State::Instantiated);
         inst
@@ -676,9 +680,34 @@ impl<M: Model> Instance<M> {
     #[inline]
     pub fn finish(&mut self, function: &str, r: CallResult) -> Status {
         match r {
+            Ok(()) if self.warned => {
+                self.warned = false;
+                Status::Warning
+            }
             Ok(()) => Status::Ok,
-            Err(f) => self.fail(function, f),
+            Err(f) => {
+                self.warned = false;
+                self.fail(function, f)
+            }
         }
+    }
+
+    /// After the state advanced (a step, a completed integrator step, an event update): the
+    /// model checks it against its limits, and a warning it raises is logged and makes the
+    /// call return fmi2Warning.
+    #[inline(always)]
+    pub(crate) fn watch(&mut self, function: &str) {
+        self.now.model.watch(self.now.time);
+        if let Some(w) = self.now.model.take_warning() {
+            self.warn(function, &w);
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn warn(&mut self, function: &str, w: &str) {
+        self.log(Status::Warning, &format!("{function}: {w}"));
+        self.warned = true;
     }
 
     // Out of line: the successful call's path stays short.
@@ -1424,11 +1453,13 @@ impl<M: Model> Instance<M> {
             }
             Ok(reached) if EARLY && reached < h => {
                 self.now.time = current + reached;
+                self.watch(function);
                 return Ok(true);
             }
             Ok(_) => {}
         }
         self.now.time = end;
+        self.watch(function);
         Ok(false)
     }
 

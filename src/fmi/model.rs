@@ -67,6 +67,10 @@ pub trait Model: Clone + Send + Sized + 'static {
     fn take_warning(&mut self) -> Option<String> {
         None
     }
+    /// Checks the state against the model's limits once it has advanced to `time` (a
+    /// co-simulation step, a completed integrator step, an event update): what is beyond them
+    /// becomes a warning for [`Model::take_warning`], and the results go on.
+    fn watch(&mut self, _time: f64) {}
     /// Whether the input at table index `var` takes a first derivative (checked for every
     /// argument before any is set, so that a refused call changes nothing).
     fn input_derivative_exists(&self, var: usize) -> Result<(), String>;

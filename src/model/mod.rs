@@ -272,6 +272,13 @@ impl Rover {
         }
     }
 
+    /// The roll and pitch angles [theta_x, theta_z] now (the shifted state's own: the inputs'
+    /// shift moves only rates and the pin).
+    #[inline]
+    pub fn angles(&self) -> [f64; 2] {
+        [self.xi[1], self.xi[2]]
+    }
+
     /// Everything derived from the current state and inputs.
     pub fn outputs(&self) -> Outputs {
         match &self.contact {

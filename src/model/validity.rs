@@ -6,6 +6,10 @@ use super::params::{FrontMount, ParamError, Params, Rule, RULES};
 use super::system::{System, NU, NX};
 use nalgebra::{Complex, SMatrix};
 
+/// The largest roll or pitch angle the small-angle model describes, rad (11.5 degrees): sin
+/// theta differs from theta by 0.7 % there. Beyond it the FMU warns once and goes on.
+pub const SMALL_ANGLE: f64 = 0.2;
+
 /// The rules of the assembled system as (the parameter a refusal names first, rule), for the
 /// documentation; [`check`] names the parameter that fits the case.
 pub static SYSTEM_RULES: &[(&str, Rule)] = &[
@@ -38,15 +42,28 @@ pub fn check(p: &Params, sys: &System, contact: Option<&ContactModel>) -> Result
     // An undamped mode's eigenvalues come out with real parts of rounding size: a real part
     // within 1e-10 of the spectrum's scale counts as zero.
     let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
-    if eig.iter().all(|l| l.re < -1e-10 * scale) {
+    let resolved = 1e-10 * scale;
+    if eig.iter().all(|l| l.re < -resolved) {
         return Ok(());
     }
-    Err(cause(p))
+    if let Some(e) = tipping(p) {
+        return Err(e);
+    }
+    // Modes ten orders of magnitude apart (a mass of 1e-300 kg on real springs): the
+    // arithmetic cannot tell whether the slow ones decay, and no step resolves both.
+    if eig.iter().any(|l| l.norm() < resolved) {
+        return Err(refusal(p, divisor(stiffest_row(sys)), Rule::Scale));
+    }
+    let name = match (p.c_r, p.c_f) {
+        (c_r, _) if c_r == 0.0 => "c_r",
+        (_, c_f) if c_f == 0.0 => "c_f",
+        _ => return Err(refusal(p, "h", Rule::Unstable)),
+    };
+    Err(refusal(p, name, Rule::Undamped))
 }
 
-/// Why a system on its wheels does not decay: the weight's moment above the springs' in roll
-/// or pitch, an undamped wheel pair, or (no known cause) the eigenvalues themselves.
-fn cause(p: &Params) -> ParamError {
+/// The weight's moment m_r g h above the springs' in roll or pitch: the rover tips over.
+fn tipping(p: &Params) -> Option<ParamError> {
     let wh = p.weight() * p.h;
     let roll = p.k_r * (p.l_1 * p.l_1 + p.l_2 * p.l_2);
     // The front pair's rate at the frame: in series with the mount when it is compliant.
@@ -55,18 +72,15 @@ fn cause(p: &Params) -> ParamError {
         FrontMount::Compliant => 2.0 * p.k_f * p.k_2 / (2.0 * p.k_f + p.k_2),
     };
     let pitch = 2.0 * p.k_r * p.a * p.a + front * p.b * p.b;
-    let (name, rule) = if !(roll > wh) {
-        (if p.k_r == 0.0 { "k_r" } else { "h" }, Rule::RollTipsOver)
+    if !(roll > wh) {
+        let name = if p.k_r == 0.0 { "k_r" } else { "h" };
+        Some(refusal(p, name, Rule::RollTipsOver))
     } else if !(pitch > wh) {
-        (if front == 0.0 { "k_f" } else { "h" }, Rule::PitchTipsOver)
-    } else if p.c_r == 0.0 {
-        ("c_r", Rule::Undamped)
-    } else if p.c_f == 0.0 {
-        ("c_f", Rule::Undamped)
+        let name = if front == 0.0 { "k_f" } else { "h" };
+        Some(refusal(p, name, Rule::PitchTipsOver))
     } else {
-        ("h", Rule::Unstable)
-    };
-    refusal(p, name, rule)
+        None
+    }
 }
 
 /// A refusal naming parameter `name` with its value.
@@ -120,4 +134,176 @@ fn spectrum(sys: &System) -> Option<Vec<Complex<f64>>> {
     eig.iter()
         .all(|l| l.re.is_finite() && l.im.is_finite())
         .then_some(eig)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Contact, Coupling, Rover};
+
+    /// Whether the static stiffness of the rover on its wheels, K = sum k g g^T minus the
+    /// weight's moment m_r g h on roll and pitch (pinned axle), is positive definite: Sylvester's
+    /// criterion on its leading minors, written out from the geometry, not from the model.
+    fn statically_stable(p: &Params) -> bool {
+        let wheels = [
+            ([1.0, p.l_2, -p.a], p.k_r),
+            ([1.0, -p.l_1, -p.a], p.k_r),
+            ([1.0, 0.0, p.b], 2.0 * p.k_f),
+        ];
+        let mut k = [[0.0; 3]; 3];
+        for (g, kw) in wheels {
+            for i in 0..3 {
+                for j in 0..3 {
+                    k[i][j] += kw * g[i] * g[j];
+                }
+            }
+        }
+        if p.coupling == Coupling::Thesis {
+            k[1][2] = 0.0;
+            k[2][1] = 0.0;
+        }
+        let wh = p.m_r * p.g * p.h;
+        k[1][1] -= wh;
+        k[2][2] -= wh;
+        let m2 = k[0][0] * k[1][1] - k[0][1] * k[1][0];
+        let m3 = k[0][0] * (k[1][1] * k[2][2] - k[1][2] * k[2][1])
+            - k[0][1] * (k[1][0] * k[2][2] - k[1][2] * k[2][0])
+            + k[0][2] * (k[1][0] * k[2][1] - k[1][1] * k[2][0]);
+        k[0][0] > 0.0 && m2 > 0.0 && m3 > 0.0
+    }
+
+    #[test]
+    fn a_rover_on_its_wheels_is_accepted_exactly_while_it_is_statically_stable() {
+        // With damping on every wheel the rover settles exactly when its static stiffness is
+        // positive definite: the refusal follows Sylvester's criterion across the tipping
+        // height, in both couplings and contact laws.
+        for (coupling, contact) in [
+            (Coupling::Full, Contact::Unilateral),
+            (Coupling::Full, Contact::Bilateral),
+            (Coupling::Thesis, Contact::Bilateral),
+        ] {
+            let mut accepted = 0;
+            for i in 0..60 {
+                let h = 0.5 + 0.25 * i as f64;
+                let p = Params {
+                    h,
+                    coupling,
+                    contact,
+                    ..Params::default()
+                };
+                let stable = statically_stable(&p);
+                match Rover::new(p) {
+                    Ok(_) => {
+                        assert!(stable, "h = {h} accepted");
+                        accepted += 1;
+                    }
+                    Err(e) => {
+                        assert!(!stable, "h = {h} refused: {e}");
+                        assert_eq!((e.name, e.value, e.rule), ("h", h, Rule::RollTipsOver));
+                    }
+                }
+            }
+            // The roll stiffness k_r (l_1^2 + l_2^2) = 2,721 N m/rad holds m_r g h up to h of
+            // about 12.5 m: both sides of it were tried.
+            assert!((40..55).contains(&accepted), "{accepted}");
+        }
+    }
+
+    #[test]
+    fn twenty_metres_up_the_rover_tips_over_and_the_message_says_so() {
+        let e = Rover::new(Params {
+            h: 20.0,
+            ..Params::default()
+        })
+        .unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.starts_with("parameter h = 20 makes the rover tip over sideways"),
+            "{text}"
+        );
+        assert!(text.contains("m_r g h"), "{text}");
+    }
+
+    #[test]
+    fn a_pitch_stiffness_below_the_weight_moment_is_named() {
+        // Rear axle 0.3 m behind the c.g. and no front springs: pitch 2 k_r a^2 = 783 N m/rad
+        // against m_r g h = 1,744 N m at h = 8 m, while the roll stiffness 2,721 holds.
+        let p = Params {
+            a: 0.3,
+            k_f: 0.0,
+            h: 8.0,
+            ..Params::default()
+        };
+        let e = Rover::new(p).unwrap_err();
+        assert_eq!((e.name, e.rule), ("k_f", Rule::PitchTipsOver));
+    }
+
+    #[test]
+    fn an_undamped_rover_is_refused_naming_the_damping() {
+        let p = Params {
+            c_r: 0.0,
+            c_f: 0.0,
+            ..Params::default()
+        };
+        let e = Rover::new(p).unwrap_err();
+        assert_eq!((e.name, e.value, e.rule), ("c_r", 0.0, Rule::Undamped));
+        // A little damping is enough.
+        assert!(Rover::new(Params {
+            c_r: 1e-3,
+            c_f: 1e-3,
+            ..Params::default()
+        })
+        .is_ok());
+    }
+
+    #[test]
+    fn ratios_beyond_the_arithmetic_are_refused_when_the_rover_is_built() {
+        // k_r / m_r = 4e303 is a number, but the modes it gives are not: refused now, not at
+        // the first step.
+        for (name, p) in [
+            (
+                "m_r",
+                Params {
+                    m_r: 1e-300,
+                    ..Params::default()
+                },
+            ),
+            (
+                "m_r",
+                Params {
+                    m_r: 1e-300,
+                    ..Params::thesis()
+                },
+            ),
+            (
+                "I_zz",
+                Params {
+                    i_zz: 1e-305,
+                    ..Params::default()
+                },
+            ),
+        ] {
+            let e = Rover::new(p).unwrap_err();
+            assert_eq!((e.name, e.rule), (name, Rule::Scale), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_tunable_change_that_makes_the_rover_unstable_is_refused_and_changes_nothing() {
+        let mut r = Rover::new(Params {
+            y_0: 0.01,
+            ..Params::default()
+        })
+        .unwrap();
+        r.step(0.01).unwrap();
+        let before = (r.state(), r.params().clone(), *r.modal());
+        // k_r (l_1^2 + l_2^2) = 31 N m/rad against m_r g h = 55 N m.
+        let soft = Params {
+            k_r: 50.0,
+            ..r.params().clone()
+        };
+        let e = r.set_params(soft).unwrap_err();
+        assert_eq!((e.name, e.rule), ("h", Rule::RollTipsOver));
+        assert_eq!((r.state(), r.params().clone(), *r.modal()), before);
+    }
 }

@@ -116,6 +116,7 @@ impl<M: Model> Instance<M> {
             .event_update()
             .map_err(|e| error(format!("{function}: at t = {}: {e}", Num(self.now.time))))?;
         self.settle();
+        self.watch(function);
         Ok(EventInfo {
             values_changed: u.states_changed,
             next_event_time: u.next_time,
@@ -143,6 +144,7 @@ impl<M: Model> Instance<M> {
                 self.last_step = self.now.time;
             }
         }
+        self.watch("fmi2CompletedIntegratorStep");
         Ok((false, false))
     }
 
