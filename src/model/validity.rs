@@ -54,12 +54,13 @@ pub fn check(p: &Params, sys: &System, contact: Option<&ContactModel>) -> Result
     if eig.iter().any(|l| l.norm() < resolved) {
         return Err(refusal(p, divisor(stiffest_row(sys)), Rule::Scale));
     }
-    let name = match (p.c_r, p.c_f) {
-        (c_r, _) if c_r == 0.0 => "c_r",
-        (_, c_f) if c_f == 0.0 => "c_f",
-        _ => return Err(refusal(p, "h", Rule::Unstable)),
-    };
-    Err(refusal(p, name, Rule::Undamped))
+    Err(if p.c_r == 0.0 {
+        refusal(p, "c_r", Rule::Undamped)
+    } else if p.c_f == 0.0 {
+        refusal(p, "c_f", Rule::Undamped)
+    } else {
+        refusal(p, "h", Rule::Unstable)
+    })
 }
 
 /// The weight's moment m_r g h above the springs' in roll or pitch: the rover tips over.
@@ -72,10 +73,11 @@ fn tipping(p: &Params) -> Option<ParamError> {
         FrontMount::Compliant => 2.0 * p.k_f * p.k_2 / (2.0 * p.k_f + p.k_2),
     };
     let pitch = 2.0 * p.k_r * p.a * p.a + front * p.b * p.b;
-    if !(roll > wh) {
+    // (The parameters are finite, so are these: <= is the negation of >.)
+    if roll <= wh {
         let name = if p.k_r == 0.0 { "k_r" } else { "h" };
         Some(refusal(p, name, Rule::RollTipsOver))
-    } else if !(pitch > wh) {
+    } else if pitch <= wh {
         let name = if front == 0.0 { "k_f" } else { "h" };
         Some(refusal(p, name, Rule::PitchTipsOver))
     } else {
