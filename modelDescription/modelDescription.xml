@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{8cfa2352-ff54-bed8-e1c9-0107dd008481}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="6">
+<fmiModelDescription fmiVersion="2.0" modelName="MarsRover" guid="{4467edf6-9b7a-5e26-b6f7-5f0a30edc27f}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="6">
   <ModelExchange modelIdentifier="MarsRover" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="MarsRover" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -127,7 +127,7 @@
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="coupling" valueReference="16" description="Roll-pitch coupling of the equations of motion: 1 = thesis, 2 = full" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="1" max="2" start="1"/>
+      <Integer min="1" max="2" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="solver" valueReference="17" description="Integration scheme: 1 = exact, 2 = euler" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
@@ -250,7 +250,7 @@
       <Real unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="contact" valueReference="57" description="Wheel-ground contact law: 1 = bilateral, 2 = unilateral" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="1" max="2" start="1"/>
+      <Integer min="1" max="2" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="contact_rl" valueReference="58" description="True while the rear-left wheel is on the ground (always true when bilateral)" causality="output" variability="discrete" initial="calculated">
       <Boolean/>

@@ -400,3 +400,58 @@ fn a_step_beyond_the_piece_limit_is_refused_at_once_and_changes_nothing() {
     let err = (long.state() - r.state()).amax();
     assert!(err < 1e-9 * 0.05, "{err:e}");
 }
+
+#[test]
+fn in_flight_the_body_falls_at_g_and_turns_at_constant_rates() {
+    // Thrown up 20 cm above equilibrium, tilted and turning: with every support off no
+    // reaction acts, so y = y_0 + v t - g t^2 / 2 and each angle is theta_0 + omega t until the
+    // first wheel lands (the reaction moments m_r g h theta of the supports vanish with them;
+    // kept, they would make the tilt grow like cosh(sqrt(m_r g h / I) t)).
+    for g in [G_MARS, Params::default().g] {
+        for solver in [Solver::Exact, Solver::Euler] {
+            let p = Params {
+                g,
+                solver,
+                y_0: 0.2,
+                y_dot_0: 0.3,
+                theta_x_0: 0.01,
+                theta_z_0: -0.02,
+                theta_x_dot_0: 0.05,
+                theta_z_dot_0: -0.04,
+                ..Params::default()
+            };
+            let mut r = Rover::new(p.clone()).unwrap();
+            assert_eq!(r.contact_mask(), 0);
+            let mut t = 0.0;
+            for _ in 0..150 {
+                r.step(0.001).unwrap();
+                t += 0.001;
+                if r.contact_mask() != 0 {
+                    break;
+                }
+                let o = r.outputs();
+                let y = p.y_0 + p.y_dot_0 * t - 0.5 * g * t * t;
+                let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * (1.0 + b.abs());
+                assert!(close(o.q[0], y), "{solver:?} t = {t}: y {} vs {y}", o.q[0]);
+                assert!(close(o.qd[0], p.y_dot_0 - g * t), "{solver:?} t = {t}");
+                assert!(close(o.qdd[0], -g), "{solver:?} t = {t}: {}", o.qdd[0]);
+                assert!(
+                    close(o.q[1], p.theta_x_0 + p.theta_x_dot_0 * t),
+                    "{solver:?} t = {t}"
+                );
+                assert!(
+                    close(o.q[2], p.theta_z_0 + p.theta_z_dot_0 * t),
+                    "{solver:?} t = {t}"
+                );
+                assert!(close(o.qd[1], p.theta_x_dot_0) && close(o.qd[2], p.theta_z_dot_0));
+                assert!(
+                    o.qdd[1].abs() < 1e-12 && o.qdd[2].abs() < 1e-12,
+                    "{:?}",
+                    o.qdd
+                );
+                assert_eq!(o.loads, [0.0; 4]);
+            }
+            assert!(t > 0.1, "{solver:?}: landed at {t}");
+        }
+    }
+}

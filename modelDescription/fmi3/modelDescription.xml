@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="MarsRover" instantiationToken="{3f2a7871-b7d4-dca5-2a07-2f3b5eb2b7b2}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="MarsRover" instantiationToken="{d08a0d10-212f-5af5-89ef-0868637759a2}" description="Ride dynamics (vertical, roll, pitch) of RPI's 0.4-scale Mars Roving Vehicle on four elastic wheels (Ryder, 1973)" author="MarsRover FMU project" version="0.1.0" copyright="MarsRover FMU project" license="MIT" generationTool="MarsRover fmu_build 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="MarsRover" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="MarsRover" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="1" hasEventMode="true" mightReturnEarlyFromDoStep="true" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false"/>
   <UnitDefinitions>
@@ -113,7 +113,7 @@
     <Float64 name="k_2" valueReference="13" description="Front mount spring (front_mount = compliant only)" causality="parameter" variability="tunable" initial="exact" unit="N/m" displayUnit="lbf/ft" start="40000"/>
     <Float64 name="c_2" valueReference="14" description="Front mount damper (front_mount = compliant only)" causality="parameter" variability="tunable" initial="exact" unit="N.s/m" displayUnit="lbf.s/ft" start="200"/>
     <Enumeration name="front_mount" valueReference="15" description="Front axle joint" causality="parameter" variability="fixed" initial="exact" declaredType="FrontMount" start="1"/>
-    <Enumeration name="coupling" valueReference="16" description="Roll-pitch coupling of the equations of motion" causality="parameter" variability="fixed" initial="exact" declaredType="Coupling" start="1"/>
+    <Enumeration name="coupling" valueReference="16" description="Roll-pitch coupling of the equations of motion" causality="parameter" variability="fixed" initial="exact" declaredType="Coupling" start="2"/>
     <Enumeration name="solver" valueReference="17" description="Integration scheme" causality="parameter" variability="fixed" initial="exact" declaredType="Solver" start="1"/>
     <Float64 name="solver_step" valueReference="18" description="Internal step of the euler solver (DYNAMO's DT)" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.001"/>
     <Float64 name="y_0" valueReference="19" description="Initial vertical displacement of the c.g." causality="parameter" variability="fixed" initial="exact" unit="m" displayUnit="ft" start="0"/>
@@ -154,7 +154,7 @@
     <Float64 name="zeta_1" valueReference="54" description="Damping ratio of the mode of f_1" causality="calculatedParameter" variability="tunable" initial="calculated" unit="1"/>
     <Float64 name="zeta_2" valueReference="55" description="Damping ratio of the mode of f_2" causality="calculatedParameter" variability="tunable" initial="calculated" unit="1"/>
     <Float64 name="zeta_3" valueReference="56" description="Damping ratio of the mode of f_3" causality="calculatedParameter" variability="tunable" initial="calculated" unit="1"/>
-    <Enumeration name="contact" valueReference="57" description="Wheel-ground contact law" causality="parameter" variability="fixed" initial="exact" declaredType="Contact" start="1"/>
+    <Enumeration name="contact" valueReference="57" description="Wheel-ground contact law" causality="parameter" variability="fixed" initial="exact" declaredType="Contact" start="2"/>
     <Boolean name="contact_rl" valueReference="58" description="True while the rear-left wheel is on the ground (always true when bilateral)" causality="output" variability="discrete" initial="calculated"/>
     <Boolean name="contact_rr" valueReference="59" description="True while the rear-right wheel is on the ground (always true when bilateral)" causality="output" variability="discrete" initial="calculated"/>
     <Boolean name="contact_f" valueReference="60" description="True while the front pair is on the ground (always true when bilateral)" causality="output" variability="discrete" initial="calculated"/>
