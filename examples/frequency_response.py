@@ -9,8 +9,9 @@ front-pair curve).  Here the FMU is driven the same way, z = A sin(2 pi f t) und
 one pair (A = 0.1 in), for each frequency f: a time simulation at a communication step of 1 ms
 with the ground's exact slope set as the input derivative (fmi2SetRealInputDerivatives), run
 until the free vibration has died out (the slowest mode decays as exp(-1.8 t)), after which the
-steady-state amplitude of y is fitted over a whole number of periods.  The peak of each curve is
-refined on a finer set of frequencies around the largest sample.
+steady-state amplitude of y is fitted over a whole number of periods.  The peak of each curve
+is refined on a finer set of frequencies around the largest sample.  The model is the thesis's
+own, set explicitly: coupling = 1 (its equations) and contact = 1 (bilateral wheels).
 
 Prints the peak frequencies beside the thesis's and the analytic transfer function's
 |C (jwI - A)^-1 (B0 + jw B1)| from the model's matrices (tests/python/reference.py, an
@@ -45,7 +46,7 @@ def steady_amplitude(f, pair, settle=5.0, window=2.0, h=H, fmu=None, params=None
     names = list(PAIRS[pair])
     s = rc.Slave(fmu or rc.rover_fmu_path(), f"shaker_{pair}")
     try:
-        s.initialize(params=params)
+        s.initialize(params=dict(rc.THESIS_MODEL, **(params or {})))
         vr = s.vr(names)
         vr_y = s.vr(["y"])
         fmu_ = s.fmu
@@ -97,11 +98,12 @@ def local_maxima(amps):
 
 def analytic(pair, freqs, p=None):
     """|y / z| of the model's linear system for the pair's inputs moving together, from
-    reference.py's state matrices (x' = A x + B0 u + B1 u', y = x[0])."""
+    reference.py's state matrices (x' = A x + B0 u + B1 u', y = x[0]); p defaults to the thesis's
+    model (coupling 'thesis', the bilateral linear system), the one the FMU is run with."""
     sys.path.insert(0, str(rc.REPO / "tests" / "python"))
     import reference as ref
 
-    A, B0, B1 = ref.state_matrices(p)
+    A, B0, B1 = ref.state_matrices(ref.thesis_params() if p is None else p)
     idx = [ref.INPUTS.index(n) for n in PAIRS[pair]]
     b0 = B0[:, idx].sum(axis=1)
     b1 = B1[:, idx].sum(axis=1)
@@ -194,7 +196,8 @@ def main(argv=None) -> dict:
                         "peaks": [f for f, _ in ranked], "peak_amps": [a for _, a in ranked],
                         "peak": ranked[0][0], "peak_amp": ranked[0][1],
                         "analytic_peaks": analytic_peaks(pair)}
-    print("Vertical frequency response of the c.g. (input 0.2 in peak to peak on one wheel pair)")
+    print("Vertical frequency response of the c.g. (input 0.2 in peak to peak on one wheel pair),")
+    print("the thesis's own model: coupling = 1 (thesis), contact = 1 (bilateral)")
     print("\n  pair    FMU peaks [cps], highest first   analytic peaks [cps] (|y/z|)"
           "       thesis's measured highest peak")
     for pair in ("front", "rear"):

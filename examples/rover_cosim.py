@@ -33,6 +33,11 @@ G_EARTH = 9.80665
 G_MARS = 3.72076
 # the thesis's release experiment (Figures 14, 15): initial displacements, all rates zero
 THESIS_IC = {"y_0": 0.041 * FT, "theta_x_0": 0.016, "theta_z_0": 0.0293}
+# The thesis's own model, for the examples that compare with its figures: its equations (15)
+# (coupling = 1, thesis) and its linear wheels that may pull at the ground (contact = 1,
+# bilateral). The FMU's defaults are the physical model: coupling = 2 (full), contact = 2
+# (unilateral).
+THESIS_MODEL = {"coupling": 1, "contact": 1}
 
 
 def rover_fmu_path() -> Path:
@@ -228,7 +233,8 @@ def run_pair(rover_fmu, terrain_fmu, rover=None, terrain=None, t_end=2.0, h=0.00
     clock            'index': the k-th step is doStep(k h, h); 'accumulate': doStep(t, h) with
                      t += h after each step, as fmpy's simulate_ssp counts time (the terrain's
                      outputs depend on the time the master passes, in the last bits)
-    Returns a dict of arrays: 't', the outputs, the booleans, and z_rl..z_fr at t_k.
+    Returns a dict of arrays: 't', the outputs, the booleans, z_rl..z_fr at t_k, and 'slopes'
+    (n + 1 rows of four: the slopes of z_rl..z_fr set at t_k; zero when held).
     """
     from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2True, fmi2ValueReference
 
@@ -267,6 +273,8 @@ def run_pair(rover_fmu, terrain_fmu, rover=None, terrain=None, t_end=2.0, h=0.00
         rec = np.empty((n + 1, no))
         brec = np.zeros((n + 1, nb), dtype=bool)
         zrec = np.empty((n + 1, 4))
+        drec = np.zeros((n + 1, 4))
+        dv = np.ctypeslib.as_array(dbuf)
 
         def sample(k):
             if no:
@@ -287,6 +295,8 @@ def run_pair(rover_fmu, terrain_fmu, rover=None, terrain=None, t_end=2.0, h=0.00
         tf.fmi2GetReal(tc, t_vr, 4, zbuf)
         slopes()
         zrec[0] = zv
+        if derivatives:
+            drec[0] = dv
         sample(0)
         times = np.empty(n + 1)
         times[0] = 0.0
@@ -306,12 +316,15 @@ def run_pair(rover_fmu, terrain_fmu, rover=None, terrain=None, t_end=2.0, h=0.00
             rf.fmi2SetReal(rcomp, r_vr, 4, zbuf)
             slopes()
             zrec[k] = zv
+            if derivatives:
+                drec[k] = dv
             if read == "after":
                 sample(k)
         out = {"t": times}
         out.update({name: rec[:, j] for j, name in enumerate(outputs)})
         out.update({name: brec[:, j] for j, name in enumerate(booleans)})
         out.update({name: zrec[:, j] for j, name in enumerate(WHEELS)})
+        out["slopes"] = drec
         return out
     finally:
         R.free()

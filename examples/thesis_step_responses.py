@@ -7,7 +7,10 @@ theta_z = 0.0293 rad (all rates zero) and integrated it with DYNAMO (forward Eul
 for 1 s, printing every 0.02 s: Figure 14 is the vertical response, Figure 15 roll and pitch.
 This script runs the same experiment through the FMU with solver = euler (the thesis's scheme)
 and, overlaid, with solver = exact (the exact discrete map), at a communication step of 0.001 s,
-and reads the thesis's figures off the 0.02 s printout as the thesis did:
+and reads the thesis's figures off the 0.02 s printout as the thesis did.  It runs the thesis's own
+model, set explicitly: coupling = 1 (the thesis's equations) and contact = 1 (bilateral wheels; the
+FMU's default unilateral wheels would start this release with the front pair in the air).
+Figures read off:
 
 - the ratio of the first two peaks of the vertical response (thesis: Xn/Xn+1 = 2.1),
 - the periods of oscillation (first return to a peak) of the vertical, pitch and roll responses
@@ -41,7 +44,8 @@ def release(solver: str, fmu=None, t_end=T_END, h=DT):
     """The FMU released from the thesis's initial displacements; samples every h."""
     s = rc.Slave(fmu or rc.rover_fmu_path(), f"release_{solver}")
     try:
-        s.initialize(params=dict(rc.THESIS_IC, solver=solver, solver_step=DT), stop_time=t_end)
+        s.initialize(params=dict(rc.THESIS_IC, **rc.THESIS_MODEL, solver=solver, solver_step=DT),
+                     stop_time=t_end)
         n = int(round(t_end / h))
         rows = [s.get(NAMES)]
         for k in range(n):
@@ -120,7 +124,8 @@ def main(argv=None) -> dict:
     fine = figures(euler, every=DT)
 
     print("The thesis's release experiment through MarsRover.fmu: y = 0.041 ft, "
-          "theta_x = 0.016 rad, theta_z = 0.0293 rad")
+          "theta_x = 0.016 rad, theta_z = 0.0293 rad,\n  with the thesis's own model: coupling = 1 "
+          "(thesis), contact = 1 (bilateral)")
     print("\n   t [s]   y [ft] euler   exact   theta_x euler  theta_z euler")
     for k in range(0, len(euler["t"]), int(round(0.1 / DT))):
         print(f"  {euler['t'][k]:5.2f}  {euler['y'][k] / rc.FT:9.5f}  {exact['y'][k] / rc.FT:8.5f}"

@@ -1,6 +1,8 @@
 //! The thesis's release experiment (Figures 14 and 15) through the built FMU, printed beside
 //! the thesis's numbers: a native master over [`super::host`]. Used by `fmu_build --demo` and
-//! `examples/native_master.rs`.
+//! `examples/native_master.rs`. It runs the thesis's own model, set explicitly: its equations
+//! (`coupling = 1`) and its linear wheels (`contact = 1`; the default unilateral wheels would
+//! start this release with the front pair in the air).
 
 use super::host;
 use std::path::Path;
@@ -17,7 +19,7 @@ pub fn demo(dir: &Path) -> Result<(), String> {
             &["y_0", "theta_x_0", "theta_z_0"],
             &[0.041 * 0.3048, 0.016, 0.0293],
         );
-        inst.set_integer(&["solver"], &[solver]);
+        inst.set_integer(&["solver", "coupling", "contact"], &[solver, 1, 1]);
         if inst.exit_init() != host::OK {
             return Err(format!("{:?}", inst.messages()));
         }
@@ -47,13 +49,18 @@ pub fn demo(dir: &Path) -> Result<(), String> {
     let inst = fmu
         .instantiate("modes", false)
         .map_err(|_| "instantiate failed")?;
-    inst.init(0.0);
+    inst.setup(0.0, None);
+    inst.set_integer(&["coupling", "contact"], &[1, 1]);
+    if inst.exit_init() != host::OK {
+        return Err(format!("{:?}", inst.messages()));
+    }
     let modes = inst.reals(&["f_1", "f_2", "f_3", "zeta_1", "zeta_2", "zeta_3"]);
     println!(
         "\nThe thesis's run through {}: y = 0.041 ft, theta_x = 0.016 rad, theta_z = 0.0293 rad",
         dir.display()
     );
-    println!("(DYNAMO euler, DT = 0.001 s, printed every 0.02 s)\n");
+    println!("(DYNAMO euler, DT = 0.001 s, printed every 0.02 s; the thesis's own model:");
+    println!(" coupling = 1 (thesis), contact = 1 (bilateral))\n");
     println!("   t [s]     y [ft]  theta_x [rad]  theta_z [rad]   | exact y [ft]");
     for (e, x) in euler.iter().zip(&exact).step_by(5) {
         println!(
