@@ -8,18 +8,20 @@ FMUs are coupled by a direct master loop (examples/rover_cosim.py) at a 1 ms com
 at every communication point the terrain's ground displacements and their exact time derivatives
 (fmi2GetRealOutputDerivatives) are set as the rover's inputs and input derivatives.
 
-The wheel loads N_* are the static share of the weight m_r g plus the dynamic wheel force: the
-dynamic forces do not depend on g, the static loads do, so the same bump that the rover rides
-out on Earth (g = 9.80665 m/s^2) unloads a wheel below zero under Mars gravity (3.72076 m/s^2):
-`lift_off` (the FMU's Boolean output) turns true.
+The rover is the FMU's physical model, set explicitly: wheels that push and never pull
+(contact = 2, unilateral: a wheel leaves the ground when its load reaches zero and lands again)
+and the full four-wheel geometry (coupling = 2).  The wheel loads N_* are the static share of the
+weight m_r g plus the dynamic wheel force; the static loads scale with g, so the same bump that the
+rover rides out on Earth (g = 9.80665 m/s^2) lifts its wheels off the ground under Mars gravity
+(3.72076 m/s^2): `lift_off` (the FMU's Boolean output) turns true and the loads stay >= 0.
 
-Mars is run under both contact laws: `contact = 1` (bilateral, the thesis's linear wheels, which
-pull at the ground when their load would fall below zero) and `contact = 2` (unilateral: wheels
-push and never pull, leave the ground and land again).  Prints the peak accelerations, the
-smallest load of each wheel, when and which wheels lift off, the time each support spends in the
-air, and how far the bilateral answer is off once a wheel is in the air; writes
-DIR/bump_traverse.png (ground, y'', theta'' and wheel loads on separate axes, the flight phases
-shaded, bilateral loads below zero marked as not physical).  --quick shortens nothing but the
+For comparison Mars is also run with the thesis's own model, set explicitly: coupling = 1 (its
+equations) and contact = 1 (bilateral: linear wheels that pull at the ground when their load would
+fall below zero, which no wheel does).  Prints the peak accelerations, the smallest load of each
+wheel, when and which wheels lift off, the time each support spends in the air, and how far the
+thesis's model is off once a wheel is in the air; writes DIR/bump_traverse.png (ground, y'',
+theta'' and wheel loads on separate axes, the flight phases shaded, the thesis model's loads below
+zero marked as not physical).  --quick shortens nothing but the
 figure's resolution (70 instead of 130 dpi); the simulations are the same.
 """
 
@@ -37,17 +39,22 @@ import rover_cosim as rc  # noqa: E402
 LOADS = ("N_rl", "N_rr", "N_fl", "N_fr")
 OUTPUTS = ("y", "theta_z", "y_ddot", "theta_x_ddot", "theta_z_ddot") + LOADS
 SUPPORTS = ("contact_rl", "contact_rr", "contact_f")
-# The runs: (gravity, contact law). Earth under the bilateral law: every wheel stays down there.
-CASES = {"Earth": (rc.G_EARTH, 1), "Mars": (rc.G_MARS, 1), "Mars unilateral": (rc.G_MARS, 2)}
+# The runs: gravity and the model. The physical model (the FMU's defaults, set explicitly) on
+# Earth and Mars; the thesis's own model on Mars, for comparison.
+PHYSICAL = {"coupling": 2, "contact": 2}
+THESIS = "Mars (thesis)"
+CASES = {"Earth": (rc.G_EARTH, PHYSICAL), "Mars": (rc.G_MARS, PHYSICAL),
+         THESIS: (rc.G_MARS, rc.THESIS_MODEL)}
 
 
-def traverse(g, terrain, h=0.001, rover_fmu=None, terrain_fmu=None, extra=None, contact=1):
-    """One bump traverse under a contact law; returns the recorded run and its figures."""
+def traverse(g, terrain, h=0.001, rover_fmu=None, terrain_fmu=None, extra=None, model=None):
+    """One bump traverse of a model (coupling and contact: PHYSICAL by default); returns the
+    recorded run and its figures."""
     t_end = rc.bump_times(terrain)[-1] + 0.75
     run = rc.run_pair(rover_fmu or rc.rover_fmu_path(), terrain_fmu or rc.terrain_fmu_path(),
-                      rover=dict(extra or {}, g=g, contact=contact), terrain=terrain, t_end=t_end,
-                      h=h, derivatives=True, outputs=OUTPUTS, booleans=("lift_off",) + SUPPORTS,
-                      read="after")
+                      rover=dict(extra or {}, g=g, **(model or PHYSICAL)), terrain=terrain,
+                      t_end=t_end, h=h, derivatives=True, outputs=OUTPUTS,
+                      booleans=("lift_off",) + SUPPORTS, read="after")
     lift = run["lift_off"]
     # A wheel lifts off: its linear load goes below zero (bilateral) or its support leaves the
     # ground (unilateral).
@@ -71,8 +78,9 @@ def traverse(g, terrain, h=0.001, rover_fmu=None, terrain_fmu=None, extra=None, 
 
 
 def bilateral_error(bil, uni):
-    """How far the bilateral answer is off once a wheel is in the air: the peaks of |y''| and
-    |theta_z| over the rest of the run under each law, and the largest difference."""
+    """How far the thesis's model (bil) is off the physical one (uni) once a wheel is in the air:
+    the peaks of |y''| and |theta_z| over the rest of the run under each, and the largest
+    difference."""
     (rb, _), (ru, resu) = bil, uni
     if resu["first_lift_off"] is None:
         return None
@@ -101,7 +109,7 @@ def plot(runs, terrain, out: Path, dpi: int):
                  f"half-sine at {terrain['speed']:g} m/s")
     ax.legend(fontsize=8)
     # Linear and angular accelerations on axes of their own: their units differ.
-    styles = {"Earth": (":", 1.0), "Mars": ("--", 1.0), "Mars unilateral": ("-", 1.4)}
+    styles = {"Earth": (":", 1.0), THESIS: ("--", 1.0), "Mars": ("-", 1.4)}
     ax = axes[1]
     for name, (run, res) in runs.items():
         ls, lw = styles[name]
@@ -120,20 +128,20 @@ def plot(runs, terrain, out: Path, dpi: int):
     ax.legend(fontsize=7, ncol=2)
     ax = axes[3]
     colors = {"N_rl": "C0", "N_rr": "C1", "N_fl": "C2", "N_fr": "C3"}
-    for name in ("Mars", "Mars unilateral"):
+    for name in (THESIS, "Mars"):
         run, res = runs[name]
         ls, lw = styles[name]
-        law = "bilateral" if name == "Mars" else "unilateral"
+        law = "thesis's model" if name == THESIS else "physical"
         for w in ("N_rl", "N_rr", "N_fl"):
             lab = f"{w} Mars {law}" if w != "N_fl" else f"N_fl = N_fr Mars {law}"
             ax.plot(run["t"], run[w], ls, lw=lw, color=colors[w], label=lab)
-    # The flight phases of the unilateral run: some support off the ground.
-    run = runs["Mars unilateral"][0]
+    # The flight phases of the physical run on Mars: some support off the ground.
+    run = runs["Mars"][0]
     for ax_ in axes[1:]:
         ax_.fill_between(run["t"], 0, 1, where=run["lift_off"],
                          transform=ax_.get_xaxis_transform(), color="red", alpha=0.12,
-                         label="a wheel in the air (unilateral)" if ax_ is axes[3] else None)
-    # A bilateral load below zero is what the linear model computes, not what a wheel does (it
+                         label="a wheel in the air (Mars, physical)" if ax_ is axes[3] else None)
+    # A load below zero is what the thesis's linear wheels compute, not what a wheel does (it
     # would leave the ground).
     lo = min(min(res["min_load"].values()) for _, res in runs.values())
     if lo < 0.0:
@@ -162,9 +170,12 @@ def main(argv=None) -> dict:
     rc.check_fmus(rc.rover_fmu_path(), rc.terrain_fmu_path())
     terrain = {"speed": args.speed, "height": args.height, "length": args.length,
                "feature_start": 0.5}
-    runs = {name: traverse(g, terrain, contact=c) for name, (g, c) in CASES.items()}
+    runs = {name: traverse(g, terrain, model=m) for name, (g, m) in CASES.items()}
     print(f"Bump traverse: {args.height * 100:g} cm x {args.length:g} m half-sine bump at "
-          f"{args.speed:g} m/s, Terrain.fmu -> MarsRover.fmu (1 ms, input derivatives)")
+          f"{args.speed:g} m/s, Terrain.fmu -> MarsRover.fmu (1 ms, input derivatives);")
+    print("Earth and Mars: the physical model, coupling = 2 (full), contact = 2 (unilateral); "
+          "for comparison the thesis's model on Mars, coupling = 1, contact = 1 (bilateral: its "
+          "wheels pull, loads below zero are not physical)")
     print("\n                               " + "".join(f"{n:>16s}" for n in runs))
     rows = [("peak |y''| [m/s^2]", lambda r: f"{r['peak_y_ddot']:16.3f}"),
             ("peak |y''| [g_n]", lambda r: f"{r['peak_y_ddot'] / rc.G_EARTH:16.3f}"),
@@ -179,7 +190,8 @@ def main(argv=None) -> dict:
         rows.append((f"{w}: static -> min [N]", loads(w)))
     rows.append(("lift_off", lambda r: f"{'yes' if r['lift_off'] else 'no':>16s}"))
     for c in SUPPORTS:
-        rows.append((f"in the air, {c[8:]} [ms]", lambda r, c=c: f"{r['air_time'][c] * 1000:16.0f}"))
+        rows.append((f"in the air, {c[8:]} [ms]",
+                     lambda r, c=c: f"{r['air_time'][c] * 1000:16.0f}"))
     for label, fmt in rows:
         print(f"  {label:28s} " + "".join(fmt(res) for _, res in runs.values()))
     for name, (_, res) in runs.items():
@@ -189,14 +201,14 @@ def main(argv=None) -> dict:
                   f"{', '.join(res['lift_off_wheels'])}")
         else:
             print(f"  {name}: every wheel stays loaded")
-    err = bilateral_error(runs["Mars"], runs["Mars unilateral"])
+    err = bilateral_error(runs[THESIS], runs["Mars"])
     if err:
-        print(f"  Mars, once a wheel is in the air (t >= {err['from']:.3f} s), the bilateral "
-              f"answer is off by up to {err['y_ddot']['max_difference']:.3f} m/s^2 in y'' (peak "
-              f"{err['y_ddot']['bilateral']:.3f} bilateral, {err['y_ddot']['unilateral']:.3f} "
-              f"unilateral) and {np.degrees(err['theta_z']['max_difference']):.3f} deg in pitch "
-              f"(peak {np.degrees(err['theta_z']['bilateral']):.3f} bilateral, "
-              f"{np.degrees(err['theta_z']['unilateral']):.3f} unilateral)")
+        print(f"  Mars, once a wheel is in the air (t >= {err['from']:.3f} s), the thesis's "
+              f"model is off by up to {err['y_ddot']['max_difference']:.3f} m/s^2 in y'' (peak "
+              f"{err['y_ddot']['bilateral']:.3f} thesis's model, {err['y_ddot']['unilateral']:.3f} "
+              f"physical) and {np.degrees(err['theta_z']['max_difference']):.3f} deg in pitch "
+              f"(peak {np.degrees(err['theta_z']['bilateral']):.3f} thesis's model, "
+              f"{np.degrees(err['theta_z']['unilateral']):.3f} physical)")
     p, labels, legend = plot(runs, terrain, out, dpi=70 if args.quick else 130)
     print(f"wrote {p}")
     return {"results": {n: res for n, (_, res) in runs.items()}, "bilateral_error": err,

@@ -4,8 +4,10 @@
      the project's build (fmu_build) writes them.  The terrain's ground displacements under the
      four wheels drive the rover's inputs, and its exact ground rates zdot_* the rover's zdot_*
      (the slope of the ground over each step: a first-order hold, which libcosim gets no other
-     way); a 2 cm half-sine bump at 1.2 m/s under Mars gravity (the wheels' loads drop below
-     zero: lift_off). -->
+     way); a 2 cm half-sine bump at 1.2 m/s under Mars gravity.  The rover is the physical model,
+     set explicitly: full coupling (coupling = 2) and wheels that push only (contact = 2,
+     unilateral), so on Mars its wheels leave the ground over the bump (lift_off, loads zero)
+     and land again.  The switches are Integers: libcosim ignores FMI 2.0 Enumerations. -->
 <OspSystemStructure xmlns="http://opensimulationplatform.com/MSMI/OSPSystemStructure" version="0.1">
     <StartTime>0.0</StartTime>
     <BaseStepSize>0.001</BaseStepSize>
@@ -25,6 +27,12 @@
             <InitialValues>
                 <InitialValue variable="g">
                     <Real value="3.72076"/>
+                </InitialValue>
+                <InitialValue variable="coupling">
+                    <Integer value="2"/>
+                </InitialValue>
+                <InitialValue variable="contact">
+                    <Integer value="2"/>
                 </InitialValue>
             </InitialValues>
         </Simulator>

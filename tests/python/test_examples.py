@@ -18,6 +18,7 @@ What the model gives against the thesis (found here; the assertions below follow
 import importlib
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -58,7 +59,7 @@ def run_cli(*args, timeout=120):
 
 
 @pytest.mark.parametrize("name", ["thesis_step_responses", "frequency_response",
-                                  "bump_traverse", "design_sweep", "make_ssp"])
+                                  "bump_traverse", "thesis_coupling", "design_sweep", "make_ssp"])
 def test_help(name):
     res = run_cli(EXAMPLES / f"{name}.py", "--help", timeout=60)
     assert res.returncode == 0, res.stderr
@@ -100,6 +101,8 @@ def test_thesis_step_responses_command_line(tmp_path):
 def test_thesis_step_responses(tmp_path, capsys):
     out = example("thesis_step_responses").main(["--quick", "--out", str(tmp_path)])
     printed = capsys.readouterr().out
+    # the thesis's own model, set explicitly (the defaults are the physical model)
+    assert "with the thesis's own model: coupling = 1 (thesis), contact = 1 (bilateral)" in printed
     fe, fx = out["euler"], out["exact"]
     assert abs(fe["peak_ratio"] - 2.1) <= 0.05, fe
     assert f"{fe['peak_ratio']:7.3f}" in printed
@@ -112,7 +115,7 @@ def test_thesis_step_responses(tmp_path, capsys):
     # the plotted exact curve is the model's solution (reference.py, independent)
     run = out["runs"]["exact"]
     q0 = tuple(rc.THESIS_IC[k] for k in ("y_0", "theta_x_0", "theta_z_0"))
-    want = ref.simulate(t_eval=run["t"], q0=q0)
+    want = ref.simulate(p=ref.thesis_params(), t_eval=run["t"], q0=q0)
     for nm in ("y", "theta_x", "theta_z"):
         err = np.max(np.abs(run[nm] - want[nm])) / np.max(np.abs(want[nm]))
         assert err < 1e-9, (nm, err)
@@ -124,6 +127,7 @@ def test_frequency_response(tmp_path, capsys):
     fr = example("frequency_response")
     out = fr.main(["--quick", "--out", str(tmp_path)])
     printed = capsys.readouterr().out
+    assert "the thesis's own model: coupling = 1 (thesis), contact = 1 (bilateral)" in printed
     curves = out["curves"]
     A = out["amplitude"]
     assert A == pytest.approx(0.1 * 0.0254)
@@ -153,58 +157,137 @@ def test_frequency_response(tmp_path, capsys):
     assert_png(out["png"])
 
 
-def test_bump_traverse_lifts_off_on_mars_not_on_earth_under_both_laws(tmp_path, capsys):
-    out = example("bump_traverse").main(["--quick", "--out", str(tmp_path)])
+def test_bump_traverse_lifts_off_on_mars_not_on_earth(tmp_path, capsys):
+    bt = example("bump_traverse")
+    out = bt.main(["--quick", "--out", str(tmp_path)])
     printed = capsys.readouterr().out
-    res, runs = out["results"], out["runs"]
+    res, runs, thesis = out["results"], out["runs"], bt.THESIS
+    # the physical model (coupling 2, contact 2, set explicitly) on Earth and Mars, the thesis's
+    # own (coupling 1, contact 1) on Mars for comparison, and the printout says which is which
+    assert bt.CASES == {"Earth": (rc.G_EARTH, {"coupling": 2, "contact": 2}),
+                        "Mars": (rc.G_MARS, {"coupling": 2, "contact": 2}),
+                        thesis: (rc.G_MARS, {"coupling": 1, "contact": 1})}
+    assert "coupling = 2 (full), contact = 2 (unilateral)" in printed
+    assert "the thesis's model on Mars, coupling = 1, contact = 1" in printed
     assert res["Earth"]["lift_off"] is False and res["Mars"]["lift_off"] is True
+    assert res[thesis]["lift_off"] is True
     assert "Earth: every wheel stays loaded" in printed
     assert "Mars: lift-off from t = " in printed
     # the front wheels leave the ground while crossing the bump (0.5 s to 0.8 s at 1 m/s)
     assert 0.5 < res["Mars"]["first_lift_off"] < 0.8
     assert {"N_fl", "N_fr"} <= set(res["Mars"]["lift_off_wheels"])
     assert min(res["Earth"]["min_load"].values()) > 10.0
-    for name, g in (("Earth", 9.80665), ("Mars", 3.72076)):
+    supports = (("contact_rl", ["N_rl"]), ("contact_rr", ["N_rr"]),
+                ("contact_f", ["N_fl", "N_fr"]))
+    for name, g in (("Earth", rc.G_EARTH), ("Mars", rc.G_MARS), (thesis, rc.G_MARS)):
         run = runs[name]
         loads = np.array([run[w] for w in ("N_rl", "N_rr", "N_fl", "N_fr")])
-        # the FMU's lift_off is its wheel loads' sign, sample by sample
-        np.testing.assert_array_equal(run["lift_off"], loads.min(axis=0) < 0.0)
         static = ref.static_loads(dict(g=g))
         for w in ("N_rl", "N_rr", "N_fl", "N_fr"):
             assert run[w][0] == pytest.approx(static[w], rel=1e-12)
-    # the dynamics barely depend on g (only through the m g h theta terms)
-    e, m = res["Earth"], res["Mars"]
-    assert m["peak_y_ddot"] == pytest.approx(e["peak_y_ddot"], rel=1e-2)
-    assert m["peak_theta_z_ddot"] == pytest.approx(e["peak_theta_z_ddot"], rel=1e-2)
+        if name == thesis:
+            # the thesis's wheels pull: lift_off is its loads' sign, sample by sample
+            np.testing.assert_array_equal(run["lift_off"], loads.min(axis=0) < 0.0)
+        else:
+            # physical loads: never below zero, nothing carried by a support in the air, and
+            # lift_off while any support is off the ground
+            assert loads.min() >= 0.0
+            for flag, wheels in supports:
+                for w in wheels:
+                    assert np.all(run[w][~run[flag]] == 0.0)
+            on = run["contact_rl"] & run["contact_rr"] & run["contact_f"]
+            np.testing.assert_array_equal(run["lift_off"], ~on)
+    e = res["Earth"]
     assert 0.3 * 9.80665 < e["peak_y_ddot"] < 0.6 * 9.80665
     assert f"{e['peak_y_ddot']:12.3f}" in printed
-    assert_png(out["png"])
-    # m/s^2 and rad/s^2 on axes of their own; loads below zero marked as not physical
-    assert out["axes"] == ["z [cm]", "y'' [m/s^2]", "theta'' [rad/s^2]", "wheel load [N]"]
-    assert min(res["Mars"]["min_load"].values()) < 0.0
-    assert "not physical: the wheel would have left the ground" in out["load_legend"]
-    # Mars under the unilateral law: loads never below zero, a support in the air carries
-    # nothing, the same answer as the bilateral law until the first wheel leaves the ground
-    uni, bil = runs["Mars unilateral"], runs["Mars"]
-    assert min(res["Mars unilateral"]["min_load"].values()) >= 0.0
-    for flag, wheels in (("contact_rl", ["N_rl"]), ("contact_rr", ["N_rr"]),
-                         ("contact_f", ["N_fl", "N_fr"])):
-        for w in wheels:
-            assert np.all(uni[w][~uni[flag]] == 0.0)
-    air = res["Mars unilateral"]["air_time"]
+    # The physical run on Mars, flights and touchdowns included, is reference.py's unilateral
+    # law driven by the inputs the master gave (values and slopes at each communication point):
+    # independent of the FMU
+    mars = runs["Mars"]
+    n = len(mars["t"])
+    values = np.column_stack([mars[z] for z in rc.WHEELS] + [np.zeros(n)] * 3)
+    slopes = np.column_stack([mars["slopes"], np.zeros((n, 3))])
+    want = ref.simulate_contact(dict(g=rc.G_MARS), mars["t"], values, slopes).after
+    for nm in ("y", "theta_z", "N_fl", "N_rl", "N_rr"):
+        err = np.max(np.abs(mars[nm] - want[nm])) / np.max(np.abs(want[nm]))
+        assert err < 1e-9, (nm, err)
+    for flag, _ in supports:
+        np.testing.assert_array_equal(mars[flag], want[flag])
+    k = int(np.argmax(mars["lift_off"]))
+    air = res["Mars"]["air_time"]
     assert air["contact_f"] > 0.01 and air["contact_rl"] > 0.01
-    assert all(v == 0.0 for v in res["Mars"]["air_time"].values())
-    # before the first lift-off the laws differ only by the first-order hold's small pulling
-    # jumps (not passed on by the unilateral law)
-    k = int(np.argmax(uni["lift_off"]))
-    assert np.abs(uni["y"][:k] - bil["y"][:k]).max() <= 1e-3 * np.abs(bil["y"]).max()
+    assert all(v == 0.0 for v in res[thesis]["air_time"].values())
+    assert_png(out["png"])
+    # m/s^2 and rad/s^2 on axes of their own; the thesis model's loads below zero marked
+    assert out["axes"] == ["z [cm]", "y'' [m/s^2]", "theta'' [rad/s^2]", "wheel load [N]"]
+    assert min(res[thesis]["min_load"].values()) < 0.0
+    assert "not physical: the wheel would have left the ground" in out["load_legend"]
+    assert "a wheel in the air (Mars, physical)" in out["load_legend"]
     err = out["bilateral_error"]
-    assert err["from"] == pytest.approx(uni["t"][k])
+    assert err["from"] == pytest.approx(mars["t"][k])
+    th = runs[thesis]
     assert err["y_ddot"]["max_difference"] == pytest.approx(
-        np.max(np.abs(bil["y_ddot"][k:] - uni["y_ddot"][k:])))
+        np.max(np.abs(th["y_ddot"][k:] - mars["y_ddot"][k:])))
     assert err["y_ddot"]["max_difference"] > 0.05 * err["y_ddot"]["bilateral"]
-    assert "the bilateral answer is off by up to" in printed
-    assert "a wheel in the air (unilateral)" in out["load_legend"]
+    assert "the thesis's model is off by up to" in printed
+
+
+def test_thesis_coupling_figures_are_those_of_the_documentation(tmp_path, capsys):
+    """examples/thesis_coupling.py --quick: the first 20 s of the class E road under both
+    couplings and the one-wheel eigenvalues, each figure as docs/rover.md quotes it."""
+    tc = example("thesis_coupling")
+    out = tc.main(["--quick", "--out", str(tmp_path)])
+    printed = capsys.readouterr().out
+    res = out["results"]
+    doc = " ".join((REPO / "docs" / "rover.md").read_text().split())
+    runs = out["runs"]
+    for name in ("thesis", "full"):
+        # every wheel stays on the ground, so both contact laws describe the same motion
+        assert res["lift_off"][name] is False and res["least_load"][name] > 0.0
+        assert np.all(runs[name]["N_fl"] == runs[name]["N_fr"])
+    static = ref.static_loads(dict(g=rc.G_MARS))["N_fl"]
+    assert res["static"] == pytest.approx(static, rel=1e-12)
+    # the full coupling keeps the front load at its static value on average, the thesis's not
+    assert abs(res["first"]["full"] / static - 1.0) < 0.01
+    assert res["first"]["thesis"] / static - 1.0 > 0.2
+    for v in (res["first"]["thesis"], res["first"]["full"], static):
+        assert f"{v:.2f} N" in doc and f"{v:.2f} N" in printed
+    assert f"least load {min(res['least_load'].values()):.1f} N" in printed
+    assert f"the least load {min(res['least_load'].values()):.1f} N" in doc
+    assert f"up to {res['peak_roll']['full']:.2f} rad" in doc
+    # the eigenvalues of the one-wheel systems: the thesis's unstable, both as quoted
+    for name, v in res["eigenvalue"].items():
+        assert f"{v:+.2f} 1/s" in printed and f"{v:+.2f} 1/s" in doc, (name, v)
+    assert res["eigenvalue"]["thesis"] > 5.0
+    assert_png(out["png"])
+
+
+def test_the_mars_systems_are_the_physical_model():
+    """system/: the rover on Mars under the unilateral law and the full coupling, set explicitly
+    (OSP InitialValues and the SSP parameter sets), at one value of Mars gravity."""
+    import xml.etree.ElementTree as ET
+
+    ns = {"osp": "http://opensimulationplatform.com/MSMI/OSPSystemStructure",
+          "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+    osp = ET.parse(REPO / "system" / "OspSystemStructure.xml").getroot()
+    rover = next(s for s in osp.iterfind(".//osp:Simulator", ns) if s.get("name") == "rover")
+    values = {iv.get("variable"): next(iter(iv)).get("value")
+              for iv in rover.iterfind(".//osp:InitialValue", ns)}
+    assert values == {"g": "3.72076", "coupling": "2", "contact": "2"}
+    for name, g in (("Mars", "3.72076"), ("Earth", "9.80665")):
+        sset = ET.parse(REPO / "system" / f"{name}.ssv").getroot()
+        values = {p.get("name"): next(iter(p)).get("value")
+                  for p in sset.iterfind(".//ssv:Parameter", ns)}
+        assert values == {"g": g, "coupling": "2", "contact": "2"}, name
+
+
+def test_one_value_of_mars_gravity_everywhere():
+    files = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md")),
+             *sorted((REPO / "system").iterdir()), *sorted(EXAMPLES.glob("*.py"))]
+    for f in files:
+        found = set(re.findall(r"\b3\.7[0-2]\d*", f.read_text()))
+        assert found <= {"3.72076"}, (f.name, found)
+    assert rc.G_MARS == 3.72076
 
 
 def test_design_sweep_on_a_two_worker_cluster_equals_direct_runs(tmp_path, capsys, fmu_path,
