@@ -105,6 +105,11 @@ fn index_html_carries_the_physics_quick_start_and_defaults() {
     assert!(html.contains("22.18273246455367 (1.52 slug)"));
     assert!(html.contains("4348.983075287496 (298 lbf/ft)"));
     assert!(html.contains("1 = pinned, 2 = compliant"));
+    // The drawing of the vehicle, inline where docs/rover.md shows it.
+    let svg = read("docs/vehicle.svg");
+    assert!(read("docs/rover.md").contains("](vehicle.svg)\n"));
+    assert!(svg.starts_with("<svg ") && svg.contains("ISO 8855"));
+    assert!(html.contains(&format!("<p>{svg}</p>")));
     // The rules as validate() words them.
     assert!(html.contains("<li>m_r must be &gt; 0</li>"));
     assert!(html.contains("with front_mount = compliant, k_2 must be &gt; 0"));
