@@ -136,21 +136,26 @@ def check_valid(p=None):
     m_r g h above the roll or pitch stiffness)."""
     p = _params(p)
     m, Ixx, Izz, g, h = p["m_r"], p["I_xx"], p["I_zz"], p["g"], p["h"]
-    ratios = {"k_r/m_r": p["k_r"] / m, "c_r/m_r": p["c_r"] / m, "k_f/m_r": p["k_f"] / m,
-              "c_f/m_r": p["c_f"] / m, "m_r g h/I_xx": m * g * h / Ixx,
-              "m_r g h/I_zz": m * g * h / Izz, "k_r/I_xx": p["k_r"] / Ixx,
-              "k_f/I_zz": p["k_f"] / Izz, "m_r g/k_r": m * g / p["k_r"]}
-    bad = [k for k, v in ratios.items() if not (math.isfinite(v) and v != 0.0)]
+    ratios = {"k_r/m_r": (p["k_r"], m), "c_r/m_r": (p["c_r"], m), "k_f/m_r": (p["k_f"], m),
+              "c_f/m_r": (p["c_f"], m), "m_r g h/I_xx": (m * g * h, Ixx),
+              "m_r g h/I_zz": (m * g * h, Izz), "k_r/I_xx": (p["k_r"], Ixx),
+              "k_f/I_zz": (p["k_f"], Izz), "m_r g/k_r": (m * g, p["k_r"])}
+    # not finite (overflow, or a zero divisor), or zero from a numerator that is not (underflow)
+    bad = [k for k, (num, den) in ratios.items()
+           if den == 0.0 or not math.isfinite(num / den) or (num / den == 0.0 and num != 0.0)]
     if bad:
-        raise ValueError(f"derived ratios not finite or zero: {', '.join(bad)}")
+        raise ValueError(f"derived ratios not finite numbers: {', '.join(bad)}")
     A, _, _ = state_matrices(p)
     with np.errstate(over="ignore", invalid="ignore"):
         # (the squared entries: a mode's rate squared, as the accelerations' own rates need it)
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(A @ A))):
             raise ValueError("the state matrix overflows (springs and dampers over a mass or "
                              "inertia many orders of magnitude smaller)")
-    worst = float(np.max(np.linalg.eigvals(A).real))
-    if not worst < 0.0:
+    lam = np.linalg.eigvals(A)
+    worst = float(np.max(lam.real))
+    # an undamped mode's real parts come out of rounding size, of either sign and depending on
+    # the LAPACK kernel: within 1e-10 of the spectrum's scale counts as zero
+    if not worst < -1e-10 * float(np.max(np.abs(lam))):
         raise ValueError(f"the all-contact system is not asymptotically stable (an eigenvalue "
                          f"with real part {worst:.3g} 1/s)")
     return p

@@ -152,6 +152,9 @@ def test_parameter_sets_outside_the_model_are_refused():
         ref.check_valid(ref.default_params(h=20.0))
     with pytest.raises(ValueError, match="overflows"):
         ref.check_valid(ref.default_params(m_r=1e-300))
+    # undamped modes: real parts of rounding size (either sign, by LAPACK kernel) count as zero
+    with pytest.raises(ValueError, match="not asymptotically stable"):
+        ref.check_valid(ref.default_params(c_r=0.0, c_f=0.0))
     # h = 20 m: the destabilising m_r g h exceeds the roll stiffness k_r (l_1^2 + l_2^2)
     p = ref.default_params(h=20.0)
     assert p["m_r"] * p["g"] * p["h"] > p["k_r"] * (p["l_1"] ** 2 + p["l_2"] ** 2)
