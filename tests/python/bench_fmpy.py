@@ -7,8 +7,8 @@ Not a test (no thresholds, not collected by pytest): a benchmark that prints a t
     MARS_ROVER_FMU=path/to/MarsRover.fmu ... (default: target/fmu/MarsRover.fmu)
 
 Problem: the thesis run (free response from y = 0.041 ft, theta_x = 0.016 rad, theta_z =
-0.0293 rad, all inputs zero, pinned front axle, thesis coupling) for 10 s (2 s with --quick),
-sampled on a 1 ms grid.
+0.0293 rad, all inputs zero, pinned front axle, the thesis's model: coupling = 1 and
+contact = 1, set explicitly) for 10 s (2 s with --quick), sampled on a 1 ms grid.
 
   * fmpy:   simulate_fmu at step_size = output_interval = 1 ms, exact solver (the FMU's
             default), on the FMU extracted once; the first call, which also unzips, validates
@@ -52,6 +52,10 @@ import reference as ref  # noqa: E402
 
 FT = ref.FT
 THESIS_IC = {"y_0": 0.041 * FT, "theta_x_0": 0.016, "theta_z_0": 0.0293}
+# The thesis's model (coupling = 1, contact = 1), set explicitly: the defaults are the full
+# coupling and unilateral contact since 2026-12-24.
+THESIS = {"coupling": 1, "contact": 1}
+THESIS_START = {**THESIS, **THESIS_IC}
 STATES = ["y", "theta_x", "theta_z", "y_dot", "theta_x_dot", "theta_z_dot"]
 H = 1e-3
 
@@ -122,7 +126,7 @@ def sweep_point(unzipdir: str, k_r: float, c_r: float, stop: float) -> float:
         stop_time=stop,
         step_size=H,
         output_interval=H,
-        start_values={**THESIS_IC, "k_r": k_r, "c_r": c_r},
+        start_values={**THESIS_START, "k_r": k_r, "c_r": c_r},
         output=["y"],
     )
     return float(np.max(np.abs(r["y"])))
@@ -194,7 +198,7 @@ def main() -> int:
 
     t = np.round(np.arange(0.0, stop + H / 2, H), 12)
     n = len(t)
-    p = ref.default_params()
+    p = ref.thesis_params()
     A, _, _ = ref.state_matrices(p)
     x0 = ref.initial_state(p, q0=(THESIS_IC["y_0"], THESIS_IC["theta_x_0"],
                                   THESIS_IC["theta_z_0"]))
@@ -207,7 +211,7 @@ def main() -> int:
     # fmpy: the first call (unzip, validate, load) and then on the extracted FMU.
     t0 = time.perf_counter()
     res = simulate_fmu(str(path), stop_time=stop, step_size=H, output_interval=H,
-                       start_values=THESIS_IC, output=STATES)
+                       start_values=THESIS_START, output=STATES)
     t_cold = time.perf_counter() - t0
     x_cold = np.column_stack([res[s] for s in STATES])
     tmp = tempfile.mkdtemp(prefix="marsrover_bench_")
@@ -217,7 +221,7 @@ def main() -> int:
 
         def run_fmpy():
             return simulate_fmu(tmp, model_description=md, validate=False, stop_time=stop,
-                                step_size=H, output_interval=H, start_values=THESIS_IC,
+                                step_size=H, output_interval=H, start_values=THESIS_START,
                                 output=STATES)
 
         res, ts = timed(run_fmpy, runs)
@@ -233,7 +237,7 @@ def main() -> int:
         for rtol in (1e-6, 1e-10):
             def run_me(rtol=rtol):
                 return simulate_fmu(tmp, model_description=md, validate=False, stop_time=stop,
-                                    output_interval=H, start_values=THESIS_IC, output=STATES,
+                                    output_interval=H, start_values=THESIS_START, output=STATES,
                                     fmi_type="ModelExchange", solver="CVode",
                                     relative_tolerance=rtol)
 
@@ -257,6 +261,7 @@ def main() -> int:
                               modelIdentifier=md.coSimulation.modelIdentifier)
             slave.instantiate()
             slave.setReal(vr_ic, ic)
+            slave.setInteger([vr[k] for k in THESIS], list(THESIS.values()))
             slave.setupExperiment(startTime=0.0)
             slave.enterInitializationMode()
             slave.exitInitializationMode()

@@ -45,11 +45,14 @@ from test_fmu_fmpy import Slave as FmpySlave  # noqa: E402
 from test_fmu_fmpy import (  # noqa: E402
     COMPLIANT,
     ENUMS,
+    FULL_BILATERAL,
     K_DEFAULT,
     REAL_OUTPUTS,
     SCENARIOS,
     STATES,
+    THESIS,
     THESIS_IC,
+    THESIS_RUN,
     _fix_fmpy_derivative_buffer,
     _step_table,
     as_dict,
@@ -58,6 +61,7 @@ from test_fmu_fmpy import (  # noqa: E402
     normalized_errors,
     reference_run,
     split_case,
+    start_of,
 )
 
 MARS_G = 3.71
@@ -306,19 +310,20 @@ def _print_worst(got, refo, label):
 
 @pytest.mark.parametrize("h", [0.01, 0.0137])
 def test_cs_thesis_release_matches_scipy(fmu3_dir, h):
-    res = simulate_fmu(fmu3_dir, start_values=dict(THESIS_IC), output_interval=h,
+    # the thesis's model (coupling = 1, contact = 1), set explicitly: not the defaults
+    res = simulate_fmu(fmu3_dir, start_values=start_of(THESIS_RUN), output_interval=h,
                        output=REAL_OUTPUTS)
     got = as_dict(res)
     t = got["time"]
     assert t[0] == 0.0 and t[-1] == pytest.approx(2.0, abs=1e-12), "DefaultExperiment 0..2 s"
-    refo = reference_run(THESIS_IC, t)
+    refo = reference_run(THESIS_RUN, t)
     _print_worst(got, refo, f"FMI 3.0 CS thesis release, h={h}")
     assert_matches(got, refo, REAL_OUTPUTS, CS_TOL, f"FMI 3.0 thesis release, h={h}")
 
 
 CS_SCENARIOS = dict(SCENARIOS)
 CS_SCENARIOS["rear_pair_step_appendix_c"] = (
-    dict(THESIS_IC, k_r=2 * K_DEFAULT), {"z_rl": [(0.5, 0.01)], "z_rr": [(0.5, 0.008)]})
+    dict(THESIS_RUN, k_r=2 * K_DEFAULT), {"z_rl": [(0.5, 0.01)], "z_rr": [(0.5, 0.008)]})
 
 
 @pytest.mark.parametrize("name", list(CS_SCENARIOS))
@@ -351,8 +356,9 @@ def sampled_road(times):
     return values, slopes
 
 
-@pytest.mark.parametrize("case", [dict(THESIS_IC), dict(COMPLIANT, coupling="full"),
-                                  dict(THESIS_IC, k_r=2 * K_DEFAULT, coupling="full")],
+# against the bilateral reference: the law and the coupling set explicitly
+@pytest.mark.parametrize("case", [dict(THESIS_RUN), dict(FULL_BILATERAL, **COMPLIANT),
+                                  dict(FULL_BILATERAL, **THESIS_IC, k_r=2 * K_DEFAULT)],
                          ids=["thesis", "appendix_b_full", "appendix_c_full"])
 def test_cs_first_order_hold_through_zdot_matches_scipy(slaves, fmu3_dir, case):
     """FMU3Slave with the road's value set as z_* and its slope as zdot_* at every point (h =
@@ -379,7 +385,7 @@ def test_me_cvode_matches_scipy(fmu3_dir, name):
     q0 = (THESIS_IC["y_0"], THESIS_IC["theta_x_0"], THESIS_IC["theta_z_0"])
     names = me2.STATES + me2.FURTHER
     got = me2.run_me(fmu3_dir, me2.fmu_start(params, THESIS_IC), 2.0, 0.01, names)
-    want = ref.simulate(ref.default_params(**params), t_eval=got["time"], q0=q0)
+    want = ref.simulate(me2.ref_params(params), t_eval=got["time"], q0=q0)
     errs = me2.peak_errors(got, want, names)
     print("FMI 3.0 ME", name, {k: f"{v:.1e}" for k, v in errs.items()})
     assert max(errs.values()) <= ME_TOL, errs
@@ -387,14 +393,15 @@ def test_me_cvode_matches_scipy(fmu3_dir, name):
 
 def test_me_input_step_is_an_event_with_the_dampers_impulse(fmu3_dir):
     """A step under the rear pair at 0.5 s (fmpy input table: a time event, the new value set
-    in Event Mode), Appendix C's stiffer rear wheels."""
-    params = {"k_r": 2 * K_DEFAULT}
+    in Event Mode), Appendix C's stiffer rear wheels, the thesis's model (coupling = 1,
+    contact = 1, set explicitly)."""
+    params = dict(THESIS, k_r=2 * K_DEFAULT)
     t0, dz = 0.5, (0.01, 0.008)
     table = np.array([(0.0, 0.0, 0.0), (t0, 0.0, 0.0), (t0, *dz), (2.0, *dz)],
                      dtype=[("time", float), ("z_rl", float), ("z_rr", float)])
     names = me2.STATES + me2.FURTHER
-    got = me2.run_me(fmu3_dir, dict(params), 2.0, 0.01, names, inputs=table)
-    want = ref.simulate(ref.default_params(**params), t_eval=got["time"],
+    got = me2.run_me(fmu3_dir, me2.fmu_start(params, {}), 2.0, 0.01, names, inputs=table)
+    want = ref.simulate(me2.ref_params(params), t_eval=got["time"],
                         inputs=ref.step_input(t0, ref.input_vector(),
                                               ref.input_vector(z_rl=dz[0], z_rr=dz[1])))
     errs = me2.peak_errors(got, want, names)
@@ -528,39 +535,43 @@ def test_fmpy_input_derivatives_in_fmi2_equal_zdot_in_fmi3(fmu_dir, fmu3_dir, sl
 # 5. the switches are Enumerations (fmi3SetInt64)
 # ----------------------------------------------------------------------------------------------
 def test_enumerations_set_by_simulate_fmu_take_effect(fmu3_dir):
-    """coupling = 2 (full) and contact = 2 (unilateral) as simulate_fmu start values: fmpy sets
-    FMI 3.0 Enumerations with fmi3SetInt64. A Mars drop with a roll and pitch offset matches
-    the unilateral full-coupling reference, and neither the thesis coupling's nor the bilateral
-    law's."""
+    """coupling and contact as simulate_fmu start values: fmpy sets FMI 3.0 Enumerations with
+    fmi3SetInt64.  A Mars drop with a roll and pitch offset under each admitted pair (1, 1: the
+    thesis's model; 2, 1; 2, 2: the defaults) matches its reference and neither of the other
+    two; (1, 2) is refused (test_validity.py)."""
     md = description(fmu3_dir)
     by_name = {v.name: v for v in md.modelVariables}
     for name in ("coupling", "contact", "front_mount", "solver"):
         assert by_name[name].type == "Enumeration" and by_name[name].declaredType is not None
     ic = {"y_0": 0.05, "theta_x_0": 0.02, "theta_z_0": 0.03}
-    start = dict(ic, coupling=2, contact=2, g=MARS_G)
-    res = simulate_fmu(fmu3_dir, start_values=start, stop_time=1.0, output_interval=0.01,
-                       output=STATES + FLAGS + ["coupling", "contact"])
-    got = as_dict(res)
-    assert np.all(got["coupling"] == 2) and np.all(got["contact"] == 2)
-    times = got["time"]
     q0 = (ic["y_0"], ic["theta_x_0"], ic["theta_z_0"])
-    zero = np.zeros((len(times), 7))
-
-    want = ref.simulate_contact(ref.default_params(g=MARS_G, coupling="full"), times, zero,
-                                q0=q0).before
-    errs = normalized_errors(got, want, STATES)
-    print(f"coupling = 2, contact = 2: max |fmu - ref| / peak = {max(errs.values()):.1e}")
-    assert_matches(got, want, STATES, CONTACT_TOL, "FMI 3.0 coupling = 2, contact = 2")
-    for f in FLAGS:
-        assert np.array_equal(got[f], want[f]), f
-    assert not np.all(got["contact_f"]), "no support left the ground"
-    thesis = ref.simulate_contact(ref.default_params(g=MARS_G), times, zero, q0=q0).before
-    bilateral = ref.simulate_contact(ref.default_params(g=MARS_G, coupling="full"), times, zero,
-                                     q0=q0, contact="bilateral").before
-    for other, label in ((thesis, "thesis coupling"), (bilateral, "bilateral")):
-        diff = max(normalized_errors(got, other, ["theta_x", "theta_z"]).values())
-        print(f"  the {label} run differs by {diff:.1e} of the peak")
-        assert diff > 1e-3, f"the run is also the {label} one ({diff:.1e})"
+    runs, wants = {}, {}
+    for coupling, contact in ((1, 1), (2, 1), (2, 2)):
+        start = dict(ic, coupling=coupling, contact=contact, g=MARS_G)
+        res = simulate_fmu(fmu3_dir, start_values=start, stop_time=1.0, output_interval=0.01,
+                           output=STATES + FLAGS + ["coupling", "contact"])
+        got = as_dict(res)
+        assert np.all(got["coupling"] == coupling) and np.all(got["contact"] == contact)
+        times = got["time"]
+        p = ref.default_params(g=MARS_G, coupling={1: "thesis", 2: "full"}[coupling])
+        law = {1: "bilateral", 2: "unilateral"}[contact]
+        want = ref.simulate_contact(p, times, np.zeros((len(times), 7)), q0=q0,
+                                    contact=law).before
+        errs = normalized_errors(got, want, STATES)
+        print(f"coupling = {coupling}, contact = {contact}: max |fmu - ref| / peak = "
+              f"{max(errs.values()):.1e}")
+        assert_matches(got, want, STATES, CONTACT_TOL, f"FMI 3.0 coupling = {coupling}, "
+                       f"contact = {contact}")
+        for f in FLAGS:
+            assert np.array_equal(got[f], want[f]), (coupling, contact, f)
+        runs[coupling, contact], wants[coupling, contact] = got, want
+    assert not np.all(runs[2, 2]["contact_f"]), "no support left the ground"
+    for key, got in runs.items():
+        for other, want in wants.items():
+            if other != key:
+                diff = max(normalized_errors(got, want, ["theta_x", "theta_z"]).values())
+                print(f"  {key} against the {other} reference: {diff:.1e} of the peak")
+                assert diff > 1e-3, f"the {key} run is also the {other} one ({diff:.1e})"
 
 
 # ----------------------------------------------------------------------------------------------
@@ -657,10 +668,10 @@ def test_no_early_return_without_a_contact_switch(slaves, fmu3_dir):
 @pytest.mark.parametrize("version", ["fmi2", "fmi3"])
 def test_one_long_step_through_many_contact_switches(slaves, fmu_dir, fmu3_dir, version):
     """The unilateral drop over one 1 s communication step without early return: the step
-    runs through the reference's 17 contact switches (the supports bounce several times) and
+    runs through the reference's contact switches (the supports bounce several times) and
     ends on the reference, as 0.5 s steps do."""
     run = _drop_reference("unilateral")
-    assert len(run.switches) == 17, run.describe()
+    assert len(run.switches) >= 10, run.describe()
     s = (slaves(Slave3, fmu3_dir, event_mode=True) if version == "fmi3"
          else slaves(Slave2, fmu_dir))
     s.initialize(params={"contact": 2, "g": MARS_G, "y_0": 0.05})

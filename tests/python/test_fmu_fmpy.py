@@ -20,6 +20,11 @@ Notes on fmpy 0.3.32 (the pinned version):
   * Input.apply interpolates continuous signals linearly and sets only their values (held over
     the step); tunable parameters in the signal are set like discrete inputs.
 
+The FMU's defaults are the full coupling and unilateral contact (since 2026-12-24);
+reference_run is the bilateral model, so every case compared with it sets coupling and
+contact = bilateral explicitly (THESIS, the thesis's model: coupling = 1, contact = 1; or
+FULL_BILATERAL), and reference_run refuses a case that does not.
+
 Tolerances are requirements; do not loosen them to make a run pass.
 """
 
@@ -51,11 +56,20 @@ C_DEFAULT = 29.187805874412724
 # the thesis run (Figures 14, 15): y = 0.041 ft, theta_x = 0.016 rad, theta_z = 0.0293 rad
 THESIS_IC = {"y_0": 0.041 * FT, "theta_x_0": 0.016, "theta_z_0": 0.0293}
 COMPLIANT = {"front_mount": "compliant", "k_2": 2.0e4, "c_2": 200.0}
+# The thesis's model, set explicitly as start values (coupling = 1, contact = 1): the FMU's
+# defaults are coupling = full and contact = unilateral since 2026-12-24.  Its answers for
+# this model are those of before, bit for bit, so the tests comparing with it keep theirs.
+THESIS = {"coupling": "thesis", "contact": "bilateral"}
+# The bilateral law with the consistent geometry (reference_run's model, coupling = full).
+FULL_BILATERAL = {"coupling": "full", "contact": "bilateral"}
+# The thesis's release run (Figures 14, 15) under the thesis's model.
+THESIS_RUN = dict(THESIS, **THESIS_IC)
 
 ENUMS = {
     "front_mount": {"pinned": 1, "compliant": 2},
     "coupling": {"thesis": 1, "full": 2},
     "solver": {"exact": 1, "euler": 2},
+    "contact": {"bilateral": 1, "unilateral": 2},
 }
 REF_PARAMS = {"m_r", "I_xx", "I_zz", "a", "b", "l_1", "l_2", "h", "g", "k_r", "k_f", "c_r", "c_f",
               "k_2", "c_2", "coupling", "front_mount"}
@@ -88,7 +102,8 @@ PARAMETER_STARTS = {
     "c_f": C_DEFAULT, "solver_step": 0.001, "y_0": 0.0, "theta_x_0": 0.0, "theta_z_0": 0.0,
     "y_dot_0": 0.0, "theta_x_dot_0": 0.0, "theta_z_dot_0": 0.0,
 }
-ENUM_STARTS = {"front_mount": 1, "coupling": 1, "solver": 1}
+# coupling = full and contact = unilateral by default since 2026-12-24 (were thesis, bilateral)
+ENUM_STARTS = {"front_mount": 1, "coupling": 2, "solver": 1, "contact": 2}
 INPUT_UNITS = {"z_rl": "m", "z_rr": "m", "z_fl": "m", "z_fr": "m", "F_y": "N", "M_x": "N.m",
                "M_z": "N.m"}
 OUTPUT_UNITS = {
@@ -217,12 +232,22 @@ def split_case(case: dict):
     return params, q0, qd0, start
 
 
+def start_of(case: dict) -> dict:
+    """The FMU start values of a case (switches as their integers), for simulate_fmu."""
+    return split_case(case)[3]
+
+
 def reference_run(case: dict, times, pieces=None, side="after", ya0=None) -> dict:
     """reference.py at `times` for the inputs `pieces` (default zero).
 
     At a piece start where the inputs step, side='after' gives the values after the step (what
     fmi2GetReal returns once the master has set the new inputs), side='before' the values before
-    it, with the previous piece's inputs (what fmpy's recorder sees)."""
+    it, with the previous piece's inputs (what fmpy's recorder sees).  The reference is the
+    bilateral model: the case must set contact = bilateral and the coupling explicitly (the
+    FMU's defaults are the unilateral law and the full coupling)."""
+    if case.get("contact") not in ("bilateral", 1) or "coupling" not in case:
+        raise ValueError(f"reference_run compares with the bilateral model: set coupling and "
+                         f"contact = bilateral in the case explicitly ({case})")
     params, q0, qd0, _ = split_case(case)
     p = ref.default_params(**params)
     times = np.asarray(times, float)
@@ -488,7 +513,8 @@ def test_model_structure_dependencies_are_exact(md):
     outputs = [v.name for v in md.modelVariables if v.causality == "output"]
     listed = [u.variable.name for u in md.outputs]
     assert sorted(listed) == sorted(outputs), "ModelStructure/Outputs must list all outputs"
-    configs = [{}, {"coupling": "full"}, dict(COMPLIANT), dict(COMPLIANT, coupling="full"),
+    configs = [{"coupling": "thesis"}, {"coupling": "full"}, dict(COMPLIANT, coupling="thesis"),
+               dict(COMPLIANT, coupling="full"),
                {"k_r": 2 * K_DEFAULT, "c_f": 1.5 * C_DEFAULT}]
     knowns = INPUTS + GROUND_RATES + ME_STATES
     nz = np.zeros((len(REAL_OUTPUTS), len(knowns)), bool)
@@ -527,7 +553,7 @@ def test_model_structure_dependencies_are_exact(md):
 # 2. the euler solver: the thesis's DYNAMO run
 # ----------------------------------------------------------------------------------------------
 def _euler_reference(x0, n_steps, dt, stride):
-    A, _, _ = ref.state_matrices(ref.default_params())
+    A, _, _ = ref.state_matrices(ref.thesis_params())
     x = np.array(x0, float)
     out = [x.copy()]
     for k in range(1, n_steps + 1):
@@ -538,7 +564,8 @@ def _euler_reference(x0, n_steps, dt, stride):
 
 
 def test_euler_solver_reproduces_the_thesis_run(fmu_dir):
-    res = simulate_fmu(fmu_dir, start_values=dict(THESIS_IC, solver=2), stop_time=1.0,
+    # the thesis's model (coupling = 1, contact = 1), set explicitly
+    res = simulate_fmu(fmu_dir, start_values=start_of(dict(THESIS_RUN, solver=2)), stop_time=1.0,
                        output_interval=0.02, output=REAL_OUTPUTS)
     t = res["time"]
     assert len(t) == 51 and t[-1] == pytest.approx(1.0, abs=1e-12)
@@ -562,7 +589,7 @@ def test_euler_solver_with_inputs_and_a_step_not_a_multiple_of_dt(slaves):
     """Forward Euler (DT = solver_step = 0.001) of x' = A x + B0 u + B1 u' with the inputs held
     or ramped over each internal step, the ideal-step jump at a communication point, and one
     shorter internal step when h = 0.0137 is not a multiple of DT."""
-    case = dict(THESIS_IC, coupling="full", solver="euler")
+    case = dict(FULL_BILATERAL, **THESIS_IC, solver="euler")
     params, _, _, start = split_case(case)
     p = ref.default_params(**params)
     A, B0, B1 = ref.state_matrices(p)
@@ -605,13 +632,14 @@ def test_euler_solver_with_inputs_and_a_step_not_a_multiple_of_dt(slaves):
 # ----------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("h", [0.01, 0.0137])
 def test_exact_solver_thesis_run_matches_solve_ivp(fmu_dir, h):
-    res = simulate_fmu(fmu_dir, start_values=dict(THESIS_IC), output_interval=h,
+    # the thesis's model (coupling = 1, contact = 1), set explicitly
+    res = simulate_fmu(fmu_dir, start_values=start_of(THESIS_RUN), output_interval=h,
                        output=REAL_OUTPUTS + ["lift_off"] + MODAL)
     got = as_dict(res)
     t = got["time"]
     assert t[0] == 0.0 and t[-1] == pytest.approx(2.0, abs=1e-12), "DefaultExperiment 0..2 s"
     np.testing.assert_allclose(np.diff(t[:-1]), h, rtol=1e-9)
-    refo = reference_run(THESIS_IC, t)
+    refo = reference_run(THESIS_RUN, t)
     assert_matches(got, refo, REAL_OUTPUTS, 1e-9, f"exact h={h}")
     # lift_off: true while any wheel load is below zero (where the sign is unambiguous)
     loads = np.stack([refo[n] for n in ("N_rl", "N_rr", "N_fl", "N_fr")])
@@ -621,7 +649,7 @@ def test_exact_solver_thesis_run_matches_solve_ivp(fmu_dir, h):
     mism = np.nonzero(clear & (got["lift_off"] != expected))[0]
     assert mism.size == 0, f"lift_off wrong at t = {t[mism][:10]}"
     # modal data vs numpy eigenvalues of reference.py's state matrix
-    modes = ref.modal_data(ref.default_params())
+    modes = ref.modal_data(ref.thesis_params())
     assert len(modes) == 3
     for k, (f, zeta) in enumerate(modes, start=1):
         for name, value in ((f"f_{k}", f), (f"zeta_{k}", zeta)):
@@ -630,15 +658,15 @@ def test_exact_solver_thesis_run_matches_solve_ivp(fmu_dir, h):
             assert col[0] == pytest.approx(value, rel=1e-9), f"{name}: {col[0]!r} vs {value!r}"
 
 
-@pytest.mark.parametrize("params", [{}, {"coupling": "full"}, dict(COMPLIANT),
+@pytest.mark.parametrize("params", [dict(THESIS), {}, dict(COMPLIANT),
                                     {"k_r": 2 * K_DEFAULT, "c_r": 2 * C_DEFAULT}],
-                         ids=["thesis", "full", "compliant", "appendix_c"])
+                         ids=["thesis", "defaults", "compliant", "appendix_c"])
 def test_modal_data_after_initialization(slaves, params):
     s = slaves()
-    _, _, _, start = split_case(params)
+    ref_params, _, _, start = split_case(params)
     s.initialize(params=start)
     got = s.get(MODAL)
-    modes = ref.modal_data(ref.default_params(**params))
+    modes = ref.modal_data(ref.default_params(**ref_params))
     want = [m[0] for m in modes] + [m[1] for m in modes]
     np.testing.assert_allclose(got, want, rtol=1e-9, err_msg=f"modal data {params}")
     assert got[0] < got[1] < got[2], "f_1 < f_2 < f_3"
@@ -668,12 +696,13 @@ def test_input_signal_sampled_and_held_matches_reference(fmu_dir, h):
     it over the step; the FMU must integrate that piecewise-constant input exactly, with the
     dampers' impulse at every change."""
     table, tt, sig = _signal_table()
-    res = simulate_fmu(fmu_dir, start_values=dict(THESIS_IC), stop_time=2.0, output_interval=h,
-                       input=table, output=REAL_OUTPUTS)
+    # the thesis's model (coupling = 1, contact = 1), set explicitly
+    res = simulate_fmu(fmu_dir, start_values=start_of(THESIS_RUN), stop_time=2.0,
+                       output_interval=h, input=table, output=REAL_OUTPUTS)
     got = as_dict(res)
     t = got["time"]
     values = [ref.input_vector(**{n: float(np.interp(tk, tt, sig[n])) for n in sig}) for tk in t]
-    refo = reference_run(THESIS_IC, t, ref.sampled_input(t, values), side="before")
+    refo = reference_run(THESIS_RUN, t, ref.sampled_input(t, values), side="before")
     assert_matches(got, refo, REAL_OUTPUTS, 1e-9, f"sampled and held, h={h}")
 
 
@@ -712,8 +741,10 @@ def test_input_signal_with_set_input_derivatives_is_the_exact_first_order_hold(f
     table["time"] = t
     for n, v in sig.items():
         table[n] = v
-    res = simulate_fmu(fmu_dir, start_values=dict(THESIS_IC), stop_time=float(t[-1]), output_interval=h,
-                       input=table, output=REAL_OUTPUTS, set_input_derivatives=True)
+    # the thesis's model (coupling = 1, contact = 1), set explicitly
+    res = simulate_fmu(fmu_dir, start_values=start_of(THESIS_RUN), stop_time=float(t[-1]),
+                       output_interval=h, input=table, output=REAL_OUTPUTS,
+                       set_input_derivatives=True)
     got = as_dict(res)
     tt = got["time"]
     assert np.allclose(tt, t[: len(tt)], rtol=0, atol=1e-12)
@@ -722,7 +753,7 @@ def test_input_signal_with_set_input_derivatives_is_the_exact_first_order_hold(f
         ref.input_vector(**{n: (sig[n][k] - sig[n][k - 1]) / (t[k] - t[k - 1]) if k > 0 else 0.0 for n in sig})
         for k in range(len(tt))
     ]
-    refo = reference_run(THESIS_IC, tt, ref.sampled_input(tt, values, slopes), side="before")
+    refo = reference_run(THESIS_RUN, tt, ref.sampled_input(tt, values, slopes), side="before")
     assert_matches(got, refo, REAL_OUTPUTS, 1e-9, f"fmpy set_input_derivatives, h={h}")
 
 
@@ -730,7 +761,7 @@ def test_input_signal_with_set_input_derivatives_is_the_exact_first_order_hold(f
 # 5. the low-level API
 # ----------------------------------------------------------------------------------------------
 def test_variable_steps_and_input_step_at_a_communication_point(slaves):
-    case = dict(THESIS_IC, coupling="full")
+    case = dict(FULL_BILATERAL, **THESIS_IC)
     u0 = dict(z_rl=0.004, M_x=-2.0)
     _, _, _, start = split_case(case)
     s = slaves()
@@ -771,7 +802,7 @@ def test_input_derivatives_ramp_extrapolation_and_hold(slaves):
     """A derivative set once keeps the input ramping (the FMU extrapolates u + h u' step after
     step); setting the value again without a derivative holds it from then on."""
     s = slaves()
-    s.initialize(params=dict(THESIS_IC))
+    s.initialize(params=start_of(THESIS_RUN))  # the thesis's model, set explicitly
     s.set_derivatives(z_rl=0.01, z_fl=-0.02)
     times = ref.communication_times(2.0, 0.01)
     i_hold = 100
@@ -790,7 +821,7 @@ def test_input_derivatives_ramp_extrapolation_and_hold(slaves):
                         lambda t: slope2)]
     for side, rows in (("before", rows_before), ("after", rows_after)):
         got = dict(zip(REAL_OUTPUTS, np.array(rows).T))
-        refo = reference_run(THESIS_IC, times, pieces, side=side)
+        refo = reference_run(THESIS_RUN, times, pieces, side=side)
         assert_matches(got, refo, REAL_OUTPUTS, 1e-9, f"ramp, read {side} setting")
 
 
@@ -798,7 +829,7 @@ def test_input_derivatives_ramp_extrapolation_and_hold(slaves):
 def test_first_order_hold_of_a_sampled_road(slaves, h):
     """At every communication point the master sets value and derivative of a sine (what
     simulate_fmu(set_input_derivatives=True) would do): the input is linear over each step."""
-    case = dict(COMPLIANT, coupling="full")
+    case = dict(FULL_BILATERAL, **COMPLIANT)
     _, _, _, start = split_case(case)
     s = slaves()
     s.initialize(params=start)
@@ -852,13 +883,20 @@ def _prepare_busy_state(s, case, t_end=0.5):
             s.set_derivatives(z_rl=0.02)
 
 
-BUSY_CASE = dict(THESIS_IC, coupling="full", front_mount="compliant", k_2=2.0e4, c_2=200.0)
+BUSY_CASE = dict(FULL_BILATERAL, **THESIS_IC, front_mount="compliant", k_2=2.0e4, c_2=200.0)
+# The same history under the FMU's defaults (unilateral contact, full coupling) on Mars, where
+# the front pair starts in the air and supports leave and meet the ground: the contact state is
+# part of the FMU state.
+BUSY_UNILATERAL = dict(THESIS_IC, g=3.72076, front_mount="compliant", k_2=2.0e4, c_2=200.0)
+BUSY_CASES = {"bilateral": BUSY_CASE, "unilateral_defaults": BUSY_UNILATERAL}
 CONTINUATION = [0.01] * 20 + [0.0037, 0.02, 0.001, 0.013]
 
 
-def test_get_set_fmu_state_continues_bit_for_bit(slaves):
+@pytest.mark.parametrize("busy", list(BUSY_CASES))
+def test_get_set_fmu_state_continues_bit_for_bit(slaves, busy):
+    case = BUSY_CASES[busy]
     a = slaves("a")
-    _prepare_busy_state(a, BUSY_CASE)
+    _prepare_busy_state(a, case)
     t0 = a.t
     state = a.fmu.getFMUstate()
     first = _run_steps(a, CONTINUATION)
@@ -869,18 +907,21 @@ def test_get_set_fmu_state_continues_bit_for_bit(slaves):
     a.fmu.freeFMUstate(state)
     # and both equal a run that never touched its state
     b = slaves("b")
-    _prepare_busy_state(b, BUSY_CASE)
+    _prepare_busy_state(b, case)
     plain = _run_steps(b, CONTINUATION)
     assert hexes(plain) == hexes(first), "get/set of the state changed the run"
 
 
+@pytest.mark.parametrize("busy", list(BUSY_CASES))
 @pytest.mark.parametrize("child_config", ["same_parameters", "defaults"])
-def test_serialized_state_restores_in_a_fresh_process(slaves, fmu_dir, tmp_path, child_config):
+def test_serialized_state_restores_in_a_fresh_process(slaves, fmu_dir, tmp_path, child_config,
+                                                      busy):
     """fmi2SerializeFMUstate bytes, de-serialized by a new instance in a new process, continue
     bit for bit like the original (the state is complete: with 'defaults' the child's instance
     was initialised with default parameters, so the state must carry them too)."""
+    BUSY = BUSY_CASES[busy]
     a = slaves()
-    _prepare_busy_state(a, BUSY_CASE)
+    _prepare_busy_state(a, BUSY)
     t0 = a.t
     state = a.fmu.getFMUstate()
     blob = a.fmu.serializeFMUstate(state)
@@ -897,7 +938,7 @@ def test_serialized_state_restores_in_a_fresh_process(slaves, fmu_dir, tmp_path,
     a.fmu.freeFMUstate(state2)
     a.fmu.freeFMUstate(state)
 
-    _, _, _, start = split_case(BUSY_CASE)
+    _, _, _, start = split_case(BUSY)
     params = start if child_config == "same_parameters" else {}
     spec = {"fmu_dir": fmu_dir, "state_file": str(state_file), "t0": t0, "steps": CONTINUATION,
             "outputs": REAL_OUTPUTS, "params": params}
@@ -915,7 +956,7 @@ def test_serialized_state_restores_in_a_fresh_process(slaves, fmu_dir, tmp_path,
         f"{[float.fromhex(x) for x in child['rows'][0]][:6]}")
 
 
-@pytest.mark.parametrize("case", [dict(THESIS_IC), dict(THESIS_IC, coupling="full"),
+@pytest.mark.parametrize("case", [dict(THESIS_RUN), dict(FULL_BILATERAL, **THESIS_IC),
                                   dict(BUSY_CASE)], ids=["thesis", "full", "compliant_full"])
 def test_directional_derivatives_match_finite_differences(slaves, case):
     s = slaves()
@@ -1000,7 +1041,7 @@ def test_tunable_parameter_mid_run_matches_piecewise_reference(slaves, fmu_dir):
     i1 = 100
     assert times[i1] == 1.0
     s = slaves()
-    s.initialize(params=dict(THESIS_IC))
+    s.initialize(params=start_of(THESIS_RUN))  # the thesis's model, set explicitly
     rows = [s.get()]
     modal_before = modal_after = None
     for i, tk in enumerate(times[1:], start=1):
@@ -1014,25 +1055,25 @@ def test_tunable_parameter_mid_run_matches_piecewise_reference(slaves, fmu_dir):
     rows = np.array(rows)
     got = dict(zip(REAL_OUTPUTS, rows.T))
     # reference: old k_r up to 1.0, then new k_r from the same physical state
-    part1 = reference_run(THESIS_IC, times[: i1 + 1])
+    part1 = reference_run(THESIS_RUN, times[: i1 + 1])
     x1 = {n: float(part1[n][-1]) for n in STATES}
-    case2 = {"k_r": k_new, "y_0": x1["y"], "theta_x_0": x1["theta_x"],
+    case2 = {**THESIS, "k_r": k_new, "y_0": x1["y"], "theta_x_0": x1["theta_x"],
              "theta_z_0": x1["theta_z"], "y_dot_0": x1["y_dot"],
              "theta_x_dot_0": x1["theta_x_dot"], "theta_z_dot_0": x1["theta_z_dot"]}
     part2 = reference_run(case2, times[i1:] - 1.0)
     refo = {n: np.concatenate([part1[n], part2[n][1:]]) for n in REAL_OUTPUTS}
     refo["t"] = times
     assert_matches(got, refo, REAL_OUTPUTS, 1e-9, "k_r changed at t = 1.0")
-    old = ref.modal_data(ref.default_params())
-    new = ref.modal_data(ref.default_params(k_r=k_new))
+    old = ref.modal_data(ref.thesis_params())
+    new = ref.modal_data(ref.thesis_params(k_r=k_new))
     np.testing.assert_allclose(modal_before, [m[0] for m in old] + [m[1] for m in old], rtol=1e-9)
     np.testing.assert_allclose(modal_after, [m[0] for m in new] + [m[1] for m in new], rtol=1e-9,
                                err_msg="modal data must follow the tunable parameter")
     # the same through fmpy: k_r as a (tunable, held) column of the input signal
     table = np.array([(0.0, K_DEFAULT), (1.0, K_DEFAULT), (1.0, k_new), (2.0, k_new)],
                      dtype=[("time", np.float64), ("k_r", np.float64)])
-    res = simulate_fmu(fmu_dir, start_values=dict(THESIS_IC), stop_time=2.0, output_interval=0.01,
-                       input=table, output=REAL_OUTPUTS)
+    res = simulate_fmu(fmu_dir, start_values=start_of(THESIS_RUN), stop_time=2.0,
+                       output_interval=0.01, input=table, output=REAL_OUTPUTS)
     via_fmpy = as_dict(res)
     np.testing.assert_allclose(via_fmpy["time"], times, rtol=0, atol=1e-12)
     assert_matches(via_fmpy, refo, REAL_OUTPUTS, 1e-9, "k_r via fmpy input signal")
@@ -1041,11 +1082,11 @@ def test_tunable_parameter_mid_run_matches_piecewise_reference(slaves, fmu_dir):
 TUNABLE_CASES = {
     # the damping enters the input path (the dampers' impulse): the physical state must stay
     # continuous across the change, with held inputs present
-    "c_r_c_f_full": (dict(THESIS_IC, coupling="full"), dict(z_rl=0.004, z_fl=0.003),
+    "c_r_c_f_full": (dict(FULL_BILATERAL, **THESIS_IC), dict(z_rl=0.004, z_fl=0.003),
                      dict(c_r=2.0 * C_DEFAULT, c_f=1.5 * C_DEFAULT)),
-    "k_2_c_2_compliant": (dict(THESIS_IC, **COMPLIANT), dict(z_fl=0.005, z_fr=0.002),
+    "k_2_c_2_compliant": (dict(THESIS_RUN, **COMPLIANT), dict(z_fl=0.005, z_fr=0.002),
                           dict(k_2=5.0e3, c_2=50.0)),
-    "k_f_c_f_compliant": (dict(THESIS_IC, **COMPLIANT), dict(z_fl=0.005, z_rr=-0.002),
+    "k_f_c_f_compliant": (dict(THESIS_RUN, **COMPLIANT), dict(z_fl=0.005, z_rr=-0.002),
                           dict(k_f=6000.0, c_f=60.0)),
 }
 
@@ -1170,13 +1211,14 @@ def test_two_instances_in_one_process_are_independent(slaves):
 # 6. scenarios against an independent scipy solution
 # ----------------------------------------------------------------------------------------------
 SCENARIOS = {
-    "rear_pair_step": ({}, {"z_rl": [(0.5, 0.01)], "z_rr": [(0.5, 0.01)]}),
-    "rear_pair_step_full": ({"coupling": "full"}, {"z_rl": [(0.5, 0.01)],
+    # compared with the bilateral reference: the law and the coupling set explicitly
+    "rear_pair_step": (dict(THESIS), {"z_rl": [(0.5, 0.01)], "z_rr": [(0.5, 0.01)]}),
+    "rear_pair_step_full": (dict(FULL_BILATERAL), {"z_rl": [(0.5, 0.01)],
                                                     "z_rr": [(0.5, 0.01)]}),
-    "rear_pair_step_compliant": (dict(COMPLIANT), {"z_rl": [(0.5, 0.01)],
-                                                   "z_rr": [(0.5, 0.01)],
-                                                   "z_fl": [(1.2, 0.006)]}),
-    "compliant_full_thesis_ic": (dict(COMPLIANT, coupling="full", **THESIS_IC),
+    "rear_pair_step_compliant": (dict(THESIS, **COMPLIANT), {"z_rl": [(0.5, 0.01)],
+                                                             "z_rr": [(0.5, 0.01)],
+                                                             "z_fl": [(1.2, 0.006)]}),
+    "compliant_full_thesis_ic": (dict(FULL_BILATERAL, **COMPLIANT, **THESIS_IC),
                                  {"z_rl": [(0.5, 0.01)], "z_rr": [(0.5, 0.01)],
                                   "z_fr": [(1.0, -0.004)]}),
 }

@@ -7,8 +7,10 @@ in fmpy must give the same numbers (1e-12 relative to the peak; the step sizes d
 their last bits, since libcosim computes them as differences of time points in seconds), and
 both must match the independent scipy solution of reference.py (1e-9 of the peak).
 
-The switches (solver, coupling, front_mount) are Integer parameters, which libcosim sets like
-any other initial value; these runs use their defaults.
+The switches (solver, coupling, front_mount, contact) are Integer parameters, which libcosim
+sets like any other initial value; these runs set coupling = 1 and contact = 1 (the thesis's
+model, which reference.py's bilateral solution is; the defaults are the full coupling and
+unilateral contact since 2026-12-24) and leave the others at their defaults.
 
 libcosimpy 0.0.6 note: time_series_real_samples trims its result by the number of zero step
 numbers, so a sample of step 0 would drop the last sample; samples are read from step 1 on.
@@ -32,6 +34,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402
 
 THESIS_IC = {"y_0": 0.041 * ref.FT, "theta_x_0": 0.016, "theta_z_0": 0.0293}
+# The thesis's model, set explicitly as Integer initial values (not the defaults).
+THESIS = {"coupling": 1, "contact": 1}
 OBSERVED = ["y", "theta_x", "theta_z", "y_dot", "theta_x_dot", "theta_z_dot", "F_fl", "N_rl"]
 DISPLACEMENTS = ["y", "theta_x", "theta_z"]
 STEP_NS = 1_000_000  # 0.001 s
@@ -51,7 +55,10 @@ def run_libcosim(fmu_path, initial: dict, overrides=None, names=OBSERVED, n_step
     missing = [n for n in list(initial) + list(names) if n not in refs]
     assert not missing, f"libcosim does not see variables {missing}"
     for name, value in initial.items():
-        assert execution.real_initial_value(index, refs[name], float(value)), name
+        if isinstance(value, int):
+            assert execution.integer_initial_value(index, refs[name], value), name
+        else:
+            assert execution.real_initial_value(index, refs[name], float(value)), name
     observer = CosimObserver.create_time_series()
     assert execution.add_observer(observer)
     for name in names:
@@ -89,8 +96,9 @@ def run_fmpy(fmu_dir, start_values: dict, signal=None, names=OBSERVED, n_steps=N
 
 
 def reference_outputs(times, q0, pieces, side="before"):
-    """reference.py at `times` (samples after each step, before the next inputs are set)."""
-    p = ref.default_params()
+    """reference.py at `times` (samples after each step, before the next inputs are set): the
+    thesis's model."""
+    p = ref.thesis_params()
     A, B0, B1 = ref.state_matrices(p)
     J = ref.step_jump_matrix(p)
     x0 = ref.initial_state(p, q0, (0.0, 0.0, 0.0), pieces[0].u(0.0))
@@ -120,8 +128,8 @@ def assert_agree(got, want, names, tol, label):
 
 
 def test_thesis_initial_conditions_libcosim_equals_fmpy(fmu_path, fmu_dir):
-    cosim, t = run_libcosim(fmu_path, THESIS_IC)
-    fm, t_fmpy = run_fmpy(fmu_dir, THESIS_IC)
+    cosim, t = run_libcosim(fmu_path, dict(THESIS, **THESIS_IC))
+    fm, t_fmpy = run_fmpy(fmu_dir, dict(THESIS, **THESIS_IC))
     np.testing.assert_allclose(t, t_fmpy, rtol=0, atol=1e-12)
     assert_agree(cosim, fm, DISPLACEMENTS, 1e-12, "libcosim vs fmpy")
     assert_agree(cosim, fm, OBSERVED, 1e-12, "libcosim vs fmpy (all observed)")
@@ -135,24 +143,24 @@ def test_constant_input_from_the_start(fmu_path, fmu_dir):
     constant input signal in fmpy (set at every communication point): no jump at the start, the
     same run, and reference.py's constant input."""
     q0 = tuple(THESIS_IC[k] for k in ("y_0", "theta_x_0", "theta_z_0"))
-    cosim, t = run_libcosim(fmu_path, dict(THESIS_IC, z_fl=0.01))
+    cosim, t = run_libcosim(fmu_path, dict(THESIS, **THESIS_IC, z_fl=0.01))
     signal = np.array([(0.0, 0.01), (1.0, 0.01)], dtype=[("time", np.float64),
                                                          ("z_fl", np.float64)])
-    fm, _ = run_fmpy(fmu_dir, THESIS_IC, signal)
+    fm, _ = run_fmpy(fmu_dir, dict(THESIS, **THESIS_IC), signal)
     assert_agree(cosim, fm, OBSERVED, 1e-12, "constant z_fl: libcosim vs fmpy")
     refo = reference_outputs(t, q0, ref.constant_input(ref.input_vector(z_fl=0.01)))
     assert_agree(cosim, refo, OBSERVED, 1e-9, "constant z_fl: libcosim vs reference.py")
     # the input acts: the run differs from the one without it
-    plain, _ = run_libcosim(fmu_path, THESIS_IC)
+    plain, _ = run_libcosim(fmu_path, dict(THESIS, **THESIS_IC))
     assert rel_err(cosim["y"], plain["y"]) > 1e-3
 
 
 def test_input_step_through_an_override_manipulator(fmu_path, fmu_dir):
     """z_rl = 0.01 from t = 0.5 s: an override manipulator in libcosim, a step signal in fmpy."""
-    cosim, t = run_libcosim(fmu_path, {}, overrides={500: {"z_rl": 0.01}})
+    cosim, t = run_libcosim(fmu_path, dict(THESIS), overrides={500: {"z_rl": 0.01}})
     signal = np.array([(0.0, 0.0), (0.5, 0.0), (0.5, 0.01), (1.0, 0.01)],
                       dtype=[("time", np.float64), ("z_rl", np.float64)])
-    fm, _ = run_fmpy(fmu_dir, {}, signal)
+    fm, _ = run_fmpy(fmu_dir, dict(THESIS), signal)
     assert_agree(cosim, fm, OBSERVED, 1e-12, "step in z_rl: libcosim vs fmpy")
     t_step = t[499]  # the sample at 0.5 s is taken before the step is applied
     assert t_step == pytest.approx(0.5, abs=1e-15)

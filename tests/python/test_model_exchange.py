@@ -9,6 +9,10 @@ the reference further), not the model's, which is the same linear system in both
 fmpy sets the inputs of a model-exchange FMU at its output points and input events (not inside
 CVode's right-hand side), so inputs here are piecewise constant: held values with steps at given
 times, which fmpy turns into time events and sets in Event Mode (the dampers' impulse).
+
+The FMU's defaults are the full coupling and unilateral contact (since 2026-12-24); the runs
+compared with the bilateral reference (ref.simulate) set coupling and contact = bilateral
+explicitly (THESIS: coupling = 1, contact = 1, the thesis's model).
 """
 
 import math
@@ -29,14 +33,24 @@ FURTHER = ["y_ddot", "theta_z_ddot", "F_fl", "N_rl", "N_fr"]
 ME = dict(fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10)
 TOL = 1e-6
 
-SWITCHES = {"coupling": {"thesis": 1, "full": 2}, "front_mount": {"pinned": 1, "compliant": 2}}
+SWITCHES = {"coupling": {"thesis": 1, "full": 2}, "front_mount": {"pinned": 1, "compliant": 2},
+            "contact": {"bilateral": 1, "unilateral": 2}}
+# The thesis's model (coupling = 1, contact = 1), set explicitly: not the FMU's defaults.
+THESIS = {"coupling": "thesis", "contact": "bilateral"}
+FULL_BILATERAL = {"coupling": "full", "contact": "bilateral"}
 
+# against the bilateral reference: the law and the coupling set explicitly
 CASES = {
-    "thesis_release": dict(),
-    "full_coupling": dict(coupling="full"),
-    "appendix_b_compliant": dict(front_mount="compliant", k_2=2.0e4, c_2=200.0),
-    "appendix_c_kr_2kf": dict(k_r=2 * K_F),
+    "thesis_release": dict(THESIS),
+    "full_coupling": dict(FULL_BILATERAL),
+    "appendix_b_compliant": dict(THESIS, front_mount="compliant", k_2=2.0e4, c_2=200.0),
+    "appendix_c_kr_2kf": dict(THESIS, k_r=2 * K_F),
 }
+
+
+def ref_params(params: dict) -> dict:
+    """reference.py's parameters of a case (the contact law is the reference's own choice)."""
+    return ref.default_params(**{k: v for k, v in params.items() if k != "contact"})
 
 
 def fmu_start(params: dict, ic: dict) -> dict:
@@ -65,7 +79,7 @@ def test_cvode_matches_the_scipy_reference(fmu_path, name):
     params = CASES[name]
     q0 = (THESIS_IC["y_0"], THESIS_IC["theta_x_0"], THESIS_IC["theta_z_0"])
     got = run_me(fmu_path, fmu_start(params, THESIS_IC), 2.0, 0.01, STATES + FURTHER)
-    want = ref.simulate(ref.default_params(**params), t_eval=got["time"], q0=q0)
+    want = ref.simulate(ref_params(params), t_eval=got["time"], q0=q0)
     errs = peak_errors(got, want, STATES + FURTHER)
     print(name, {k: f"{v:.1e}" for k, v in errs.items()})
     assert max(errs.values()) <= TOL, errs
@@ -74,14 +88,14 @@ def test_cvode_matches_the_scipy_reference(fmu_path, name):
 def test_an_input_step_is_an_event_with_the_dampers_impulse(fmu_path):
     """A step under the rear pair at 0.5 s, given as an fmpy input table: fmpy makes it a time
     event and sets the new value in Event Mode; the FMU passes the dampers' impulse, so the rates
-    jump as in the reference's ideal step."""
+    jump as in the reference's ideal step (the thesis's model, set explicitly)."""
     t0, dz = 0.5, (0.01, 0.008)
     table = np.array([(0.0, 0.0, 0.0), (t0, 0.0, 0.0), (t0, *dz), (2.0, *dz)],
                      dtype=[("time", float), ("z_rl", float), ("z_rr", float)])
-    got = run_me(fmu_path, {}, 2.0, 0.01, STATES + FURTHER, inputs=table)
+    got = run_me(fmu_path, fmu_start(THESIS, {}), 2.0, 0.01, STATES + FURTHER, inputs=table)
     before = ref.input_vector()
     after = ref.input_vector(z_rl=dz[0], z_rr=dz[1])
-    want = ref.simulate(ref.default_params(), t_eval=got["time"],
+    want = ref.simulate(ref.thesis_params(), t_eval=got["time"],
                         inputs=ref.step_input(t0, before, after))
     errs = peak_errors(got, want, STATES + FURTHER)
     print("rear pair step", {k: f"{v:.1e}" for k, v in errs.items()})
@@ -93,8 +107,9 @@ def test_an_input_step_is_an_event_with_the_dampers_impulse(fmu_path):
 
 
 def test_model_exchange_agrees_with_co_simulation(fmu_path):
-    """The same run in both interfaces of the archive: the exact co-simulation and CVode."""
-    start = fmu_start({"coupling": "full"}, THESIS_IC)
+    """The same run in both interfaces of the archive: the exact co-simulation and CVode
+    (bilateral, full coupling: the loads compared are continuous)."""
+    start = fmu_start(FULL_BILATERAL, THESIS_IC)
     names = STATES + FURTHER
     me = run_me(fmu_path, start, 2.0, 0.005, names)
     cs = simulate_fmu(fmu_path, start_values=start, stop_time=2.0, output_interval=0.005,
@@ -275,8 +290,10 @@ def test_continuous_inputs_inside_the_right_hand_side(fmu_path):
         return ref.input_vector(z_fl=amp * w * math.cos(w * t), z_fr=amp * w * math.cos(w * t))
 
     t_out = np.arange(0.0, 2.0 + 1e-9, 0.001)
-    want = ref.simulate(ref.default_params(), t_eval=t_out, inputs=ref.smooth_input(u, ud))
-    own = own_cvode_master(fmu_path, {}, ["z_fl", "z_fr", "zdot_fl", "zdot_fr"], u_of_t, t_out,
+    want = ref.simulate(ref.thesis_params(), t_eval=t_out, inputs=ref.smooth_input(u, ud))
+    # the thesis's model (coupling = 1, contact = 1), set explicitly: not the defaults
+    own = own_cvode_master(fmu_path, {"coupling": 1, "contact": 1},
+                           ["z_fl", "z_fr", "zdot_fl", "zdot_fr"], u_of_t, t_out,
                            STATES + FURTHER)
     # With the ground rates handed over, the accelerations, forces and loads match too.
     own_err = peak_errors(own, want, STATES + FURTHER)

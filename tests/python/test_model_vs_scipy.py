@@ -9,6 +9,11 @@ always builds it.
         const:<v> | step:<t0>:<v> | ramp:<slope> | sine:<amp>:<f_hz> | sined:<amp>:<f_hz>
     stdout: CSV with the header HEADER below, a row at t=0 and after every communication step.
 
+reference.py's solution here is the bilateral linear model, so every case sets the coupling and
+contact=bilateral explicitly (THESIS: the thesis's model, coupling = thesis and contact =
+bilateral; FULL_BILATERAL): the model's defaults are the full coupling and unilateral contact
+since 2026-12-24.
+
 Tolerances are requirements; do not loosen them to make a run pass.
 """
 
@@ -40,6 +45,9 @@ INITIAL_NAMES = ("y_0", "theta_x_0", "theta_z_0", "y_dot_0", "theta_x_dot_0", "t
 
 # the thesis run (Figures 14, 15): y = 0.041 ft, theta_x = 0.016 rad, theta_z = 0.0293 rad
 THESIS_IC = {"y_0": 0.041 * 0.3048, "theta_x_0": 0.016, "theta_z_0": 0.0293}
+# The thesis's model, set explicitly (not the defaults); and the bilateral law, full coupling.
+THESIS = {"coupling": "thesis", "contact": "bilateral"}
+FULL_BILATERAL = {"coupling": "full", "contact": "bilateral"}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -170,6 +178,9 @@ def smooth_inputs(specs: dict):
 
 
 def reference_run(case: dict, times: np.ndarray, smooth: bool = False) -> dict:
+    if case.get("contact") != "bilateral" or "coupling" not in case:
+        raise ValueError(f"the reference is the bilateral model: set coupling and "
+                         f"contact=bilateral in the case explicitly ({case})")
     params = {k: v for k, v in case.items() if k in PARAM_NAMES}
     q0 = tuple(case.get(k, 0.0) for k in INITIAL_NAMES[:3])
     qd0 = tuple(case.get(k, 0.0) for k in INITIAL_NAMES[3:])
@@ -219,31 +230,31 @@ C_F = 29.187805874412724
 
 CASES = {
     # the thesis run: initial conditions only (Figures 14, 15), 2 s
-    "thesis_initial_conditions": dict(**THESIS_IC),
+    "thesis_initial_conditions": dict(**THESIS, **THESIS_IC),
     # inputs held constant from t = 0 (initial rates are the physical rates whatever the inputs)
-    "held_constant_inputs": dict(**THESIS_IC, z_rl="const:0.01", z_fr="const:-0.006",
+    "held_constant_inputs": dict(**THESIS, **THESIS_IC, z_rl="const:0.01", z_fr="const:-0.006",
                                  F_y="const:15.0", M_x="const:-2.0", M_z="const:3.0"),
     # ramped inputs given with their derivatives (first-order hold, exact)
-    "ramped_inputs": dict(y_dot_0=0.05, theta_x_dot_0=-0.1, z_rl="ramp:0.01",
+    "ramped_inputs": dict(**THESIS, y_dot_0=0.05, theta_x_dot_0=-0.1, z_rl="ramp:0.01",
                           z_rr="ramp:-0.005", z_fl="ramp:0.008", F_y="ramp:4.0",
                           M_z="ramp:-1.5"),
     # an ideal step on the rear pair at t0 = 0.5 s
-    "rear_pair_step": dict(z_rl="step:0.5:0.01", z_rr="step:0.5:0.008"),
+    "rear_pair_step": dict(**THESIS, z_rl="step:0.5:0.01", z_rr="step:0.5:0.008"),
     # the consistent four-wheel geometry
-    "full_coupling": dict(coupling="full", **THESIS_IC, z_rl="step:0.5:0.01",
+    "full_coupling": dict(**FULL_BILATERAL, **THESIS_IC, z_rl="step:0.5:0.01",
                           z_rr="step:0.5:0.008", z_fl="step:1.0:-0.005", M_x="ramp:1.0"),
     # Appendix C: stiffer rear wheels
-    "appendix_c_kr_2kf": dict(k_r=2 * K_F, **THESIS_IC, z_rl="step:0.5:0.01",
+    "appendix_c_kr_2kf": dict(**THESIS, k_r=2 * K_F, **THESIS_IC, z_rl="step:0.5:0.01",
                               z_rr="step:0.5:0.008"),
-    "appendix_c_kr_2kf_cr_2cf_full": dict(coupling="full", k_r=2 * K_F, c_r=2 * C_F,
+    "appendix_c_kr_2kf_cr_2cf_full": dict(**FULL_BILATERAL, k_r=2 * K_F, c_r=2 * C_F,
                                           theta_x_0=0.016, z_fr="step:0.5:0.01",
                                           z_rl="ramp:0.004"),
     # Appendix B: compliant front mount, with a front step (the pin jumps)
-    "appendix_b_compliant": dict(front_mount="compliant", k_2=2.0e4, c_2=200.0, **THESIS_IC,
-                                 z_fl="step:0.5:0.01", z_fr="step:0.5:0.004",
+    "appendix_b_compliant": dict(**THESIS, front_mount="compliant", k_2=2.0e4, c_2=200.0,
+                                 **THESIS_IC, z_fl="step:0.5:0.01", z_fr="step:0.5:0.004",
                                  z_rr="ramp:0.003"),
     # Appendix B with inputs held from t = 0 (the pin starts at the static balance)
-    "appendix_b_compliant_held_full": dict(front_mount="compliant", coupling="full", k_2=2.0e4,
+    "appendix_b_compliant_held_full": dict(**FULL_BILATERAL, front_mount="compliant", k_2=2.0e4,
                                            c_2=200.0, theta_z_0=0.0293, z_fl="const:0.01",
                                            z_fr="const:0.006", z_rl="step:1.0:-0.004"),
 }
@@ -274,8 +285,8 @@ def test_exact_solver_further_outputs_match_solve_ivp(name):
 
 def test_variable_communication_step_lands_on_t_end():
     """h = 0.0137 does not divide 2 s: the last step is shortened; still exact."""
-    case = dict(**THESIS_IC, y_dot_0=-0.02, z_rl="ramp:0.01", z_fr="ramp:-0.004",
-                M_z="ramp:2.0", coupling="full")
+    case = dict(**FULL_BILATERAL, **THESIS_IC, y_dot_0=-0.02, z_rl="ramp:0.01",
+                z_fr="ramp:-0.004", M_z="ramp:2.0")
     t_end, h = 2.0, 0.0137
     rust = rust_run(case, t_end, h)
     refo = reference_run(case, ref.communication_times(t_end, h))
@@ -288,7 +299,8 @@ def test_sampled_road_is_integrated_exactly(kind, h):
     """A sine sampled at the communication points and held (or extrapolated with its
     derivative) is, for the model, a piecewise constant (linear) input with steps: the exact
     solver must reproduce that piecewise answer, impulses included."""
-    case = dict(z_fl=f"{kind}:0.005:3", z_fr=f"{kind}:0.005:3", z_rl=f"{kind}:0.002:5")
+    case = dict(**THESIS, z_fl=f"{kind}:0.005:3", z_fr=f"{kind}:0.005:3",
+                z_rl=f"{kind}:0.002:5")
     t_end = 2.0
     rust = rust_run(case, t_end, h)
     refo = reference_run(case, ref.communication_times(t_end, h))
@@ -297,8 +309,8 @@ def test_sampled_road_is_integrated_exactly(kind, h):
 
 @pytest.mark.parametrize("kind", ["sine", "sined"])
 def test_sampled_road_compliant_mount_is_integrated_exactly(kind):
-    case = dict(front_mount="compliant", k_2=2.0e4, c_2=200.0, z_fl=f"{kind}:0.005:3",
-                z_fr=f"{kind}:0.004:3")
+    case = dict(**THESIS, front_mount="compliant", k_2=2.0e4, c_2=200.0,
+                z_fl=f"{kind}:0.005:3", z_fr=f"{kind}:0.004:3")
     t_end, h = 2.0, 0.002
     rust = rust_run(case, t_end, h)
     refo = reference_run(case, ref.communication_times(t_end, h))
@@ -310,7 +322,7 @@ def test_sampled_road_compliant_mount_is_integrated_exactly(kind):
 # ----------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("kind,lo,hi", [("sine", 1.7, 2.3), ("sined", 3.4, 4.6)])
 def test_sampled_road_converges_to_smooth_answer(kind, lo, hi):
-    case = dict(z_fl=f"{kind}:0.005:3", z_fr=f"{kind}:0.005:3")
+    case = dict(**THESIS, z_fl=f"{kind}:0.005:3", z_fr=f"{kind}:0.005:3")
     t_end = 2.0
     common = ref.communication_times(t_end, 0.002)
     smooth = reference_run(case, common, smooth=True)
@@ -331,7 +343,7 @@ def test_sampled_road_converges_to_smooth_answer(kind, lo, hi):
 # (c) Appendix B tends to the pinned model as k_2, c_2 = k_2/1000 grow
 # ----------------------------------------------------------------------------------------------
 def test_compliant_mount_tends_to_pinned():
-    base = dict(**THESIS_IC, z_fl="step:0.5:0.01", z_fr="step:0.5:0.01")
+    base = dict(**THESIS, **THESIS_IC, z_fl="step:0.5:0.01", z_fr="step:0.5:0.01")
     t_end, h = 2.0, 0.01
     pinned = rust_run(dict(base, front_mount="pinned"), t_end, h, solver="exact")
     names = STATES
@@ -385,10 +397,10 @@ def _dynamo_euler(p, x0, times, dt):
 @pytest.mark.parametrize("h", [0.02, 0.0137])
 def test_euler_solver_is_the_dynamo_listing(h):
     t_end = 1.0
-    rust = rust_run(dict(THESIS_IC), t_end, h, solver="euler", solver_step=0.001)
+    rust = rust_run(dict(THESIS, **THESIS_IC), t_end, h, solver="euler", solver_step=0.001)
     times = ref.communication_times(t_end, h)
     x0 = [THESIS_IC["y_0"], THESIS_IC["theta_x_0"], THESIS_IC["theta_z_0"], 0.0, 0.0, 0.0]
-    X = _dynamo_euler(ref.default_params(), x0, times, 0.001)
+    X = _dynamo_euler(ref.thesis_params(), x0, times, 0.001)
     refo = {n: X[:, j] for j, n in enumerate(STATES)}
     refo["t"] = times
     assert_matches(rust, refo, STATES, 1e-10, f"euler h={h}")
