@@ -1,6 +1,7 @@
 """The rover on the terrain on Mars (the OSP scenario: a 2 cm bump at 1.2 m/s) under both contact
 laws, through fmpy's FMU2Slave (the direct master loop of examples/rover_cosim.py) and through
-libcosim (the OSP system structure with the law set as an Integer start value).
+libcosim (the OSP system structure with the law set as an Integer start value); the coupling is
+the default, full.
 
 Under the bilateral law the rear wheels' loads go below zero behind the bump; under the
 unilateral law they never do, a wheel off the ground carries exactly nothing, and the two laws
@@ -8,7 +9,6 @@ agree until the first wheel leaves the ground.
 """
 
 import sys
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +18,13 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parents[1] / "examples"))
 import rover_cosim as rc  # noqa: E402
-from test_system import OSP, assert_agree, osp_dir, run_libcosim  # noqa: E402,F401
+from test_system import (  # noqa: E402,F401
+    OSP,
+    assert_agree,
+    osp_dir,
+    run_libcosim,
+    set_integer_initial_values,
+)
 
 MARS = 3.72076
 TERRAIN = {"speed": 1.2, "height": 0.02}
@@ -68,18 +74,10 @@ def test_mars_bump_under_both_laws_in_fmpy(laws):
 
 
 def osp_with(osp_dir, integers):
-    """The OSP file of osp_dir with Integer start values added to the rover."""
-    ns = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
-    ET.register_namespace("", ns)
+    """The OSP file of osp_dir with the rover's Integer start values set (replacing the file's
+    own for those variables)."""
     path = osp_dir / "system" / OSP.name
-    tree = ET.parse(path)
-    for sim in tree.getroot().iter(f"{{{ns}}}Simulator"):
-        if sim.get("name") == "rover":
-            ivs = sim.find(f"{{{ns}}}InitialValues")
-            for name, value in integers.items():
-                iv = ET.SubElement(ivs, f"{{{ns}}}InitialValue", variable=name)
-                ET.SubElement(iv, f"{{{ns}}}Integer", value=str(value))
-    tree.write(path, xml_declaration=True, encoding="utf-8")
+    set_integer_initial_values(path, "rover", integers)
     return path
 
 
@@ -101,21 +99,6 @@ def test_mars_bump_under_both_laws_in_libcosim(osp_dir, fmu_path, terrain_fmu_pa
     assert_agree(got, want, REALS + ["z_fl", "z_rl"], 1e-12, f"libcosim, contact = {contact}")
     loads = min(got[n].min() for n in ["N_rl", "N_rr", "N_fl", "N_fr"])
     assert (loads >= 0.0) if contact == 2 else (loads < -1.0)
-
-
-def test_a_sliding_contact_is_held_off_and_the_run_completes(fmu_path, terrain_fmu_path):
-    """A design point where, under the thesis coupling, the rear-left load at zero is driven back
-    across from both sides (its rate jumps at the switch): the FMU holds the wheel off for the
-    rest of such a step instead of switching without end; loads never go below zero."""
-    k, c = 6736.8421052631575, 38.94736842105263
-    terrain = {"speed": 1.0, "height": 0.01, "length": 0.3, "feature_start": 0.5}
-    run = rc.run_pair(fmu_path, terrain_fmu_path,
-                      rover={"g": MARS, "k_r": k, "k_f": k, "c_r": c, "c_f": c, "contact": 2},
-                      terrain=terrain, t_end=3.0, h=H, outputs=REALS, booleans=FLAGS,
-                      derivatives=True)
-    assert min(run[n].min() for n in ["N_rl", "N_rr", "N_fl", "N_fr"]) >= 0.0
-    assert not run["contact_rl"].all()
-    assert all(np.isfinite(run[n]).all() for n in REALS)
 
 
 def test_ground_rates_are_the_switching_slopes_under_unilateral_contact(fmu_path,

@@ -13,10 +13,14 @@ and the contact decision of that point).  Checks:
     the step's start, fmi2DoStep to t_switch - 1e-9 s and, restored, to t_switch + 1e-9 s; the
     flags must be the reference's before and after the switch;
   * the answer does not depend on the communication step (1 ms, 10 ms, random steps);
-  * `contact` = 1 is the bilateral model, bit for bit the FMU's default.
+  * the defaults are coupling = 2 (full) and contact = 2 (unilateral), bit for bit, and
+    `contact` = 1 is the bilateral model.
+The scenarios leave the coupling at its default (full, as reference.py's) unless they set it;
+coupling = 1 (thesis) is refused with the unilateral law (test_validity.py).
 Tolerances are requirements; do not loosen them to make a run pass.
 """
 
+import dataclasses
 import functools
 import math
 import sys
@@ -354,7 +358,9 @@ def test_switch_times_within_1e9_s(slaves, name):
 # ----------------------------------------------------------------------------------------------
 def assert_contact_properties(got, scen, label):
     """No load below zero; a support off the ground carries exactly zero (its dynamic force is
-    minus its static load); while every support is off the c.g. falls freely, y'' = -g."""
+    minus its static load); while every support is off the c.g. falls freely, y'' = -g, and
+    the body turns freely: no reaction moment, theta'' = 0 (to the rounding of the off supports'
+    static moments, which balance)."""
     p = ref.default_params(**{k: v for k, v in scen.params.items() if k in REF_PARAMS})
     W0 = ref.static_loads(p)
     for w, flag in (("rl", "contact_rl"), ("rr", "contact_rr"), ("fl", "contact_f"),
@@ -370,6 +376,11 @@ def assert_contact_properties(got, scen, label):
     g = p["g"]
     assert np.max(np.abs(got["y_ddot"][flying] + g), initial=0.0) <= 1e-12 * g, (
         f"{label}: y'' is not -g while every support is off")
+    for name, inertia in (("theta_x_ddot", p["I_xx"]), ("theta_z_ddot", p["I_zz"])):
+        # the scale: a static load's moment arm over the inertia, rad/s^2
+        scale = p["m_r"] * g * max(p["a"], p["b"], p["l_1"], p["l_2"]) / inertia
+        assert np.max(np.abs(got[name][flying]), initial=0.0) <= 1e-12 * scale, (
+            f"{label}: {name} not zero while every support is off (a reaction moment in flight)")
     return int(np.sum(flying))
 
 
@@ -382,7 +393,8 @@ def test_iso8608_roads_on_mars(slaves, road_class, speed):
                                                                                   speed)))
     scen = Scenario(dict(g=MARS_G), t, v, s, foh=True)
     run = scen.reference()
-    assert len(run.switches) >= 3, f"class {road_class} at {speed} m/s: hardly any switch"
+    # (a support leaves the ground and lands again at least)
+    assert len(run.switches) >= 2, f"class {road_class} at {speed} m/s: hardly any switch"
     got_b, got_a, _ = run_fmu(slaves(), scen)
     label = f"ISO 8608 class {road_class} at {speed} m/s"
     for side, got, refo in (("before", got_b, run.before), ("after", got_a, run.after)):
@@ -450,23 +462,29 @@ def test_answer_does_not_depend_on_the_communication_step(slaves):
 
 
 # ----------------------------------------------------------------------------------------------
-# 4. contact = bilateral is the FMU's default model, bit for bit
+# 4. the defaults are coupling = full and contact = unilateral, bit for bit; contact = 1 is the
+#    bilateral model
 # ----------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("name", ["mars_bump_first_order_hold", "held_road_10ms_mars",
                                   "compliant_mount_road"])
-def test_bilateral_is_the_default_bit_for_bit(slaves, name):
+def test_the_defaults_are_full_and_unilateral_bit_for_bit(slaves, name):
     scen = SCENARIOS[name]
-    default_b, default_a, _ = run_fmu(slaves(), scen, contact=None)
-    bil_b, bil_a, _ = run_fmu(slaves(), scen, contact=BILATERAL)
-    for side, d, b in (("before", default_b, bil_b), ("after", default_a, bil_a)):
+    plain = dataclasses.replace(scen, params={k: v for k, v in scen.params.items()
+                                              if k != "coupling"})
+    default_b, default_a, _ = run_fmu(slaves(), plain, contact=None)
+    explicit = dataclasses.replace(scen, params=dict(plain.params, coupling=2))
+    uni_b, uni_a, _ = run_fmu(slaves(), explicit, contact=UNILATERAL)
+    bil_b, bil_a, _ = run_fmu(slaves(), explicit, contact=BILATERAL)
+    for side, d, u, b in (("before", default_b, uni_b, bil_b), ("after", default_a, uni_a, bil_a)):
         for n in REAL_OUTPUTS + BOOLEANS:
-            assert [float(v).hex() for v in d[n]] == [float(v).hex() for v in b[n]], (side, n)
+            assert [float(v).hex() for v in d[n]] == [float(v).hex() for v in u[n]], (side, n)
         for f in FLAGS:
             assert np.all(b[f]), f"{name}: {f} false under the bilateral law"
         loads = np.array([b[w] for w in ("N_rl", "N_rr", "N_fl", "N_fr")])
         assert np.array_equal(b["lift_off"], np.any(loads < 0.0, axis=0)), name
     # it really lifts a wheel (so the two laws differ here), and it is the bilateral reference
-    assert np.any(bil_b["lift_off"]), name
+    assert np.any(bil_b["lift_off"]) and not np.all(uni_b["contact_f"] & uni_b["contact_rl"]
+                                                     & uni_b["contact_rr"]), name
     refb = reference_of(name, "bilateral")
     assert_close(bil_b, refb.before, f"{name}: bilateral vs the reference", tol=1e-9)
     assert_close(bil_a, refb.after, f"{name}: bilateral vs the reference", tol=1e-9)

@@ -17,6 +17,10 @@ Tool notes, found here and relied on by the comparisons:
   and labels each result row with the time at the start of the step whose end values it holds.
 - the toolbox's container runs its embedded FMUs in parallel (Jacobi) mode by default: the
   rover steps with the terrain's outputs of the step start, as in the direct loop.
+
+The scenario sets only g: the rover runs its defaults, the full coupling and unilateral contact
+(since 2026-12-24).  The comparisons with reference.py's bilateral solution of the smooth bump
+set the thesis's model, coupling = 1 and contact = 1, explicitly (THESIS).
 """
 
 import math
@@ -41,6 +45,8 @@ SSD = REPO / "system" / "SystemStructure.ssd"
 H = 0.001
 N_STEPS = 2500
 OBSERVED = ["y", "theta_z", "y_dot", "y_ddot", "N_rl", "N_fl"]
+# The thesis's model as Integer start values (not the defaults).
+THESIS = {"coupling": 1, "contact": 1}
 
 
 def rel_err(a, b):
@@ -63,7 +69,9 @@ def osp_initial_values(path=OSP):
     for sim in root.findall("o:Simulators/o:Simulator", ns):
         vals = {}
         for iv in sim.findall("o:InitialValues/o:InitialValue", ns):
-            vals[iv.get("variable")] = float(iv.find("o:Real", ns).get("value"))
+            real, integer = iv.find("o:Real", ns), iv.find("o:Integer", ns)
+            vals[iv.get("variable")] = (float(real.get("value")) if real is not None
+                                        else int(integer.get("value")))
         out[sim.get("name")] = vals
     return out
 
@@ -73,8 +81,24 @@ GRAVITY = {"Earth": 9.80665, "Mars": 3.72076}
 
 
 def ssv_values(element):
-    return {p.get("name"): float(p.find("ssv:Real", SSV_NS).get("value"))
-            for p in element.iter(f"{{{SSV_NS['ssv']}}}Parameter")}
+    """{name: value} of the Real (float) and Integer (int) parameters of an SSV element."""
+    out = {}
+    for p in element.iter(f"{{{SSV_NS['ssv']}}}Parameter"):
+        real, integer = p.find("ssv:Real", SSV_NS), p.find("ssv:Integer", SSV_NS)
+        out[p.get("name")] = (float(real.get("value")) if real is not None
+                              else int(integer.get("value")))
+    return out
+
+
+# The physical model (the FMU's defaults since 2026-12-24), which the system files may also
+# set explicitly: full coupling, unilateral contact.
+PHYSICAL = {"coupling": 2, "contact": 2}
+
+
+def rover_switches_are_physical(values: dict) -> bool:
+    """The rover's switches in a system file are absent (the defaults) or the physical model."""
+    switches = {k: v for k, v in values.items() if k in PHYSICAL}
+    return all(PHYSICAL[k] == v for k, v in switches.items())
 
 
 def ssd_parameters(path=SSD):
@@ -118,7 +142,9 @@ def direct(fmu_path, terrain_fmu_path, scenario):
 def test_scenario_values_act_and_the_ssd_has_the_same(fmu_path, terrain_fmu_path, scenario,
                                                       direct):
     rover, terrain = scenario
-    assert rover == {"g": 3.72076} and terrain == {"speed": 1.2, "height": 0.02}
+    assert {k: v for k, v in rover.items() if k not in PHYSICAL} == {"g": 3.72076}
+    assert rover_switches_are_physical(rover), rover
+    assert terrain == {"speed": 1.2, "height": 0.02}
     assert ssd_parameters() == {"rover": rover, "terrain": terrain}
     run = direct["before"]
     # the bump passed under both axles at the scenario's speed and height
@@ -126,9 +152,10 @@ def test_scenario_values_act_and_the_ssd_has_the_same(fmu_path, terrain_fmu_path
     assert max(run["z_rl"]) == pytest.approx(0.02, rel=1e-4)
     t_front = run["t"][np.argmax(run["z_fl"])]
     assert t_front == pytest.approx((0.5 + 0.15) / 1.2, abs=1.5 * H)
-    # Mars gravity: the front wheels' static load is small enough for the bump to unload them
+    # Mars gravity: the front wheels' static load is small enough for the bump to lift them off
+    # the ground (unilateral contact, the default: their load is then exactly zero, never below)
     assert run["N_fl"][0] == pytest.approx(ref.static_loads(dict(g=3.72076))["N_fl"], rel=1e-12)
-    assert min(run["N_fl"]) < 0.0
+    assert min(run["N_fl"]) == 0.0
     plain = rc.run_pair(fmu_path, terrain_fmu_path, t_end=N_STEPS * H, h=H, outputs=OBSERVED)
     assert rel_err(plain["y"], run["y"]) > 0.05
 
@@ -194,17 +221,9 @@ SWITCHED_ROVER = {"solver": 2}
 
 
 def osp_with_switches(path):
-    """Adds SWITCHED_TERRAIN and SWITCHED_ROVER as Integer InitialValues to the OSP file."""
-    ns = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
-    ET.register_namespace("", ns)
-    tree = ET.parse(path)
-    for sim in tree.getroot().findall(f"{{{ns}}}Simulators/{{{ns}}}Simulator"):
-        values = sim.find(f"{{{ns}}}InitialValues")
-        switches = SWITCHED_TERRAIN if sim.get("name") == "terrain" else SWITCHED_ROVER
-        for name, value in switches.items():
-            iv = ET.SubElement(values, f"{{{ns}}}InitialValue", variable=name)
-            ET.SubElement(iv, f"{{{ns}}}Integer", value=str(value))
-    tree.write(path, xml_declaration=True, encoding="utf-8")
+    """Sets SWITCHED_TERRAIN and SWITCHED_ROVER as Integer InitialValues in the OSP file."""
+    set_integer_initial_values(path, "terrain", SWITCHED_TERRAIN)
+    set_integer_initial_values(path, "rover", SWITCHED_ROVER)
 
 
 def test_switches_set_in_the_osp_file_take_effect_in_libcosim(osp_dir, fmu_path,
@@ -290,9 +309,11 @@ def test_ssp_in_fmpy_equals_the_direct_loop(ssp_file, fmu_path, terrain_fmu_path
     got.update({w: res[f"terrain.{w}"] for w in rc.WHEELS})
     for nm in OBSERVED + list(rc.WHEELS):
         np.testing.assert_array_equal(got[nm], run[nm][1:], err_msg=f"fmpy SSP vs direct: {nm}")
-    np.testing.assert_array_equal(res["rover.lift_off"],
-                                  np.min([res[f"rover.{w}"] for w in
-                                          ("N_rl", "N_rr", "N_fl", "N_fr")], axis=0) < 0)
+    # unilateral contact (the default): lift_off while a support is off, whose load is then
+    # exactly zero; no load below zero
+    least = np.min([res[f"rover.{w}"] for w in ("N_rl", "N_rr", "N_fl", "N_fr")], axis=0)
+    assert np.all(least >= 0.0)
+    np.testing.assert_array_equal(res["rover.lift_off"], least == 0.0)
     assert res["rover.lift_off"].any()
     # and against the direct loop's own clock (k h), as for libcosim
     plain = rc.run_pair(fmu_path, terrain_fmu_path, rover=rover, terrain=terrain,
@@ -332,7 +353,11 @@ def test_the_parameter_sets_beside_the_ssd_are_earth_and_mars():
     for name, path in sets.items():
         pset = read_ssv(str(path))  # validates against the SSP 1.0 schema
         assert pset.name == name
-        assert [(p.name, float(p.value)) for p in pset.parameters] == [("g", GRAVITY[name])]
+        values = {p.name: float(p.value) for p in pset.parameters}
+        assert values.pop("g") == GRAVITY[name]
+        assert set(values) <= set(PHYSICAL) and rover_switches_are_physical(values), values
+        assert ssv_values(ET.parse(path).getroot()) == {"g": GRAVITY[name],
+                                                        **{k: int(v) for k, v in values.items()}}
 
 
 @pytest.mark.parametrize("world", sorted(GRAVITY))
@@ -350,9 +375,13 @@ def test_each_parameter_set_shows_its_gravity_in_fmpy_and_libcosim(
     g = GRAVITY[world]
     _, terrain = scenario
     n = 1000  # 1 s: the bump passes under both axles
+    # the set's own values: g, and the switches if it sets them
+    rover = ssv_values(ET.parse(make_ssp.parameter_sets()[world]).getroot())
+    assert rover["g"] == g and rover_switches_are_physical(rover), rover
     params = make_ssp.parameter_set(ssp_file, {"rover": world})
     assert sorted((p.name, float(p.value)) for p in params.parameters) == sorted(
-        [("rover.g", g)] + [(f"terrain.{k}", v) for k, v in terrain.items()])
+        [(f"rover.{k}", float(v)) for k, v in rover.items()]
+        + [(f"terrain.{k}", v) for k, v in terrain.items()])
     res = simulate_ssp(str(ssp_file), stop_time=n * H, step_size=H, parameter_set=params)
     assert len(res) >= n  # fmpy stops when its sum t += h reaches n h: n or n + 1 rows
     fmpy_run = {nm: res[f"rover.{nm}"][:n] for nm in OBSERVED + ["N_rr", "N_fr"]}
@@ -371,13 +400,13 @@ def test_each_parameter_set_shows_its_gravity_in_fmpy_and_libcosim(
             assert run[w][0] == pytest.approx(static[w], rel=1e-12), (tool, w)
     assert sum(fmpy_run[w][0] for w in ("N_rl", "N_rr", "N_fl", "N_fr")) == pytest.approx(
         weight, rel=1e-12)
-    direct = rc.run_pair(fmu_path, terrain_fmu_path, rover={"g": g}, terrain=terrain,
+    direct = rc.run_pair(fmu_path, terrain_fmu_path, rover=rover, terrain=terrain,
                          t_end=n * H, h=H, outputs=OBSERVED, read="before", derivatives="zdot")
     want = {k: v[1:] for k, v in direct.items()}
     assert_agree(cosim_run, want, OBSERVED, 1e-12, f"libcosim ({world}.ssd) vs direct")
     assert_agree(fmpy_run, want, OBSERVED, 1e-11, f"fmpy ({world} set) vs direct")
-    # the 2 cm bump unloads the front wheels below zero under Mars gravity only (found: the
-    # least front load is 6.2 N on Earth, -19.8 N on Mars)
+    # the 2 cm bump lifts the front wheels off the ground under Mars gravity only (found: the
+    # least front load is 6.2 N on Earth; on Mars zero, off the ground)
     assert bool(res["rover.lift_off"].any()) == (world == "Mars")
     assert (min(fmpy_run["N_fl"]) > 0.1 * static["N_fl"]) == (world == "Earth")
 
@@ -429,7 +458,8 @@ def test_container_fmu_in_fmpy_equals_the_direct_loop(tmp_path, fmu_path, terrai
 # ---------------------------------------------------------------------------------------------
 def smooth_bump_reference(rover, terrain, t_eval):
     """reference.py (solve_ivp) driven by the half-sine bump itself, piecewise smooth between
-    the instants where a wheel pair enters or leaves it (where the slope jumps)."""
+    the instants where a wheel pair enters or leaves it (where the slope jumps); the thesis's
+    model."""
     def u(t):
         w = rc.bump_profile(terrain, t)
         return np.array([w[0][0], w[1][0], w[2][0], w[3][0], 0.0, 0.0, 0.0])
@@ -439,7 +469,9 @@ def smooth_bump_reference(rover, terrain, t_eval):
         return np.array([w[0][1], w[1][1], w[2][1], w[3][1], 0.0, 0.0, 0.0])
 
     pieces = [ref.Piece(0.0, u, ud)] + [ref.Piece(tk, u, ud) for tk in rc.bump_times(terrain)]
-    return ref.simulate(p=rover, t_eval=t_eval, inputs=pieces)
+    # the thesis's model (the FMU runs set it: coupling = 1, contact = 1)
+    p = ref.thesis_params(**{k: v for k, v in rover.items() if k not in THESIS})
+    return ref.simulate(p=p, t_eval=t_eval, inputs=pieces)
 
 
 @pytest.mark.parametrize("h,min_ratio", [(0.001, 30.0), (0.005, 10.0)])
@@ -448,13 +480,15 @@ def test_output_derivatives_as_input_derivatives_beat_sample_and_hold(
     """The master hands the terrain's fmi2GetRealOutputDerivatives to the rover's
     fmi2SetRealInputDerivatives: the ground is linear over each step instead of held, and the run
     is much closer to the rover driven by the smooth bump itself (found: error ratios of about 70
-    at h = 1 ms and 25 to 45 at 5 ms; the held run's error is first order in h, about 8.5 h)."""
+    at h = 1 ms and 25 to 45 at 5 ms; the held run's error is first order in h, about 8.5 h).
+    The thesis's model (coupling = 1, contact = 1, set explicitly), as the bilateral reference."""
     rover, terrain = scenario
+    fmu_rover = dict(rover, **THESIS)
     t_end = 2.5
-    held = rc.run_pair(fmu_path, terrain_fmu_path, rover=rover, terrain=terrain, t_end=t_end,
-                       h=h)
-    ramp = rc.run_pair(fmu_path, terrain_fmu_path, rover=rover, terrain=terrain, t_end=t_end,
-                       h=h, derivatives=True)
+    held = rc.run_pair(fmu_path, terrain_fmu_path, rover=fmu_rover, terrain=terrain,
+                       t_end=t_end, h=h)
+    ramp = rc.run_pair(fmu_path, terrain_fmu_path, rover=fmu_rover, terrain=terrain,
+                       t_end=t_end, h=h, derivatives=True)
     exact = smooth_bump_reference(rover, terrain, held["t"])
     errs = {}
     for nm in ("y", "theta_z"):
@@ -496,6 +530,29 @@ def test_terrain_output_derivatives_are_the_bump_rates(terrain_fmu_path, scenari
 # The ground rates zdot_*: a first-order hold for libcosim, which never calls
 # fmi2SetRealInputDerivatives
 # ---------------------------------------------------------------------------------------------
+def set_integer_initial_values(path, simulator, integers):
+    """Sets Integer InitialValues of a simulator of the OSP file at path (replacing any the file
+    has for those variables)."""
+    ns = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
+    ET.register_namespace("", ns)
+    tree = ET.parse(path)
+    for sim in tree.getroot().findall(f"{{{ns}}}Simulators/{{{ns}}}Simulator"):
+        if sim.get("name") == simulator:
+            values = sim.find(f"{{{ns}}}InitialValues")
+            for iv in list(values):
+                if iv.get("variable") in integers:
+                    values.remove(iv)
+            for name, value in integers.items():
+                iv = ET.SubElement(values, f"{{{ns}}}InitialValue", variable=name)
+                ET.SubElement(iv, f"{{{ns}}}Integer", value=str(value))
+    tree.write(path, xml_declaration=True, encoding="utf-8")
+
+
+def osp_with_rover_integers(path, integers):
+    """Sets Integer InitialValues of the rover in the OSP file at path."""
+    set_integer_initial_values(path, "rover", integers)
+
+
 def osp_without_rates(path):
     """The OSP file at path with the zdot_* connections removed: the held-input system."""
     ns = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
@@ -520,12 +577,15 @@ def test_connected_ground_rates_give_libcosim_the_first_order_hold(osp_dir, scen
     y 8.5e-3 -> 1.2e-4, theta_z 7.7e-3 -> 1.1e-4 (71x); off the samples just after the bump's
     kinks, y_ddot 1.0e-1 -> 1.1e-3, theta_z_ddot 2.2e-1 -> 2.5e-3, N_fl 1.8e-1 -> 2.1e-3 (89x).
     In fmpy, zdot_* set with fmi2SetReal and the same slopes given by
-    fmi2SetRealInputDerivatives give the same run bit for bit."""
+    fmi2SetRealInputDerivatives give the same run bit for bit.  The rover runs the thesis's model
+    (coupling = 1, contact = 1, set explicitly in the OSP file), as the bilateral reference."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
     rover, terrain = scenario
     osp = osp_dir / "system" / OSP.name
+    osp_with_rover_integers(osp, THESIS)
+    rover = dict(rover, **THESIS)
     log_output_level(CosimLogLevel.ERROR)
     execution = CosimExecution.from_osp_config_file(str(osp))
     connected = run_libcosim(execution, names=GAIN_NAMES)
