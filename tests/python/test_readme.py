@@ -2,9 +2,9 @@
 
 Each ```python block is run as a script from the repository root with this Python (the .venv
 of tests/run_all.sh), and each documented `fmpy ...` command of a ```sh block through the fmpy
-command line of the same environment.  The snippets name the FMUs as target/fmu/MarsRover.fmu
-and target/fmu/Terrain.fmu; when MARS_ROVER_FMU / MARS_ROVER_TERRAIN_FMU point elsewhere, those
-paths are replaced by them.  An output file a command writes goes to a temporary directory.
+command line of the same environment.  The snippets name the FMUs as target/fmu/MarsRover.fmu,
+target/fmu/MarsRover-fmi3.fmu and target/fmu/Terrain.fmu; when MARS_ROVER_FMU, MARS_ROVER_FMU3 or
+MARS_ROVER_TERRAIN_FMU point elsewhere, those paths are replaced by them.  An output file a command writes goes to a temporary directory.
 
 Every python block is followed by "prints" and a ```text block: what the snippet prints, which is
 checked line by line (the words exactly, each number to the last digit shown, give or take one
@@ -84,8 +84,11 @@ def fmpy_commands():
 
 
 def with_fmus(text, fmu_path, terrain_fmu_path):
-    return (text.replace("target/fmu/MarsRover.fmu", str(fmu_path))
+    text = (text.replace("target/fmu/MarsRover.fmu", str(fmu_path))
                 .replace("target/fmu/Terrain.fmu", str(terrain_fmu_path)))
+    if os.environ.get("MARS_ROVER_FMU3"):
+        text = text.replace("target/fmu/MarsRover-fmi3.fmu", os.environ["MARS_ROVER_FMU3"])
+    return text
 
 
 def run(args, timeout=300):
