@@ -430,7 +430,13 @@ fn in_flight_the_body_falls_at_g_and_turns_at_constant_rates() {
                     break;
                 }
                 let o = r.outputs();
-                let y = p.y_0 + p.y_dot_0 * t - 0.5 * g * t * t;
+                // (Forward euler at dt sums the rates of the instants before: g t (t - dt) / 2.)
+                let lag = if solver == Solver::Euler {
+                    p.solver_step
+                } else {
+                    0.0
+                };
+                let y = p.y_0 + p.y_dot_0 * t - 0.5 * g * t * (t - lag);
                 let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * (1.0 + b.abs());
                 assert!(close(o.q[0], y), "{solver:?} t = {t}: y {} vs {y}", o.q[0]);
                 assert!(close(o.qd[0], p.y_dot_0 - g * t), "{solver:?} t = {t}");

@@ -864,6 +864,8 @@ impl<M: Model> Instance<M> {
             Kind::CoSimulation => self.enter(State::StepComplete),
             Kind::ModelExchange => self.exit_to_event_mode()?,
         }
+        // An initial state already beyond the model's limits is reported at once.
+        self.watch("fmi2ExitInitializationMode");
         Ok(())
     }
 
