@@ -67,12 +67,6 @@ impl Array {
 }
 
 impl<M: Fmu> Component<M> {
-    pub fn enter_event(&self) -> i32 {
-        unsafe { f::enter_event_mode::<M>(self.c) }
-    }
-    pub fn enter_continuous(&self) -> i32 {
-        unsafe { f::enter_continuous_time_mode::<M>(self.c) }
-    }
     /// fmi2NewDiscreteStates into `info` (NULL for None).
     pub fn new_discrete(&self, info: Option<&mut EventInfo>) -> i32 {
         let p = info.map_or(std::ptr::null_mut(), |e| {
@@ -112,12 +106,8 @@ impl<M: Fmu> Component<M> {
 }
 
 impl<M: Fmu> Integrator for Component<M> {
-    type Model = M;
-    fn component(&self) -> *mut std::ffi::c_void {
-        self.c
-    }
-    fn completed(&self) -> (i32, u64, u64) {
-        let (s, e, t) = self.completed_step(false);
+    fn completed(&self, null: bool) -> (i32, u64, u64) {
+        let (s, e, t) = self.completed_step(null);
         (s, e as u64, t as u64)
     }
     fn array_len(a: Array) -> usize {

@@ -124,15 +124,6 @@ impl<M: Fmu> Component<M> {
     pub fn enter(&self) -> i32 {
         unsafe { f::enter_initialization_mode::<M>(self.c) }
     }
-    pub fn exit(&self) -> i32 {
-        unsafe { f::exit_initialization_mode::<M>(self.c) }
-    }
-    pub fn terminate(&self) -> i32 {
-        unsafe { f::terminate::<M>(self.c) }
-    }
-    pub fn reset(&self) -> i32 {
-        unsafe { f::reset::<M>(self.c) }
-    }
     pub fn do_step(&self, t: f64, h: f64) -> i32 {
         unsafe { f::do_step::<M>(self.c, t, h, 1) }
     }
@@ -205,7 +196,11 @@ impl<M: Fmu> Instance for Component<M> {
         family: "FMUstate",
     };
     const PREFIX: &'static str = "fmi2";
+    type Model = M;
 
+    fn component(&self) -> *mut c_void {
+        self.c
+    }
     fn make(name: &str, kind: Kind) -> Self {
         Self::new(name, kind)
     }
@@ -226,37 +221,6 @@ impl<M: Fmu> Instance for Component<M> {
     }
     fn set_floats(&self, vr: &[u32], v: &[f64]) -> i32 {
         self.set_real(vr, v)
-    }
-    fn get_state(&self, p: &mut *mut c_void) -> i32 {
-        unsafe { f::get_fmu_state::<M>(self.c, p) }
-    }
-    fn set_state(&self, p: *mut c_void) -> i32 {
-        unsafe { f::set_fmu_state::<M>(self.c, p) }
-    }
-    fn free_state(&self, p: &mut *mut c_void) -> i32 {
-        unsafe { f::free_fmu_state::<M>(self.c, p) }
-    }
-    fn state_size(&self, p: *mut c_void, n: &mut usize) -> i32 {
-        unsafe { f::serialized_fmu_state_size::<M>(self.c, p, n) }
-    }
-    fn serialize_into(&self, p: *mut c_void, buf: &mut [u8]) -> i32 {
-        unsafe { f::serialize_fmu_state::<M>(self.c, p, buf.as_mut_ptr(), buf.len()) }
-    }
-    fn deserialize(&self, bytes: &[u8]) -> (i32, *mut c_void) {
-        let mut s: *mut c_void = std::ptr::null_mut();
-        let st =
-            unsafe { f::deserialize_fmu_state::<M>(self.c, bytes.as_ptr(), bytes.len(), &mut s) };
-        (st, s)
-    }
-    fn null_out_pointer(&self, which: usize) -> i32 {
-        let null = std::ptr::null_mut();
-        unsafe {
-            match which {
-                0 => f::get_fmu_state::<M>(self.c, null),
-                1 => f::free_fmu_state::<M>(self.c, null),
-                _ => f::deserialize_fmu_state::<M>(self.c, [1u8].as_ptr(), 1, null),
-            }
-        }
     }
 }
 

@@ -218,21 +218,6 @@ impl<M: Fmu> Component<M> {
             )
         }
     }
-    pub fn exit(&self) -> i32 {
-        unsafe { b::exit_initialization_mode::<M>(self.c) }
-    }
-    pub fn terminate(&self) -> i32 {
-        unsafe { b::terminate::<M>(self.c) }
-    }
-    pub fn reset(&self) -> i32 {
-        unsafe { b::reset::<M>(self.c) }
-    }
-    pub fn enter_event(&self) -> i32 {
-        unsafe { b::enter_event_mode::<M>(self.c) }
-    }
-    pub fn enter_continuous(&self) -> i32 {
-        unsafe { b::enter_continuous_time_mode::<M>(self.c) }
-    }
     pub fn enter_step(&self) -> i32 {
         unsafe { f::enter_step_mode::<M>(self.c) }
     }
@@ -355,7 +340,11 @@ impl<M: Fmu> Instance for Component<M> {
         family: "FMUState",
     };
     const PREFIX: &'static str = "fmi3";
+    type Model = M;
 
+    fn component(&self) -> *mut c_void {
+        self.c
+    }
     fn make(name: &str, iface: Iface) -> Self {
         Self::new(name, iface)
     }
@@ -380,46 +369,11 @@ impl<M: Fmu> Instance for Component<M> {
     fn set_floats(&self, vr: &[u32], v: &[f64]) -> i32 {
         self.set_f64(vr, v)
     }
-    fn get_state(&self, p: &mut *mut c_void) -> i32 {
-        unsafe { b::get_fmu_state::<M>(self.c, p) }
-    }
-    fn set_state(&self, p: *mut c_void) -> i32 {
-        unsafe { b::set_fmu_state::<M>(self.c, p) }
-    }
-    fn free_state(&self, p: &mut *mut c_void) -> i32 {
-        unsafe { b::free_fmu_state::<M>(self.c, p) }
-    }
-    fn state_size(&self, p: *mut c_void, n: &mut usize) -> i32 {
-        unsafe { b::serialized_fmu_state_size::<M>(self.c, p, n) }
-    }
-    fn serialize_into(&self, p: *mut c_void, buf: &mut [u8]) -> i32 {
-        unsafe { b::serialize_fmu_state::<M>(self.c, p, buf.as_mut_ptr(), buf.len()) }
-    }
-    fn deserialize(&self, bytes: &[u8]) -> (i32, *mut c_void) {
-        let mut s: *mut c_void = std::ptr::null_mut();
-        let st =
-            unsafe { b::deserialize_fmu_state::<M>(self.c, bytes.as_ptr(), bytes.len(), &mut s) };
-        (st, s)
-    }
-    fn null_out_pointer(&self, which: usize) -> i32 {
-        let null = std::ptr::null_mut();
-        unsafe {
-            match which {
-                0 => b::get_fmu_state::<M>(self.c, null),
-                1 => b::free_fmu_state::<M>(self.c, null),
-                _ => b::deserialize_fmu_state::<M>(self.c, [1u8].as_ptr(), 1, null),
-            }
-        }
-    }
 }
 
 impl<M: Fmu> Integrator for Component<M> {
-    type Model = M;
-    fn component(&self) -> *mut c_void {
-        self.c
-    }
-    fn completed(&self) -> (i32, u64, u64) {
-        let (s, e, t) = self.completed_step(false);
+    fn completed(&self, null: bool) -> (i32, u64, u64) {
+        let (s, e, t) = self.completed_step(null);
         (s, e as u64, t as u64)
     }
     fn array_len(a: Array) -> usize {

@@ -1,6 +1,7 @@
 //! What the targets do the same way with an instance of either FMI version ([`crate::fmi2`],
-//! [`crate::fmi3`]): its log, its FMU states (the calls differ in their names only) and, in
-//! model exchange, an integrator's step.
+//! [`crate::fmi3`]): its log, the calls that both versions' exports forward to one body of
+//! `mars_rover::fmi::boundary` (the FMU states, the mode changes without arguments, reset,
+//! terminate) and, in model exchange, an integrator's step.
 
 use crate::exchange::Array;
 use crate::fsm::Description;
@@ -29,6 +30,11 @@ pub trait Instance: Sized + 'static {
     const STATE: StateNames;
     /// "fmi2" or "fmi3": the prefix of the version's statuses and functions.
     const PREFIX: &'static str;
+    /// The model the instance runs.
+    type Model: crate::Fmu;
+
+    /// The instance pointer the exports take.
+    fn component(&self) -> *mut c_void;
 
     /// An instance of interface `iface` with the right identity and a resource location.
     fn make(name: &str, iface: Self::Iface) -> Self;
@@ -41,18 +47,62 @@ pub trait Instance: Sized + 'static {
         true
     }
 
-    fn get_state(&self, p: &mut *mut c_void) -> i32;
-    fn set_state(&self, p: *mut c_void) -> i32;
-    fn free_state(&self, p: &mut *mut c_void) -> i32;
+    // The FMU-state calls: the same body of the boundary in both versions (the instance
+    // knows its version's names).
+    fn get_state(&self, p: &mut *mut c_void) -> i32 {
+        unsafe { b::get_fmu_state::<Self::Model>(self.component(), p) }
+    }
+    fn set_state(&self, p: *mut c_void) -> i32 {
+        unsafe { b::set_fmu_state::<Self::Model>(self.component(), p) }
+    }
+    fn free_state(&self, p: &mut *mut c_void) -> i32 {
+        unsafe { b::free_fmu_state::<Self::Model>(self.component(), p) }
+    }
     /// The size of a serialized state into `n`.
-    fn state_size(&self, p: *mut c_void, n: &mut usize) -> i32;
+    fn state_size(&self, p: *mut c_void, n: &mut usize) -> i32 {
+        unsafe { b::serialized_fmu_state_size::<Self::Model>(self.component(), p, n) }
+    }
     /// Serializes a state into `buf` (of the size [`Self::state_size`] gave).
-    fn serialize_into(&self, p: *mut c_void, buf: &mut [u8]) -> i32;
+    fn serialize_into(&self, p: *mut c_void, buf: &mut [u8]) -> i32 {
+        let (c, n) = (self.component(), buf.len());
+        unsafe { b::serialize_fmu_state::<Self::Model>(c, p, buf.as_mut_ptr(), n) }
+    }
     /// Deserializes bytes into a new state: (status, state).
-    fn deserialize(&self, bytes: &[u8]) -> (i32, *mut c_void);
+    fn deserialize(&self, bytes: &[u8]) -> (i32, *mut c_void) {
+        let mut s: *mut c_void = std::ptr::null_mut();
+        let (c, n) = (self.component(), bytes.len());
+        let st = unsafe { b::deserialize_fmu_state::<Self::Model>(c, bytes.as_ptr(), n, &mut s) };
+        (st, s)
+    }
     /// With a NULL out-pointer: the state getter (`which` 0), the freeing (1) or the
     /// deserialization of one byte (else).
-    fn null_out_pointer(&self, which: usize) -> i32;
+    fn null_out_pointer(&self, which: usize) -> i32 {
+        let (c, null) = (self.component(), std::ptr::null_mut());
+        unsafe {
+            match which {
+                0 => b::get_fmu_state::<Self::Model>(c, null),
+                1 => b::free_fmu_state::<Self::Model>(c, null),
+                _ => b::deserialize_fmu_state::<Self::Model>(c, [1u8].as_ptr(), 1, null),
+            }
+        }
+    }
+
+    // The calls without arguments that both versions have.
+    fn exit(&self) -> i32 {
+        unsafe { b::exit_initialization_mode::<Self::Model>(self.component()) }
+    }
+    fn terminate(&self) -> i32 {
+        unsafe { b::terminate::<Self::Model>(self.component()) }
+    }
+    fn reset(&self) -> i32 {
+        unsafe { b::reset::<Self::Model>(self.component()) }
+    }
+    fn enter_event(&self) -> i32 {
+        unsafe { b::enter_event_mode::<Self::Model>(self.component()) }
+    }
+    fn enter_continuous(&self) -> i32 {
+        unsafe { b::enter_continuous_time_mode::<Self::Model>(self.component()) }
+    }
 
     /// The model's description in this version.
     fn description() -> &'static Description;
@@ -130,12 +180,9 @@ pub enum StepCall {
 
 /// The model-exchange calls an integrator makes, in either version.
 pub trait Integrator: Instance {
-    /// The model the instance runs.
-    type Model: crate::Fmu;
-    /// The instance pointer the exports take.
-    fn component(&self) -> *mut c_void;
-    /// The completed integrator step: (status, enterEventMode, terminateSimulation).
-    fn completed(&self) -> (i32, u64, u64);
+    /// The completed integrator step: (status, enterEventMode, terminateSimulation); NULL
+    /// out-pointers when `null`.
+    fn completed(&self, null: bool) -> (i32, u64, u64);
     /// The length the model declares of an array (nx or ni).
     fn array_len(a: Array) -> usize;
 
@@ -191,7 +238,7 @@ pub trait Integrator: Instance {
         }
         each(StepCall::SetTime, self.set_time(t));
         each(StepCall::SetStates, self.set_states(Some(&x), x.len()));
-        let (s, event, stop) = self.completed();
+        let (s, event, stop) = self.completed(false);
         each(StepCall::CompletedStep, s);
         [event, stop]
     }
