@@ -249,8 +249,6 @@ pub(crate) trait Version: Integrator {
     /// checks of what it reports besides its status: (status, the time it reached, whether
     /// it returned early at an event).
     fn do_step(l: &Live<Self>, cp: f64, h: f64, null: bool) -> (i32, f64, bool);
-    /// fmi2SetDebugLogging, fmi3SetDebugLogging.
-    fn set_debug_logging(&self, on: bool, categories: &[*const c_char]) -> i32;
     /// The reference's call of an array read, and the function's name.
     fn array_call(a: Array) -> (CallOf<Self>, &'static str);
     /// An intact serialized state that the instance must refuse (of another interface or
@@ -1044,10 +1042,6 @@ impl<M: Fmu> Version for Component<M> {
 
     fn do_step(l: &Live<Self>, cp: f64, h: f64, _: bool) -> (i32, f64, bool) {
         (l.c.do_step(cp, h), cp + h, false)
-    }
-
-    fn set_debug_logging(&self, on: bool, p: &[*const c_char]) -> i32 {
-        unsafe { f::set_debug_logging::<M>(self.c, on as i32, p.len(), p.as_ptr()) }
     }
 
     fn array_call(a: Array) -> (Call, &'static str) {

@@ -38,7 +38,7 @@ use crate::instance::Instance;
 use crate::{Bytes, Fmu};
 use mars_rover::fmi::boundary as b;
 use mars_rover::fmi3::ffi as f;
-use std::ffi::{c_char, c_void, CString};
+use std::ffi::{c_void, CString};
 
 /// The type names of the getters and setters, by [`own_type`].
 const TYPES: [&str; 5] = ["Float64", "Int32", "Int64", "Boolean", "Float32"];
@@ -193,10 +193,6 @@ impl<M: Fmu> Version for Component<M> {
             );
         }
         (got, last, got == OK && early == 1 && event_mode)
-    }
-
-    fn set_debug_logging(&self, on: bool, p: &[*const c_char]) -> i32 {
-        unsafe { b::set_debug_logging::<M>(self.c, on, p.len(), p.as_ptr()) }
     }
 
     fn array_call(a: Array) -> (Call3, &'static str) {

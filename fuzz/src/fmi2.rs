@@ -10,7 +10,7 @@ use crate::instance::{Instance, StateNames};
 use crate::Fmu;
 use mars_rover::fmi2::ffi::{self as f, fmi2CallbackFunctions};
 use std::borrow::Cow;
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::{c_char, c_void, CStr, CString};
 use std::marker::PhantomData;
 use std::sync::Mutex;
 
@@ -221,6 +221,9 @@ impl<M: Fmu> Instance for Component<M> {
     }
     fn set_floats(&self, vr: &[u32], v: &[f64]) -> i32 {
         self.set_real(vr, v)
+    }
+    fn set_debug_logging(&self, on: bool, cats: &[*const c_char]) -> i32 {
+        unsafe { f::set_debug_logging::<M>(self.c, on as i32, cats.len(), cats.as_ptr()) }
     }
 }
 

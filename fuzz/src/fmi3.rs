@@ -12,7 +12,7 @@ use crate::Fmu;
 use mars_rover::fmi::boundary as b;
 use mars_rover::fmi3::ffi as f;
 use std::borrow::Cow;
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::{c_char, c_void, CStr, CString};
 use std::marker::PhantomData;
 use std::sync::Mutex;
 
@@ -368,6 +368,9 @@ impl<M: Fmu> Instance for Component<M> {
     }
     fn set_floats(&self, vr: &[u32], v: &[f64]) -> i32 {
         self.set_f64(vr, v)
+    }
+    fn set_debug_logging(&self, on: bool, cats: &[*const c_char]) -> i32 {
+        unsafe { b::set_debug_logging::<M>(self.c, on, cats.len(), cats.as_ptr()) }
     }
 }
 

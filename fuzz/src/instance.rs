@@ -8,7 +8,7 @@ use crate::fsm::Description;
 use crate::host::{Log, ERROR, OK};
 use mars_rover::fmi::boundary as b;
 use std::borrow::Cow;
-use std::ffi::c_void;
+use std::ffi::{c_char, c_void};
 
 /// The names of the FMU-state functions of a version, for the checks' messages.
 pub struct StateNames {
@@ -112,6 +112,8 @@ pub trait Instance: Sized + 'static {
     fn inputs() -> Cow<'static, [u32]>;
     /// Sets Real (Float64) variables.
     fn set_floats(&self, vr: &[u32], v: &[f64]) -> i32;
+    /// fmi2SetDebugLogging, fmi3SetDebugLogging.
+    fn set_debug_logging(&self, on: bool, categories: &[*const c_char]) -> i32;
 
     /// Sets every input to a small value of step k (nothing for a model without inputs).
     fn drive_inputs(&self, k: usize) -> i32 {

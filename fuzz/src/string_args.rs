@@ -20,10 +20,9 @@
 use crate::fmi2::{Args, Callback, Component};
 use crate::fmi3;
 use crate::fsm::{Iface, Kind};
-use crate::host::{ERROR, OK};
+use crate::host::{Log, ERROR, OK};
 use crate::instance::Instance;
 use crate::{Bytes, Fmu, Harness};
-use mars_rover::fmi::boundary as b;
 use mars_rover::fmi2::ffi as f;
 use mars_rover::fmi3::ffi as f3;
 use std::ffi::{c_char, CStr, CString};
@@ -125,6 +124,44 @@ fn category_pointers(s: &Strings, known: &[String]) -> (Vec<*const c_char>, bool
     (ptrs, valid)
 }
 
+/// Checks an instantiation's outcome: an instance exactly when the name is non-empty UTF-8
+/// and the GUID is right (`guid_ok`); else one error message that names the first wrong
+/// argument (`guid`: what the version calls the GUID), which is returned.
+fn instantiated<C>(
+    got: Result<C, Box<Log>>,
+    name: Option<&CStr>,
+    guid_ok: bool,
+    guid: &str,
+) -> Result<C, String> {
+    let name_ok = name.is_some_and(|n| n.to_str().is_ok_and(|s| !s.is_empty()));
+    match got {
+        Err(log) => {
+            let log = log.lock().unwrap();
+            assert!(!(name_ok && guid_ok), "refused: {log:?}");
+            assert_eq!(log.len(), 1, "{log:?}");
+            let (status, cat, msg) = &log[0];
+            assert_eq!((*status, cat.as_str()), (ERROR, "logStatusError"));
+            let names = if !name_ok { "instanceName" } else { guid };
+            assert!(msg.contains(names), "{msg}");
+            Err(msg.clone())
+        }
+        Ok(c) => {
+            assert!(name_ok && guid_ok, "an instance for invalid arguments");
+            Ok(c)
+        }
+    }
+}
+
+/// Sets the input's logging categories, accepted exactly when each is one of `known` (else
+/// refused, naming the function); the first category, where it is not NULL.
+fn set_categories<C: Instance>(c: &C, s: &Strings, known: &[String]) -> Option<*const c_char> {
+    let (ptrs, valid) = category_pointers(s, known);
+    let got = c.set_debug_logging(true, &ptrs);
+    assert_eq!(got, if valid { OK } else { ERROR }, "{}", c.last_message());
+    c.assert_refusal_logged(&format!("{}SetDebugLogging", C::PREFIX), got);
+    ptrs.first().copied().filter(|p| !p.is_null())
+}
+
 impl Harness for Target {
     fn run<M: Fmu>(kind: Kind, data: &[u8]) {
         let d = M::description();
@@ -140,25 +177,10 @@ impl Harness for Target {
             callbacks: Callback::Logger,
             logging,
         };
-        let name_ok = args
-            .name
-            .is_some_and(|n| n.to_str().is_ok_and(|s| !s.is_empty()));
         let guid_ok = args.guid.is_some_and(|g| g.to_bytes() == d.guid.as_bytes());
-        let c = match Component::<M>::instantiate(&args) {
-            Err(log) => {
-                assert!(!(name_ok && guid_ok), "refused: {:?}", log.lock().unwrap());
-                let log = log.lock().unwrap();
-                assert_eq!(log.len(), 1, "{log:?}");
-                let (status, cat, msg) = &log[0];
-                assert_eq!((*status, cat.as_str()), (ERROR, "logStatusError"));
-                let names = if !name_ok { "instanceName" } else { "GUID" };
-                assert!(msg.contains(names), "{msg}");
-                return;
-            }
-            Ok(c) => {
-                assert!(name_ok && guid_ok, "an instance for invalid arguments");
-                c
-            }
+        let got = Component::<M>::instantiate(&args);
+        let Ok(c) = instantiated(got, args.name, guid_ok, "GUID") else {
+            return;
         };
         if logging {
             let log = c.log.lock().unwrap();
@@ -188,15 +210,11 @@ impl Harness for Target {
         let known = crate::per_model::<(), _>(|| {
             categories(include_str!("../../modelDescription/modelDescription.xml"))
         });
-        let (ptrs, valid) = category_pointers(&s, known);
-        let got = unsafe { f::set_debug_logging::<M>(c.c, 1, ptrs.len(), ptrs.as_ptr()) };
-        assert_eq!(got, if valid { OK } else { ERROR }, "{}", c.last_message());
-        c.assert_refusal_logged("fmi2SetDebugLogging", got);
         // No String variables: a String set or get of any reference is refused, naming it.
-        if let Some(first) = ptrs.first().filter(|p| !p.is_null()) {
+        if let Some(first) = set_categories(&c, &s, known) {
             assert_eq!(c.reset(), OK);
             let vr = [u32::from_le_bytes([flags, 0, 0, 0])];
-            let got = unsafe { f::set_string::<M>(c.c, vr.as_ptr(), 1, first) };
+            let got = unsafe { f::set_string::<M>(c.c, vr.as_ptr(), 1, &first) };
             assert_eq!(got, ERROR);
             assert!(c.last_message().contains("no String variables"));
         }
@@ -232,31 +250,15 @@ impl Target {
             logger: true,
             logging,
         };
-        let name_ok = args
-            .name
-            .is_some_and(|n| n.to_str().is_ok_and(|s| !s.is_empty()));
         let token_ok = args
             .token
             .is_some_and(|g| g.to_bytes() == d.guid.as_bytes());
-        let c = match fmi3::Component::<M>::instantiate(&args) {
-            Err(log) => {
-                assert!(!(name_ok && token_ok), "refused: {:?}", log.lock().unwrap());
-                let log = log.lock().unwrap();
-                assert_eq!(log.len(), 1, "{log:?}");
-                let (status, cat, msg) = &log[0];
-                assert_eq!((*status, cat.as_str()), (ERROR, "logStatusError"));
+        let got = fmi3::Component::<M>::instantiate(&args);
+        let c = match instantiated(got, args.name, token_ok, "instantiationToken") {
+            Ok(c) => c,
+            Err(msg) => {
                 assert!(msg.starts_with(&format!("{function}: ")), "{msg}");
-                let names = if !name_ok {
-                    "instanceName"
-                } else {
-                    "instantiationToken"
-                };
-                assert!(msg.contains(names), "{msg}");
                 return;
-            }
-            Ok(c) => {
-                assert!(name_ok && token_ok, "an instance for invalid arguments");
-                c
             }
         };
         if logging {
@@ -280,15 +282,11 @@ impl Target {
             }
         }
         let known = crate::per_model::<M, _>(|| categories(M::xml3()));
-        let (ptrs, valid) = category_pointers(&s, known);
-        let got = unsafe { b::set_debug_logging::<M>(c.c, true, ptrs.len(), ptrs.as_ptr()) };
-        assert_eq!(got, if valid { OK } else { ERROR }, "{}", c.last_message());
-        c.assert_refusal_logged("fmi3SetDebugLogging", got);
         // No String variables: a String set or get of any reference is refused, naming it.
-        if let Some(first) = ptrs.first().filter(|p| !p.is_null()) {
+        if let Some(first) = set_categories(&c, &s, known) {
             assert_eq!(c.reset(), OK);
             let vr = [u32::from_le_bytes([flags, 0, 0, 0])];
-            let got = unsafe { f3::set_string::<M>(c.c, vr.as_ptr(), 1, first, 1) };
+            let got = unsafe { f3::set_string::<M>(c.c, vr.as_ptr(), 1, &first, 1) };
             assert_eq!(got, ERROR);
             assert!(
                 c.last_message().starts_with("fmi3SetString: ")
