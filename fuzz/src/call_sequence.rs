@@ -24,9 +24,9 @@
 
 use crate::exchange::Array;
 use crate::fmi2::{Args, Callback, Component};
-use crate::fsm::{Call, Call3, Clock, Clock3, Description, Iface, Kind, Query, Ty, Var, S};
+use crate::fsm::{Call, Clock, Description, Kind, Query, Ty, Var, S};
 use crate::host::{Log, ERROR, OK};
-use crate::instance::{Instance, Integrator};
+use crate::instance::{Common, Instance, Integrator, Reference};
 use crate::{Bytes, Fmu, Harness};
 use mars_rover::fmi2::ffi as f;
 use std::ffi::{c_char, c_void, CString};
@@ -90,130 +90,6 @@ pub(crate) enum Op<O> {
     /// One of the model-exchange calls ([`Version::EXCHANGE`]).
     Exchange,
     Own(O),
-}
-
-/// A call both versions make, for its reference call in each ([`Common::calls`]).
-#[derive(Clone, Copy, Debug)]
-pub(crate) enum Common {
-    Start,
-    ExitInit,
-    DoStep,
-    Terminate,
-    Reset,
-    FmuState,
-    Logging,
-    EnterEvent,
-    EnterContinuous,
-    SetTime,
-    SetStates,
-    CompletedStep,
-}
-
-impl Common {
-    /// The reference's call in FMI 2.0 and in FMI 3.0, and the function's name after the
-    /// version's prefix (the start's differs: [`Version::START`]; the FMU-state calls are
-    /// named by [`Instance::STATE`]).
-    fn calls(self) -> (Call, Call3, &'static str) {
-        match self {
-            Common::Start => (Call::SetupExperiment, Call3::EnterInit, ""),
-            Common::ExitInit => (Call::ExitInit, Call3::ExitInit, "ExitInitializationMode"),
-            Common::DoStep => (Call::DoStep, Call3::DoStep, "DoStep"),
-            Common::Terminate => (Call::Terminate, Call3::Terminate, "Terminate"),
-            Common::Reset => (Call::Reset, Call3::Reset, "Reset"),
-            Common::FmuState => (Call::FmuState, Call3::Anywhere, ""),
-            Common::Logging => (Call::SetDebugLogging, Call3::Anywhere, "SetDebugLogging"),
-            Common::EnterEvent => (Call::EnterEvent, Call3::EnterEvent, "EnterEventMode"),
-            Common::EnterContinuous => (
-                Call::EnterContinuous,
-                Call3::EnterContinuous,
-                "EnterContinuousTimeMode",
-            ),
-            Common::SetTime => (Call::SetTime, Call3::SetTime, "SetTime"),
-            Common::SetStates => (Call::SetStates, Call3::SetStates, "SetContinuousStates"),
-            Common::CompletedStep => (
-                Call::CompletedStep,
-                Call3::CompletedStep,
-                "CompletedIntegratorStep",
-            ),
-        }
-    }
-}
-
-/// A version's reference machine as the driver follows it: its clock (FMI 2.0's [`Clock`],
-/// FMI 3.0's [`Clock3`]) with the machine's calls and interfaces.
-pub(crate) trait Reference: Copy + Debug {
-    type Call: Copy + Debug;
-    type Iface: Copy + PartialEq + Debug;
-    /// After instantiation or reset.
-    const FRESH: Self;
-    /// The version's call of a call both make.
-    fn of(c: Common) -> Self::Call;
-    /// Whether machine state s of an instance of interface i allows the call.
-    fn allows(s: S, i: Self::Iface, c: Self::Call) -> bool;
-    /// The machine state after the call answered `status`.
-    fn state_after(s: S, i: Self::Iface, c: Self::Call, status: i32) -> S;
-    /// The clock after the call answered OK, `to` the time it set.
-    fn after(self, c: Self::Call, to: f64) -> Self;
-    /// The clock of a restored FMU state saved at this clock.
-    fn restored(self) -> Self;
-    /// The instance's time.
-    fn now(&self) -> f64;
-    /// The earliest time fmi2SetTime (fmi3SetTime) may set.
-    fn earliest(&self) -> f64;
-}
-
-impl Reference for Clock {
-    type Call = Call;
-    type Iface = Kind;
-    const FRESH: Clock = Clock::FRESH;
-    fn of(c: Common) -> Call {
-        c.calls().0
-    }
-    fn allows(s: S, k: Kind, c: Call) -> bool {
-        s.allows(k, c)
-    }
-    fn state_after(s: S, k: Kind, c: Call, status: i32) -> S {
-        s.after(k, c, status)
-    }
-    fn after(self, c: Call, to: f64) -> Clock {
-        Clock::after(self, c, to)
-    }
-    fn restored(self) -> Clock {
-        Clock::restored(self)
-    }
-    fn now(&self) -> f64 {
-        self.t
-    }
-    fn earliest(&self) -> f64 {
-        self.earliest
-    }
-}
-
-impl Reference for Clock3 {
-    type Call = Call3;
-    type Iface = Iface;
-    const FRESH: Clock3 = Clock3::FRESH;
-    fn of(c: Common) -> Call3 {
-        c.calls().1
-    }
-    fn allows(s: S, i: Iface, c: Call3) -> bool {
-        s.allows3(i, c)
-    }
-    fn state_after(s: S, i: Iface, c: Call3, status: i32) -> S {
-        s.after3(i, c, status)
-    }
-    fn after(self, c: Call3, to: f64) -> Clock3 {
-        Clock3::after(self, c, to)
-    }
-    fn restored(self) -> Clock3 {
-        Clock3::restored(self)
-    }
-    fn now(&self) -> f64 {
-        self.t
-    }
-    fn earliest(&self) -> f64 {
-        Clock3::earliest(self)
-    }
 }
 
 /// The calls of a version's reference.

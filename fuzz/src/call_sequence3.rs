@@ -28,13 +28,13 @@
 //! always a failure.
 
 use crate::call_sequence::{finite, identity, instantiated, integer, known, orders, reals};
-use crate::call_sequence::{unknown, vr, vrs, Common, Expect, Live, Op, Version};
+use crate::call_sequence::{unknown, vr, vrs, Expect, Live, Op, Version};
 use crate::exchange::Array;
 use crate::fmi3::{array_call, array_name, own_type};
 use crate::fmi3::{Args, Component};
 use crate::fsm::{Call3, Clock3, Description, Iface, Kind, Ty, Var, S};
 use crate::host3::{record, ERROR, OK};
-use crate::instance::Instance;
+use crate::instance::{Common, Instance};
 use crate::{Bytes, Fmu};
 use mars_rover::fmi::boundary as b;
 use mars_rover::fmi3::ffi as f;

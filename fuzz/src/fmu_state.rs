@@ -22,9 +22,9 @@
 //! complete: its state serialized again and restored in a third instance continues the same.
 
 use crate::fmi2::Component;
-use crate::fsm::{Call, Kind, Ty, S};
+use crate::fsm::{Call, Clock, Kind, Ty, S};
 use crate::host::{ERROR, OK};
-use crate::instance::{Instance, Integrator, StepCall};
+use crate::instance::{Common, Instance, Integrator, Reference, StepCall};
 use crate::{Bytes, Fmu, Harness};
 use std::any::{Any, TypeId};
 use std::cell::RefCell;
@@ -58,7 +58,10 @@ pub(crate) trait Scenario: Instance {
     fn iface_of(kind: Kind, k: u8) -> Self::Iface;
     /// The other version's intact state of scenario k (for flag 8).
     fn other_good(kind: Kind, k: u8) -> Vec<u8>;
-    /// Drives a fresh instance through scenario k; returns the machine state it ends in.
+    /// Into Initialization Mode from time `start` (without a stop time).
+    fn initialise(&self, start: f64);
+    /// Drives a fresh instance through scenario k (from 2 on: see [`scenario`]); returns the
+    /// machine state it ends in.
     fn drive(&self, k: u8) -> S;
     /// What the instance does next from machine state s at time t, with every status and
     /// output, bit for bit.
@@ -77,6 +80,10 @@ impl<M: Fmu> Scenario for Component<M> {
     }
     fn other_good(kind: Kind, k: u8) -> Vec<u8> {
         good::<crate::fmi3::Component<M>>(kind, k)
+    }
+    fn initialise(&self, start: f64) {
+        assert_eq!(self.setup(start, None), OK);
+        assert_eq!(self.enter(), OK);
     }
     fn drive(&self, k: u8) -> S {
         drive(self, k)
@@ -99,21 +106,25 @@ fn init<M: Fmu>(c: &Component<M>, stop: Option<f64>) {
 }
 
 /// Drives a fresh instance through scenario k; returns the machine state it ends in. The
-/// first two scenarios (before initialisation ends) are the same for both interfaces.
-fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
+/// first two scenarios (before initialisation ends) are the same for both versions and
+/// interfaces; the version drives the others ([`Scenario::drive`]).
+fn scenario<C: Scenario>(c: &C, k: u8) -> S {
     match k % SCENARIOS {
         0 => {
             set_parameters(c);
-            return S::Instantiated;
+            S::Instantiated
         }
         1 => {
-            assert_eq!(c.setup(0.5, None), OK);
-            assert_eq!(c.enter(), OK);
+            c.initialise(0.5);
             set_parameters(c);
-            return S::Init;
+            S::Init
         }
-        _ => {}
+        _ => c.drive(k),
     }
+}
+
+/// Scenario k from 2 on.
+fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
     if c.kind == Kind::ModelExchange {
         return drive_exchange(c, k);
     }
@@ -254,49 +265,56 @@ fn continuation<M: Fmu>(c: &Component<M>, s: S, t: f64) -> Vec<u64> {
 
 /// [`continuation`] in model exchange: out of initialisation, through the event iteration,
 /// then four integrator steps of 10 ms from t, whatever the state allows.
-fn continuation_exchange<M: Fmu>(c: &Component<M>, mut s: S, t: f64) -> Vec<u64> {
-    let k = Kind::ModelExchange;
-    let mut out = c.observe(s);
-    let push = |out: &mut Vec<u64>, s: &mut S, call: Call, st: i32| {
-        out.push(st as u64);
-        *s = s.after(k, call, st);
-    };
-    if s == S::Init {
-        push(&mut out, &mut s, Call::ExitInit, c.exit());
-    }
-    if s == S::Event {
+fn continuation_exchange<M: Fmu>(c: &Component<M>, s: S, t: f64) -> Vec<u64> {
+    let mut tr = Trail::<Clock>::start(c, s, c.observe(s));
+    if tr.s == S::Event {
         let mut e = Default::default();
-        push(
-            &mut out,
-            &mut s,
-            Call::NewDiscrete,
-            c.new_discrete(Some(&mut e)),
-        );
-        out.push(e.values_changed as u64);
-        push(
-            &mut out,
-            &mut s,
-            Call::EnterContinuous,
-            c.enter_continuous(),
-        );
+        tr.push(Call::NewDiscrete, c.new_discrete(Some(&mut e)));
+        tr.out.push(e.values_changed as u64);
+        tr.push(Call::EnterContinuous, c.enter_continuous());
     }
     for n in 0..4 {
         // Each call of the step, as far as the state allows (the others are refused).
         let t = t + (n + 1) as f64 * 0.01;
-        c.euler_step(Some(100 + n), t, |call, st| {
-            let call = match call {
-                StepCall::SetInputs => Call::Set,
-                StepCall::GetStates => Call::GetStates,
-                StepCall::GetDerivatives => Call::GetDerivatives,
-                StepCall::SetTime => Call::SetTime,
-                StepCall::SetStates => Call::SetStates,
-                StepCall::CompletedStep => Call::CompletedStep,
-            };
-            push(&mut out, &mut s, call, st)
-        });
-        out.extend(c.observe(s));
+        c.euler_step(Some(100 + n), t, |call, st| tr.step(call, st));
+        tr.out.extend(c.observe(tr.s));
     }
-    out
+    tr.out
+}
+
+/// A continuation's record: every status and output, and the machine state that the statuses
+/// lead to in the version's reference (K, its clock).
+pub(crate) struct Trail<K: Reference> {
+    pub out: Vec<u64>,
+    pub s: S,
+    iface: K::Iface,
+}
+
+impl<K: Reference> Trail<K> {
+    /// The continuation of instance c from machine state s, after what it shows (`shown`):
+    /// out of initialisation first.
+    pub fn start<C: Instance<Iface = K::Iface>>(c: &C, s: S, shown: Vec<u64>) -> Self {
+        let mut tr = Trail {
+            out: shown,
+            s,
+            iface: c.iface(),
+        };
+        if s == S::Init {
+            tr.push(K::of(Common::ExitInit), c.exit());
+        }
+        tr
+    }
+
+    /// A call's status, and the machine state after it.
+    pub fn push(&mut self, call: K::Call, st: i32) {
+        self.out.push(st as u64);
+        self.s = K::state_after(self.s, self.iface, call, st);
+    }
+
+    /// A call of an integrator's step ([`Integrator::euler_step`]).
+    pub fn step(&mut self, call: StepCall, st: i32) {
+        self.push(K::of(call.common()), st)
+    }
 }
 
 /// [`continuation`] in co-simulation.
@@ -360,7 +378,7 @@ fn with_original<C: Scenario, R>(iface: C::Iface, k: u8, f: impl FnOnce(&Origina
 
 fn make_original<C: Scenario>(iface: C::Iface, k: u8) -> Original<C> {
     let a = C::make("original", iface);
-    let state = a.drive(k);
+    let state = scenario(&a, k);
     let mut saved = std::ptr::null_mut();
     assert_eq!(a.get_state(&mut saved), OK);
     let good = a.serialize(saved).unwrap();

@@ -14,10 +14,10 @@
 //! instance must refuse when intact (and the FMI 2.0 run takes the FMI 3.0 one the same way).
 
 use crate::fmi3::Component;
-use crate::fmu_state::{last_items, set_parameters, Scenario, SCENARIOS};
-use crate::fsm::{Call3, Iface, Kind, S};
+use crate::fmu_state::{last_items, set_parameters, Scenario, Trail, SCENARIOS};
+use crate::fsm::{Call3, Clock3, Iface, Kind, S};
 use crate::host3::{ERROR, OK};
-use crate::instance::{Instance, Integrator, StepCall};
+use crate::instance::{Instance, Integrator};
 use crate::Fmu;
 
 impl<M: Fmu> Scenario for Component<M> {
@@ -27,6 +27,9 @@ impl<M: Fmu> Scenario for Component<M> {
     }
     fn other_good(kind: Kind, k: u8) -> Vec<u8> {
         crate::fmu_state::good::<crate::fmi2::Component<M>>(kind, k)
+    }
+    fn initialise(&self, start: f64) {
+        assert_eq!(self.enter(start, None), OK);
     }
     fn drive(&self, k: u8) -> S {
         drive(self, k)
@@ -53,22 +56,9 @@ pub fn iface_of(kind: Kind, k: u8) -> Iface {
     }
 }
 
-/// Drives a fresh instance through scenario k; returns the machine state it ends in. The
-/// scenarios are the same in both interfaces, with steps of 10 ms of each: fmi3DoStep, or
-/// the integrator's calls.
+/// Scenario k from 2 on; returns the machine state it ends in. The scenarios are the same in
+/// both interfaces, with steps of 10 ms of each: fmi3DoStep, or the integrator's calls.
 fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
-    match k % SCENARIOS {
-        0 => {
-            set_parameters(c);
-            return S::Instantiated;
-        }
-        1 => {
-            assert_eq!(c.enter(0.5, None), OK);
-            set_parameters(c);
-            return S::Init;
-        }
-        _ => {}
-    }
     let exchange = c.iface == Iface::ModelExchange;
     // Whether initialisation ends in Event Mode.
     let events = exchange || c.iface == Iface::CoSimulation { event_mode: true };
@@ -159,59 +149,39 @@ fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
 /// bit for bit: in co-simulation out of initialisation (and Event Mode) and four steps of 10 ms
 /// with input sets; in model exchange out of initialisation, through the event iteration,
 /// then four integrator steps of 10 ms.
-fn continuation<M: Fmu>(c: &Component<M>, mut s: S, t: f64) -> Vec<u64> {
+fn continuation<M: Fmu>(c: &Component<M>, s: S, t: f64) -> Vec<u64> {
     let i = c.iface;
-    let mut out = c.observe(s);
-    let push = |out: &mut Vec<u64>, s: &mut S, call: Call3, st: i32| {
-        out.push(st as u64);
-        *s = s.after3(i, call, st);
-    };
-    if s == S::Init {
-        push(&mut out, &mut s, Call3::ExitInit, c.exit());
-    }
-    if s == S::Event {
+    let mut tr = Trail::<Clock3>::start(c, s, c.observe(s));
+    if tr.s == S::Event {
         let (st, flags, next) = c.update(false);
-        push(&mut out, &mut s, Call3::UpdateDiscrete, st);
-        out.extend(flags.iter().map(|&b| b as u64));
-        out.push(next.to_bits());
+        tr.push(Call3::UpdateDiscrete, st);
+        tr.out.extend(flags.iter().map(|&b| b as u64));
+        tr.out.push(next.to_bits());
         if i == Iface::ModelExchange {
-            push(
-                &mut out,
-                &mut s,
-                Call3::EnterContinuous,
-                c.enter_continuous(),
-            );
+            tr.push(Call3::EnterContinuous, c.enter_continuous());
         } else {
-            push(&mut out, &mut s, Call3::EnterStep, c.enter_step());
+            tr.push(Call3::EnterStep, c.enter_step());
         }
     }
     let mut t = t;
     for n in 0..4 {
-        if s.allows3(i, Call3::Set) {
-            push(&mut out, &mut s, Call3::Set, c.drive_inputs(100 + n));
+        if tr.s.allows3(i, Call3::Set) {
+            tr.push(Call3::Set, c.drive_inputs(100 + n));
         }
         if i == Iface::ModelExchange {
             let to = t + (n + 1) as f64 * 0.01;
-            let flags = c.euler_step(None, to, |call, st| {
-                let call = match call {
-                    StepCall::SetInputs => Call3::Set,
-                    StepCall::GetStates | StepCall::GetDerivatives => Call3::GetStates,
-                    StepCall::SetTime => Call3::SetTime,
-                    StepCall::SetStates => Call3::SetStates,
-                    StepCall::CompletedStep => Call3::CompletedStep,
-                };
-                push(&mut out, &mut s, call, st)
-            });
-            out.extend(flags);
+            let flags = c.euler_step(None, to, |call, st| tr.step(call, st));
+            tr.out.extend(flags);
         } else {
             let (st, ev, term, early, last) = c.do_step(t, 0.01, false);
-            push(&mut out, &mut s, Call3::DoStep, st);
-            out.extend([ev as u64, term as u64, early as u64, last.to_bits()]);
+            tr.push(Call3::DoStep, st);
+            tr.out
+                .extend([ev as u64, term as u64, early as u64, last.to_bits()]);
             t = last;
         }
-        out.extend(c.observe(s));
+        tr.out.extend(c.observe(tr.s));
     }
-    out
+    tr.out
 }
 
 /// The reads that both s and Terminated (where a refusal leaves the instance) allow.

@@ -1,14 +1,16 @@
 //! What the targets do the same way with an instance of either FMI version ([`crate::fmi2`],
 //! [`crate::fmi3`]): its log, the calls that both versions' exports forward to one body of
 //! `mars_rover::fmi::boundary` (the FMU states, the mode changes without arguments, reset,
-//! terminate) and, in model exchange, an integrator's step.
+//! terminate), in model exchange an integrator's step; and how the targets follow either
+//! version's reference machine (tests/common/fsm.rs) through [`Reference`].
 
 use crate::exchange::Array;
-use crate::fsm::Description;
+use crate::fsm::{Call, Call3, Clock, Clock3, Description, Iface, Kind, S};
 use crate::host::{Log, ERROR, OK};
 use mars_rover::fmi::boundary as b;
 use std::borrow::Cow;
 use std::ffi::{c_char, c_void};
+use std::fmt::Debug;
 
 /// The names of the FMU-state functions of a version, for the checks' messages.
 pub struct StateNames {
@@ -178,6 +180,152 @@ pub enum StepCall {
     SetTime,
     SetStates,
     CompletedStep,
+}
+
+impl StepCall {
+    /// The call both versions' references know it as.
+    pub fn common(self) -> Common {
+        match self {
+            StepCall::SetInputs => Common::Set,
+            StepCall::GetStates => Common::GetStates,
+            StepCall::GetDerivatives => Common::GetDerivatives,
+            StepCall::SetTime => Common::SetTime,
+            StepCall::SetStates => Common::SetStates,
+            StepCall::CompletedStep => Common::CompletedStep,
+        }
+    }
+}
+
+/// A call that both versions make, for its reference call in each ([`Common::calls`]).
+#[derive(Clone, Copy, Debug)]
+pub enum Common {
+    Start,
+    ExitInit,
+    DoStep,
+    Terminate,
+    Reset,
+    FmuState,
+    Logging,
+    EnterEvent,
+    EnterContinuous,
+    SetTime,
+    SetStates,
+    CompletedStep,
+    /// Sets of variables.
+    Set,
+    /// The continuous states read (and in FMI 3.0 the event indicators).
+    GetStates,
+    GetDerivatives,
+}
+
+impl Common {
+    /// The reference's call in FMI 2.0 and in FMI 3.0, and the function's name after the
+    /// version's prefix where the call sequences name it so (the start's names differ, the
+    /// FMU-state calls are named by [`Instance::STATE`], the sets and reads by their types).
+    pub fn calls(self) -> (Call, Call3, &'static str) {
+        match self {
+            Common::Start => (Call::SetupExperiment, Call3::EnterInit, ""),
+            Common::ExitInit => (Call::ExitInit, Call3::ExitInit, "ExitInitializationMode"),
+            Common::DoStep => (Call::DoStep, Call3::DoStep, "DoStep"),
+            Common::Terminate => (Call::Terminate, Call3::Terminate, "Terminate"),
+            Common::Reset => (Call::Reset, Call3::Reset, "Reset"),
+            Common::FmuState => (Call::FmuState, Call3::Anywhere, ""),
+            Common::Logging => (Call::SetDebugLogging, Call3::Anywhere, "SetDebugLogging"),
+            Common::EnterEvent => (Call::EnterEvent, Call3::EnterEvent, "EnterEventMode"),
+            Common::EnterContinuous => (
+                Call::EnterContinuous,
+                Call3::EnterContinuous,
+                "EnterContinuousTimeMode",
+            ),
+            Common::SetTime => (Call::SetTime, Call3::SetTime, "SetTime"),
+            Common::SetStates => (Call::SetStates, Call3::SetStates, "SetContinuousStates"),
+            Common::CompletedStep => (
+                Call::CompletedStep,
+                Call3::CompletedStep,
+                "CompletedIntegratorStep",
+            ),
+            Common::Set => (Call::Set, Call3::Set, ""),
+            Common::GetStates => (Call::GetStates, Call3::GetStates, ""),
+            Common::GetDerivatives => (Call::GetDerivatives, Call3::GetStates, ""),
+        }
+    }
+}
+
+/// A version's reference machine as the targets follow it: its clock (FMI 2.0's [`Clock`],
+/// FMI 3.0's [`Clock3`]) with the machine's calls and interfaces.
+pub trait Reference: Copy + Debug {
+    type Call: Copy + Debug;
+    type Iface: Copy + PartialEq + Debug;
+    /// After instantiation or reset.
+    const FRESH: Self;
+    /// The version's call of a call both make.
+    fn of(c: Common) -> Self::Call;
+    /// Whether machine state s of an instance of interface i allows the call.
+    fn allows(s: S, i: Self::Iface, c: Self::Call) -> bool;
+    /// The machine state after the call answered `status`.
+    fn state_after(s: S, i: Self::Iface, c: Self::Call, status: i32) -> S;
+    /// The clock after the call answered OK, `to` the time it set.
+    fn after(self, c: Self::Call, to: f64) -> Self;
+    /// The clock of a restored FMU state saved at this clock.
+    fn restored(self) -> Self;
+    /// The instance's time.
+    fn now(&self) -> f64;
+    /// The earliest time fmi2SetTime (fmi3SetTime) may set.
+    fn earliest(&self) -> f64;
+}
+
+impl Reference for Clock {
+    type Call = Call;
+    type Iface = Kind;
+    const FRESH: Clock = Clock::FRESH;
+    fn of(c: Common) -> Call {
+        c.calls().0
+    }
+    fn allows(s: S, k: Kind, c: Call) -> bool {
+        s.allows(k, c)
+    }
+    fn state_after(s: S, k: Kind, c: Call, status: i32) -> S {
+        s.after(k, c, status)
+    }
+    fn after(self, c: Call, to: f64) -> Clock {
+        Clock::after(self, c, to)
+    }
+    fn restored(self) -> Clock {
+        Clock::restored(self)
+    }
+    fn now(&self) -> f64 {
+        self.t
+    }
+    fn earliest(&self) -> f64 {
+        self.earliest
+    }
+}
+
+impl Reference for Clock3 {
+    type Call = Call3;
+    type Iface = Iface;
+    const FRESH: Clock3 = Clock3::FRESH;
+    fn of(c: Common) -> Call3 {
+        c.calls().1
+    }
+    fn allows(s: S, i: Iface, c: Call3) -> bool {
+        s.allows3(i, c)
+    }
+    fn state_after(s: S, i: Iface, c: Call3, status: i32) -> S {
+        s.after3(i, c, status)
+    }
+    fn after(self, c: Call3, to: f64) -> Clock3 {
+        Clock3::after(self, c, to)
+    }
+    fn restored(self) -> Clock3 {
+        Clock3::restored(self)
+    }
+    fn now(&self) -> f64 {
+        self.t
+    }
+    fn earliest(&self) -> f64 {
+        Clock3::earliest(self)
+    }
 }
 
 /// The model-exchange calls an integrator makes, in either version.
