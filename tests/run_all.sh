@@ -142,7 +142,7 @@ if ! cargo +nightly --version > /dev/null 2>&1; then
   step "Fuzzing and AddressSanitizer"
   echo "SKIPPED: no nightly toolchain (cargo +nightly): the fuzz targets and the AddressSanitizer run of fmi_host and robustness did not run"
 else
-  step "Fuzzing: each target of fuzz/ for 60 s with its corpus and dictionary (fails on a crash, leak or timeout)"
+  step "Fuzzing: each target of fuzz/ for 60 s with its corpus and dictionary, then its regression inputs (fails on a crash, leak or timeout)"
   fuzz_version=0.13.2
   if ! cargo fuzz --version 2> /dev/null | grep -q " $fuzz_version\$"; then
     cargo install --locked cargo-fuzz --version "$fuzz_version"
@@ -170,6 +170,16 @@ else
       exit 1
     fi
     echo "$t: $(grep -E '^stat::number_of_executed_units' "$work/$t.log" | awk '{print $2}') executions in 60 s, $(grep -oE 'cov: [0-9]+' "$work/$t.log" | tail -1), 0 crashes"
+    # The inputs that once failed (fuzz/regressions/, see fuzz/README.md), each run once.
+    if [ -d "fuzz/regressions/$t" ]; then
+      if ! fuzz/target/x86_64-unknown-linux-gnu/release/$t -runs=1 -timeout=60 \
+          fuzz/regressions/$t/* > "$work/$t-regressions.log" 2>&1; then
+        tail -60 "$work/$t-regressions.log" >&2
+        echo "fuzz target $t failed on a regression input of fuzz/regressions/$t (its log: $work/$t-regressions.log)" >&2
+        exit 1
+      fi
+      echo "$t: $(ls fuzz/regressions/$t | wc -l) regression inputs replayed"
+    fi
   done
 
   step "AddressSanitizer + LeakSanitizer: fmi_host, robustness, fmi3_host and robustness3 against sanitized builds of the libraries"
