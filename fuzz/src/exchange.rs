@@ -72,7 +72,7 @@ impl<M: Fmu> Component<M> {
         let p = info.map_or(std::ptr::null_mut(), |e| {
             e as *mut EventInfo as *mut fmi2EventInfo
         });
-        unsafe { f::new_discrete_states::<M>(self.c, p) }
+        crate::instance::warning_as_ok(unsafe { f::new_discrete_states::<M>(self.c, p) })
     }
     /// fmi2CompletedIntegratorStep: (status, enterEventMode, terminateSimulation); NULL
     /// out-pointers when `null`.
@@ -84,7 +84,7 @@ impl<M: Fmu> Component<M> {
             (&mut e as *mut i32, &mut t as *mut i32)
         };
         let s = unsafe { f::completed_integrator_step::<M>(self.c, 1, pe, pt) };
-        (s, e, t)
+        (crate::instance::warning_as_ok(s), e, t)
     }
 
     /// The model-exchange arrays that `allowed` lets through, with their statuses, by bits

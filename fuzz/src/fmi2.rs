@@ -125,7 +125,7 @@ impl<M: Fmu> Component<M> {
         unsafe { f::enter_initialization_mode::<M>(self.c) }
     }
     pub fn do_step(&self, t: f64, h: f64) -> i32 {
-        unsafe { f::do_step::<M>(self.c, t, h, 1) }
+        crate::instance::warning_as_ok(unsafe { f::do_step::<M>(self.c, t, h, 1) })
     }
     pub fn get_real(&self, vr: &[u32], out: &mut [f64]) -> i32 {
         unsafe { f::get_real::<M>(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr()) }

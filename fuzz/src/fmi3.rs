@@ -234,7 +234,7 @@ impl<M: Fmu> Component<M> {
                 f::update_discrete_states::<M>(self.c, a, bb, c, d, e, &mut t)
             }
         };
-        (s, o, t)
+        (crate::instance::warning_as_ok(s), o, t)
     }
     /// fmi3DoStep (NULL out-pointers when `null`).
     pub fn do_step(&self, t: f64, h: f64, null: bool) -> StepAnswer {
@@ -255,7 +255,7 @@ impl<M: Fmu> Component<M> {
                 f::do_step::<M>(self.c, t, h, 0, &mut ev, &mut term, &mut early, &mut last)
             }
         };
-        (s, ev, term, early, last)
+        (crate::instance::warning_as_ok(s), ev, term, early, last)
     }
     pub fn get_f64(&self, vr: &[u32], out: &mut [f64]) -> i32 {
         unsafe { f::get_float64::<M>(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr(), out.len()) }
@@ -286,7 +286,7 @@ impl<M: Fmu> Component<M> {
                 f::completed_integrator_step::<M>(self.c, 1, &mut e, &mut t)
             }
         };
-        (s, e, t)
+        (crate::instance::warning_as_ok(s), e, t)
     }
 
     /// Every variable's value through its own getter (floats by bits), with the status of

@@ -6,9 +6,22 @@
 
 use crate::exchange::Array;
 use crate::fsm::{Call, Call3, Clock, Clock3, Description, Iface, Kind, S};
-use crate::host::{Log, ERROR, OK};
+use crate::host::{Log, ERROR, OK, WARNING};
 use mars_rover::fmi::boundary as b;
 use std::borrow::Cow;
+
+/// The status of a call after which the model checks its state against its limits (exit from
+/// initialisation, a step, a completed integrator step, an event update): fmi2Warning there
+/// means that an angle passed the small-angle limit, once per run, and the call did what fmi2OK
+/// says; the targets' machines take it as fmi2OK (the warning itself is tested by the native
+/// tests).
+pub fn warning_as_ok(status: i32) -> i32 {
+    if status == WARNING {
+        OK
+    } else {
+        status
+    }
+}
 use std::ffi::{c_char, c_void};
 use std::fmt::Debug;
 
@@ -91,7 +104,7 @@ pub trait Instance: Sized + 'static {
 
     // The calls without arguments that both versions have.
     fn exit(&self) -> i32 {
-        unsafe { b::exit_initialization_mode::<Self::Model>(self.component()) }
+        warning_as_ok(unsafe { b::exit_initialization_mode::<Self::Model>(self.component()) })
     }
     fn terminate(&self) -> i32 {
         unsafe { b::terminate::<Self::Model>(self.component()) }
