@@ -67,18 +67,12 @@ impl Array {
 }
 
 impl<M: Fmu> Component<M> {
-    pub fn enter_event(&self) -> i32 {
-        unsafe { f::enter_event_mode::<M>(self.c) }
-    }
-    pub fn enter_continuous(&self) -> i32 {
-        unsafe { f::enter_continuous_time_mode::<M>(self.c) }
-    }
     /// fmi2NewDiscreteStates into `info` (NULL for None).
     pub fn new_discrete(&self, info: Option<&mut EventInfo>) -> i32 {
         let p = info.map_or(std::ptr::null_mut(), |e| {
             e as *mut EventInfo as *mut fmi2EventInfo
         });
-        unsafe { f::new_discrete_states::<M>(self.c, p) }
+        crate::instance::warning_as_ok(unsafe { f::new_discrete_states::<M>(self.c, p) })
     }
     /// fmi2CompletedIntegratorStep: (status, enterEventMode, terminateSimulation); NULL
     /// out-pointers when `null`.
@@ -90,7 +84,7 @@ impl<M: Fmu> Component<M> {
             (&mut e as *mut i32, &mut t as *mut i32)
         };
         let s = unsafe { f::completed_integrator_step::<M>(self.c, 1, pe, pt) };
-        (s, e, t)
+        (crate::instance::warning_as_ok(s), e, t)
     }
 
     /// The model-exchange arrays that `allowed` lets through, with their statuses, by bits
@@ -112,12 +106,8 @@ impl<M: Fmu> Component<M> {
 }
 
 impl<M: Fmu> Integrator for Component<M> {
-    type Model = M;
-    fn component(&self) -> *mut std::ffi::c_void {
-        self.c
-    }
-    fn completed(&self) -> (i32, u64, u64) {
-        let (s, e, t) = self.completed_step(false);
+    fn completed(&self, null: bool) -> (i32, u64, u64) {
+        let (s, e, t) = self.completed_step(null);
         (s, e as u64, t as u64)
     }
     fn array_len(a: Array) -> usize {

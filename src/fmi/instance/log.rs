@@ -206,9 +206,34 @@ impl<M: Model> Instance<M> {
     #[inline]
     pub fn finish(&mut self, function: &str, r: CallResult) -> Status {
         match r {
+            Ok(()) if self.warned => {
+                self.warned = false;
+                Status::Warning
+            }
             Ok(()) => Status::Ok,
-            Err(f) => self.fail(function, f),
+            Err(f) => {
+                self.warned = false;
+                self.fail(function, f)
+            }
         }
+    }
+
+    /// After the state advanced (a step, a completed integrator step, an event update, the
+    /// end of initialisation): the model checks it against its limits, and a warning it
+    /// raises is logged and makes the call return fmi2Warning.
+    #[inline(always)]
+    pub(crate) fn watch(&mut self, function: &str) {
+        self.now.model.watch(self.now.time);
+        if let Some(w) = self.now.model.take_warning() {
+            self.warn(function, &w);
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn warn(&mut self, function: &str, w: &str) {
+        self.log(Status::Warning, &format!("{function}: {w}"));
+        self.warned = true;
     }
 
     // Out of line: the successful call's path stays short.

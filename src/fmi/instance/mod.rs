@@ -203,6 +203,9 @@ pub struct Instance<M: Model> {
     cs: CsOptions,
     // FMI 3.0's independent variable `time` (not a table variable).
     time_vr: u32,
+    // The call under way logged a warning: it returns fmi2Warning (whatever the logging
+    // switches say).
+    warned: bool,
 }
 
 fn type_slot(t: BaseType) -> usize {
@@ -250,6 +253,7 @@ impl<M: Model> Instance<M> {
             api: Api::Fmi2,
             cs: CsOptions::default(),
             time_vr: fmi3::time_reference::<M>(),
+            warned: false,
         };
         inst.enter(State::Instantiated);
         inst
@@ -343,6 +347,8 @@ impl<M: Model> Instance<M> {
             Kind::CoSimulation => self.enter(State::StepComplete),
             Kind::ModelExchange => self.exit_to_event_mode()?,
         }
+        // An initial state already beyond the model's limits is reported at once.
+        self.watch("fmi2ExitInitializationMode");
         Ok(())
     }
 

@@ -75,11 +75,13 @@ impl<M: Model> Instance<M> {
             }
             Ok(reached) if EARLY && reached < h => {
                 self.now.time = current + reached;
+                self.watch(function);
                 return Ok(true);
             }
             Ok(_) => {}
         }
         self.now.time = end;
+        self.watch(function);
         Ok(false)
     }
 

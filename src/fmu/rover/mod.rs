@@ -5,6 +5,7 @@
 use crate::fmi::model::{EventUpdate, Mode, Model};
 use crate::fmi::serial::{Reader, Writer};
 use crate::model::exchange::MeRate;
+use crate::model::validity::SMALL_ANGLE;
 use crate::model::{
     Contact, Outputs, Params, QuietRun, Rover, RoverState, VecU, VecX, NU, NX, QUIET_STEPS,
 };
@@ -33,6 +34,8 @@ pub struct RoverFmu {
     out_valid: bool,
     // Bilateral contact: whether a negative wheel load was reported in this run.
     warned: bool,
+    // Whether an angle beyond the small-angle limit was reported in this run.
+    angle_warned: bool,
     // A warning for the FMI logger, taken by the layer after the step.
     warning: Option<String>,
     // The interface and mode (model exchange: inputs are continuous signals between events).
@@ -62,6 +65,7 @@ impl RoverFmu {
             out: Outputs::default(),
             out_valid: false,
             warned: false,
+            angle_warned: false,
             warning: None,
             mode: Mode::CoSimulation,
             me_rate: MeRate::default(),
@@ -83,6 +87,29 @@ impl RoverFmu {
              (2) models wheels that push only",
             WHEELS[wheel],
             crate::num::Num(load)
+        ));
+    }
+
+    /// The first time the roll or pitch angle exceeds [`SMALL_ANGLE`] in a run it is reported
+    /// once: the model's small-angle linearisation stops holding there.
+    #[cold]
+    #[inline(never)]
+    fn report_large_angle(&mut self, time: f64, [roll, pitch]: [f64; 2]) {
+        use crate::num::Num;
+        self.angle_warned = true;
+        let (what, name, angle) = if roll.abs() > SMALL_ANGLE {
+            ("roll", "theta_x", roll)
+        } else {
+            ("pitch", "theta_z", pitch)
+        };
+        self.warning = Some(format!(
+            "at t = {} s the {what} angle {name} = {} rad ({} deg) is beyond {} rad: the model \
+             is linear in the angles (sin theta = theta, off by 0.7 % at 0.2 rad and more \
+             beyond), so its results are approximate from here on; they go on (reported once)",
+            Num(time),
+            Num(angle),
+            Num(angle.to_degrees()),
+            Num(SMALL_ANGLE)
         ));
     }
 
@@ -287,9 +314,13 @@ impl Model for RoverFmu {
     }
 
     fn parameter_rules() -> Vec<(&'static str, String)> {
+        let system = crate::model::validity::SYSTEM_RULES
+            .iter()
+            .map(|&(name, rule)| (name, format!("{name} {rule}")));
         crate::model::RULES
             .iter()
             .map(|r| (r.name, r.text()))
+            .chain(system)
             .collect()
     }
 
@@ -312,14 +343,20 @@ impl Model for RoverFmu {
     }
 
     fn dependency_probes() -> Vec<Vec<(&'static str, f64)>> {
+        // The defaults (full coupling, unilateral contact: the event indicators are its
+        // switching functions), then the bilateral variants of both couplings.
+        let bilateral = |coupling: f64| vec![("coupling", coupling), ("contact", 1.0)];
+        let compliant = |mut v: Vec<(&'static str, f64)>| {
+            v.push(("front_mount", 2.0));
+            v
+        };
         vec![
             vec![],
-            vec![("coupling", 2.0)],
-            vec![("front_mount", 2.0)],
-            vec![("coupling", 2.0), ("front_mount", 2.0)],
-            // Unilateral contact: the event indicators are its switching functions.
-            vec![("contact", 2.0)],
-            vec![("contact", 2.0), ("front_mount", 2.0)],
+            compliant(vec![]),
+            bilateral(1.0),
+            bilateral(2.0),
+            compliant(bilateral(1.0)),
+            compliant(bilateral(2.0)),
         ]
     }
 
@@ -395,6 +432,16 @@ impl Model for RoverFmu {
     #[inline]
     fn take_warning(&mut self) -> Option<String> {
         self.warning.take()
+    }
+
+    #[inline]
+    fn watch(&mut self, time: f64) {
+        if let (false, Some(r)) = (self.angle_warned, &self.rover) {
+            let [roll, pitch] = r.angles();
+            if roll.abs() > SMALL_ANGLE || pitch.abs() > SMALL_ANGLE {
+                self.report_large_angle(time, [roll, pitch]);
+            }
+        }
     }
 
     fn input_derivative_exists(&self, var: usize) -> Result<(), String> {
@@ -561,7 +608,8 @@ impl Model for RoverFmu {
         let mut w = Writer(out);
         w.u8(self.initialized as u8);
         w.u8(self.pending as u8);
-        w.u8(self.warned as u8);
+        // Which warnings were given: bit 0 a negative wheel load, bit 1 a large angle.
+        w.u8(self.warned as u8 | (self.angle_warned as u8) << 1);
         write_vec(&mut w, &self.staged_u);
         write_vec(&mut w, &self.staged_ud);
         match (&self.rover, self.initialized) {
@@ -591,7 +639,11 @@ impl Model for RoverFmu {
         let mut m = RoverFmu::with_params(params);
         m.initialized = r.bool()?;
         m.pending = r.bool()?;
-        m.warned = r.bool()?;
+        let warned = r.u8()?;
+        if warned > 3 {
+            return Err(format!("invalid warning flags {warned}"));
+        }
+        (m.warned, m.angle_warned) = (warned & 1 != 0, warned & 2 != 0);
         m.staged_u = read_vec(&mut r)?;
         m.staged_ud = read_vec(&mut r)?;
         let has_rover = r.bool()?;
