@@ -15,8 +15,7 @@ pub mod fmi;
 pub mod fmi2;
 pub mod fmi3;
 pub mod model;
-// Compiled in the crate built for size (cold/), re-exported here.
-pub use mars_rover_cold::num;
+pub mod num;
 pub mod rover;
 pub mod terrain;
 pub mod variables;

@@ -14,10 +14,10 @@
 
 use super::discrete::{Cache, Discretisation};
 use super::params::{FrontMount, Params, Solver};
+pub use super::quiet::QUIET_MAX;
+use super::quiet::{Quiet, Support};
 use super::system::{input, support, System, VecU, VecX, NU, NX, YA};
 use super::StepError;
-pub use mars_rover_cold::quiet::QUIET_MAX;
-use mars_rover_cold::quiet::{Quiet, Support};
 
 /// Number of supports.
 pub const NS: usize = 3;

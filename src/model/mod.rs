@@ -16,8 +16,10 @@ pub mod contact;
 pub mod discrete;
 pub mod exchange;
 pub mod modal;
-// Compiled in the crate built for size (cold/), re-exported here.
-pub use mars_rover_cold::{params, system};
+pub mod params;
+mod quiet;
+mod settle;
+pub mod system;
 
 pub use contact::ContactModel;
 pub use discrete::{Cache, Discretisation};

@@ -1,6 +1,7 @@
 //! Modal data of the linear system: natural frequency and damping ratio of each vibration mode.
 
 use super::system::System;
+use nalgebra::{Complex, SMatrix, SVector};
 
 /// The three vibration modes, ascending in frequency.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -19,7 +20,7 @@ impl Modal {
     /// mass of 1e-300 kg) it may not converge, and then no mode is reported rather than the
     /// call never returning.
     pub fn new(sys: &System) -> Self {
-        let eig = mars_rover_cold::eigenvalues7(&sys.a, f64::EPSILON, 10_000);
+        let eig = eigenvalues7(&sys.a, f64::EPSILON, 10_000);
         let mut modes: Vec<(f64, f64)> = eig
             .iter()
             .flat_map(|e| e.iter())
@@ -49,4 +50,16 @@ impl Modal {
         }
         m
     }
+}
+
+/// The eigenvalues of a 7 x 7 matrix from its real Schur form (nalgebra's `Schur`, tolerance
+/// `eps`); None if the iteration has not converged after `max_iter` sweeps.
+// Out of line: the Schur iteration is to be compiled here, for size, not inlined into the model.
+#[inline(never)]
+fn eigenvalues7(
+    a: &SMatrix<f64, 7, 7>,
+    eps: f64,
+    max_iter: usize,
+) -> Option<SVector<Complex<f64>, 7>> {
+    nalgebra::linalg::Schur::try_new(*a, eps, max_iter).map(|s| s.complex_eigenvalues())
 }

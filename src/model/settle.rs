@@ -14,8 +14,8 @@
 // The linear algebra reads best with explicit indices, as it is written.
 #![allow(clippy::needless_range_loop)]
 
-use crate::columns::{axpy, product};
-use crate::system::{MatX, MatXU};
+use super::columns::{axpy, product};
+use super::system::{MatX, MatXU};
 
 /// The settling bound of `F` functions of a state of `N` components and `M` inputs.
 #[derive(Clone, Debug, PartialEq)]

@@ -2,9 +2,9 @@
 //! from the state at a stretch's start. The proofs' data are computed here, for size (once per
 //! parameter set); the proof itself ([`Quiet::horizon`]) is inline, compiled into the step.
 
-use crate::columns::axpy;
-use crate::settle::Settled;
-use crate::system::{System, VecU, VecX, NU, NX};
+use super::columns::axpy;
+use super::settle::Settled;
+use super::system::{System, VecU, VecX, NU, NX};
 
 /// Number of supports.
 const NS: usize = 3;
@@ -270,9 +270,10 @@ impl Quiet {
 /// within it (against the exact solution the proof is about) stays far below its margins.
 pub const QUIET_MAX: f64 = 1.0;
 
+// For the tests: what is proven without each proof.
+#[cfg(test)]
 impl Quiet {
-    /// Drops the proofs (tests: what is proven without them).
-    #[doc(hidden)]
+    /// Drops the proofs.
     pub fn drop_bounds(&mut self, log_norm: bool, settling: bool) {
         if log_norm {
             self.mu = f64::INFINITY;
