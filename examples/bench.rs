@@ -28,12 +28,8 @@
 // The bare loop is written with explicit indices, as the update is written.
 #![allow(clippy::needless_range_loop)]
 
-// The host is shared with the tests; the bench uses part of it.
-#[path = "../tests/common/host.rs"]
-mod host;
-#[path = "../tests/common/host3.rs"]
-mod host3;
-
+// The native hosts are shared with the tests; the bench uses part of them.
+use fmi_hosts::{host, host3};
 use mars_rover::fmi2::Model;
 use mars_rover::model::{units, Discretisation, Params, Rover, Solver, System, VecU, NU, NX};
 use mars_rover::rover::RoverFmu;
@@ -273,7 +269,7 @@ unsafe extern "C" fn quiet_logger(
 }
 
 const INPUT_NAMES: [&str; 4] = ["z_rl", "z_rr", "z_fl", "z_fr"];
-use host::REAL_OUTPUTS as OUTPUT_NAMES;
+use fmi_hosts::host::REAL_OUTPUTS as OUTPUT_NAMES;
 /// The thesis run: y = 0.041 ft, theta_x = 0.016 rad, theta_z = 0.0293 rad.
 const THESIS_IC: [(&str, f64); 3] = [
     ("y_0", 0.041 * 0.3048),

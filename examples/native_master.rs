@@ -7,10 +7,7 @@
 //! cargo run --release --example native_master [FMU_DIR]
 //! ```
 
-#[path = "../tests/common/host.rs"]
-mod host;
-#[path = "../tests/common/thesis.rs"]
-mod thesis;
+use fmi_hosts::{host, thesis};
 
 const USAGE: &str = "\
 Usage: native_master [FMU_DIR]

@@ -8,13 +8,9 @@
 //!
 //! Run with `cargo test --release --test every_variable` after `cargo run --release -p fmu_build`.
 
-#[path = "common/fsm.rs"]
-mod fsm;
-#[path = "common/host.rs"]
-mod host;
-
-use fsm::{Call, Clock, Description, Kind, Ty, Var, S};
-use host::{Fmu, Instance, ERROR, FATAL, OK};
+use fmi_hosts::fsm::{Call, Clock, Description, Kind, Ty, Var, S};
+use fmi_hosts::host;
+use fmi_hosts::host::{Fmu, Instance, ERROR, FATAL, OK};
 use std::ffi::c_void;
 
 fn rover() -> Fmu {

@@ -2,10 +2,8 @@
 //! states and their derivatives against the co-simulation and finite differences, the events of
 //! the contact law and the terrain's time events, bad calls, FMU states.
 
-#[path = "common/host.rs"]
-mod host;
-
-use host::{Fmu, Instance, ERROR, OK};
+use fmi_hosts::host;
+use fmi_hosts::host::{Fmu, Instance, ERROR, OK};
 
 const NX: usize = 7;
 const NZ: usize = 6;

@@ -6,12 +6,8 @@
 //!
 //! Run with `cargo test --release --test fmi3_host` after `cargo run --release -p fmu_build`.
 
-#[path = "common/host.rs"]
-mod host;
-#[path = "common/host3.rs"]
-mod host3;
-
-use host3::{default_dir3, Fmu3, Inst3, DISCARD, ERROR, OK};
+use fmi_hosts::host;
+use fmi_hosts::host3::{default_dir3, Fmu3, Inst3, DISCARD, ERROR, OK};
 use std::ffi::c_void;
 
 fn rover3() -> Fmu3 {

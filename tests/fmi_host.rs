@@ -10,10 +10,8 @@
 //! Run with `cargo test --release --test fmi_host` after `cargo run --release -p fmu_build`
 //! (MARS_ROVER_FMU_DIR points the tests at another unpacked FMU).
 
-#[path = "common/host.rs"]
-mod host;
-
-use host::{record, Callbacks, Fmu, Instance, Log, DISCARD, ERROR, OK};
+use fmi_hosts::host;
+use fmi_hosts::host::{record, Callbacks, Fmu, Instance, Log, DISCARD, ERROR, OK};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use std::f64::consts::PI;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
@@ -25,7 +23,7 @@ use std::sync::Mutex;
 // ---------------------------------------------------------------------------------------------
 
 /// Every Real output and every input, in the order of the interface table (docs/variables.md).
-use host::{INPUTS, REAL_OUTPUTS as OUTPUTS};
+use fmi_hosts::host::{INPUTS, REAL_OUTPUTS as OUTPUTS};
 
 /// The physical state as outputs: displacements, then rates.
 const STATE: [&str; 6] = [

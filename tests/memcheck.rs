@@ -2,10 +2,8 @@
 //! with its error paths under valgrind memcheck: no errors, nothing definitely or indirectly
 //! lost. A plain main (harness = false) that re-runs itself under valgrind.
 
-#[path = "common/host.rs"]
-mod host;
-
-use host::{Fmu, Instance, OK};
+use fmi_hosts::host;
+use fmi_hosts::host::{Fmu, Instance, OK};
 use std::process::Command;
 
 fn rss_kib() -> u64 {

@@ -4,10 +4,8 @@
 //!
 //! Run with `cargo test --release --test messages` after `cargo run --release -p fmu_build`.
 
-#[path = "common/host.rs"]
-mod host;
-
-use host::{Fmu, Instance, ERROR, OK};
+use fmi_hosts::host;
+use fmi_hosts::host::{Fmu, Instance, ERROR, OK};
 
 fn rover() -> Fmu {
     Fmu::load(&host::default_dir()).expect("the built FMU (cargo run --release -p fmu_build)")

@@ -2,16 +2,10 @@
 //! sequences against a reference model of the state machine, mutated FMU states, a long run,
 //! instances on threads, and injected panics. Each test prints its figures (`--nocapture`).
 
-#[path = "common/fsm.rs"]
-mod fsm;
-#[path = "common/host.rs"]
-mod host;
-#[path = "common/random.rs"]
-mod random;
-
-use fsm::{Call, Clock, Description, Kind, Query, Var, S};
-use host::{Fmu, Instance, ERROR, FATAL, OK};
-use random::{fnv1a64, value_for, Rng};
+use fmi_hosts::fsm::{Call, Clock, Description, Kind, Query, Var, S};
+use fmi_hosts::host::{Fmu, Instance, ERROR, FATAL, OK};
+use fmi_hosts::random::{fnv1a64, value_for, Rng};
+use fmi_hosts::{fsm, host, random};
 use std::ffi::c_void;
 
 fn fmu() -> Fmu {

@@ -6,16 +6,10 @@
 //! Run with `cargo test --release --test robustness3` after `cargo run --release -p fmu_build`
 //! (and, for the panics, the test-only build of tests/run_all.sh).
 
-#[path = "common/fsm.rs"]
-mod fsm;
-#[path = "common/host3.rs"]
-mod host3;
-#[path = "common/random.rs"]
-mod random;
-
-use fsm::{Call3, Clock3, Description, Iface, Ty, Var, S};
-use host3::{default_dir3, Fmu3, Inst3, ERROR, FATAL, OK};
-use random::{fnv1a64, value_for, Rng};
+use fmi_hosts::fsm::{Call3, Clock3, Description, Iface, Ty, Var, S};
+use fmi_hosts::host3::{default_dir3, Fmu3, Inst3, ERROR, FATAL, OK};
+use fmi_hosts::random::{fnv1a64, value_for, Rng};
+use fmi_hosts::{host3, random};
 use std::ffi::{c_char, c_int, c_void};
 
 type Unary = unsafe extern "C" fn(*mut c_void) -> c_int;

@@ -20,14 +20,9 @@
 //! cargo run --release -p fmu_build -- --dependencies  # print the dependency tables the builds embed, as shell exports
 //! ```
 
-#[path = "../../tests/common/host.rs"]
-mod host;
-#[path = "../../tests/common/host3.rs"]
-mod host3;
-#[path = "../../tests/common/thesis.rs"]
-mod thesis;
 mod tools;
 
+use fmi_hosts::{host, host3, thesis};
 use mars_rover::description;
 use mars_rover::fmi2::Model;
 use mars_rover::rover::RoverFmu;

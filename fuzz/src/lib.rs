@@ -11,13 +11,6 @@
 //! (those of model exchange in [`exchange`]), [`fmi3`] the FMI 3.0 ones; what the targets
 //! do the same way in both versions goes through the traits of [`instance`].
 
-#[path = "../../tests/common/fsm.rs"]
-mod fsm;
-#[path = "../../tests/common/host.rs"]
-mod host;
-#[path = "../../tests/common/host3.rs"]
-mod host3;
-
 pub mod call_sequence;
 mod call_sequence3;
 mod exchange;
@@ -28,6 +21,7 @@ mod fmu_state3;
 mod instance;
 pub mod string_args;
 
+use fmi_hosts::{fsm, host, host3};
 use fsm::{Description, Kind};
 use mars_rover::fmi2::Model;
 use mars_rover::{rover::RoverFmu, terrain::TerrainFmu};

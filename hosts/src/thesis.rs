@@ -1,8 +1,8 @@
 //! The thesis's release experiment (Figures 14 and 15) through the built FMU, printed beside
-//! the thesis's numbers: a native master over [`super::host`]. Used by `fmu_build --demo` and
+//! the thesis's numbers: a native master over [`crate::host`]. Used by `fmu_build --demo` and
 //! `examples/native_master.rs`.
 
-use super::host;
+use crate::host;
 use std::path::Path;
 
 /// The thesis's release experiment (Figures 14, 15) through the built FMU, beside the thesis.

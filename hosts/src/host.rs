@@ -176,7 +176,7 @@ pub fn default_dir() -> PathBuf {
     if let Ok(d) = std::env::var("MARS_ROVER_FMU_DIR") {
         return PathBuf::from(d);
     }
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu/MarsRover")
+    crate::repository().join("target/fmu/MarsRover")
 }
 
 fn attr(tag: &str, name: &str) -> Option<String> {

@@ -136,7 +136,7 @@ pub fn panic_library(var: &str, dir: &str, features: &str) -> std::path::PathBuf
     let lib = std::env::var(var)
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|_| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            crate::repository()
                 .join("target")
                 .join(dir)
                 .join("release/libmars_rover.so")

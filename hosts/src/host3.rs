@@ -420,7 +420,7 @@ impl Drop for Inst3<'_> {
 pub fn default_dir3(id: &str) -> PathBuf {
     let fmu2 = match std::env::var("MARS_ROVER_FMU_DIR") {
         Ok(d) => PathBuf::from(d),
-        Err(_) => Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu/MarsRover"),
+        Err(_) => crate::repository().join("target/fmu/MarsRover"),
     };
     fmu2.with_file_name(format!("{id}-fmi3"))
 }
