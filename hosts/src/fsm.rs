@@ -4,14 +4,14 @@
 //! with: which calls each state allows, where each call leads, which variable of a model
 //! description may be set when, and which times fmi2SetTime (fmi3SetTime) may set. It reads the
 //! facts of the variables from modelDescription.xml, as a master does, not from the FMU's
-//! variable table. Included with `#[path]`; no dependencies.
-
-#![allow(dead_code)]
+//! variable table.
 
 /// The interface an instance was made for (fmi2Type).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
+    /// fmi2ModelExchange.
     ModelExchange,
+    /// fmi2CoSimulation.
     CoSimulation,
 }
 
@@ -30,22 +30,34 @@ impl Kind {
 /// exchange's; the others are shared.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum S {
+    /// Instantiated: after instantiation or a reset.
     Instantiated,
+    /// Initialization Mode.
     Init,
+    /// Co-simulation: stepping (FMI 3.0: Step Mode).
     Step,
+    /// Event Mode.
     Event,
+    /// Continuous-Time Mode.
     Continuous,
+    /// Terminated.
     Terminated,
+    /// Error: after a call answered fmi2Error (FMI 3.0 enters Terminated instead).
     Error,
 }
 
 /// The calls, grouped by the states that allow them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call {
+    /// fmi2SetupExperiment.
     SetupExperiment,
+    /// fmi2EnterInitializationMode.
     EnterInit,
+    /// fmi2ExitInitializationMode.
     ExitInit,
+    /// fmi2Terminate.
     Terminate,
+    /// fmi2Reset.
     Reset,
     /// fmi2GetReal/Integer/Boolean/String, fmi2GetDirectionalDerivative.
     Get,
@@ -53,25 +65,35 @@ pub enum Call {
     Set,
     /// fmi2GetFMUstate, fmi2SetFMUstate, fmi2FreeFMUstate, the serialization calls.
     FmuState,
+    /// fmi2SetDebugLogging.
     SetDebugLogging,
     // Co-simulation only.
     /// fmi2DoStep (and fmi2CancelStep, which is never allowed: steps are synchronous).
     DoStep,
+    /// fmi2SetRealInputDerivatives.
     SetInputDerivatives,
+    /// fmi2GetRealOutputDerivatives.
     GetOutputDerivatives,
     /// fmi2GetStatus, fmi2GetRealStatus and the other status queries.
     Status,
     // Model exchange only.
+    /// fmi2EnterEventMode.
     EnterEvent,
+    /// fmi2SetTime.
     SetTime,
+    /// fmi2NewDiscreteStates.
     NewDiscrete,
+    /// fmi2EnterContinuousTimeMode.
     EnterContinuous,
     /// fmi2SetContinuousStates.
     SetStates,
+    /// fmi2CompletedIntegratorStep.
     CompletedStep,
     /// fmi2GetContinuousStates, fmi2GetEventIndicators.
     GetStates,
+    /// fmi2GetDerivatives.
     GetDerivatives,
+    /// fmi2GetNominalsOfContinuousStates.
     GetNominals,
 }
 
@@ -157,10 +179,15 @@ impl S {
 /// A status query of co-simulation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Query {
+    /// fmi2GetStatus.
     Status,
+    /// fmi2GetRealStatus.
     Real,
+    /// fmi2GetIntegerStatus.
     Integer,
+    /// fmi2GetBooleanStatus.
     Boolean,
+    /// fmi2GetStringStatus.
     String,
 }
 
@@ -181,7 +208,9 @@ impl Query {
 /// fmi2CompletedIntegratorStep, of a restored state).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Clock {
+    /// The instance's time.
     pub t: f64,
+    /// Model exchange: the earliest time fmi2SetTime may set.
     pub earliest: f64,
 }
 
@@ -224,9 +253,13 @@ impl Clock {
 /// A variable's base type as a master sees it in the description.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Ty {
+    /// Real.
     Real,
+    /// Integer.
     Integer,
+    /// Boolean.
     Boolean,
+    /// String.
     String,
     /// With the values of its type's items.
     Enumeration(Vec<i32>),
@@ -247,10 +280,15 @@ impl Ty {
 /// One ScalarVariable of the description.
 #[derive(Clone, Debug)]
 pub struct Var {
+    /// The name attribute.
     pub name: String,
+    /// The valueReference attribute.
     pub vr: u32,
+    /// The type element.
     pub ty: Ty,
+    /// The causality attribute (its default, local, where there is none).
     pub causality: String,
+    /// The variability attribute (its default, continuous, where there is none).
     pub variability: String,
     /// The start attribute, where there is one.
     pub start: Option<String>,
@@ -297,7 +335,9 @@ fn attr(tag: &str, name: &str) -> Option<String> {
 
 /// The variables of a modelDescription.xml.
 pub struct Description {
+    /// The guid attribute (FMI 3.0: the instantiationToken).
     pub guid: String,
+    /// The variables, in the description's order.
     pub vars: Vec<Var>,
     /// numberOfEventIndicators (model exchange's ni).
     pub event_indicators: usize,
@@ -421,8 +461,13 @@ impl Description {
 /// An FMI 3.0 interface: model exchange, or co-simulation with or without eventModeUsed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Iface {
+    /// Model exchange.
     ModelExchange,
-    CoSimulation { event_mode: bool },
+    /// Co-simulation.
+    CoSimulation {
+        /// eventModeUsed.
+        event_mode: bool,
+    },
 }
 
 impl Iface {
@@ -442,9 +487,13 @@ impl Iface {
 /// The FMI 3.0 calls, grouped by the states that allow them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call3 {
+    /// fmi3EnterInitializationMode.
     EnterInit,
+    /// fmi3ExitInitializationMode.
     ExitInit,
+    /// fmi3Terminate.
     Terminate,
+    /// fmi3Reset.
     Reset,
     /// fmi3Get{Float64, Int32, Int64, Boolean} (and the types the model has none of).
     Get,
@@ -455,20 +504,30 @@ pub enum Call3 {
     /// The FMU-state functions, fmi3SetDebugLogging, the variable dependencies: every state.
     Anywhere,
     // Model exchange.
+    /// fmi3EnterEventMode.
     EnterEvent,
+    /// fmi3UpdateDiscreteStates.
     UpdateDiscrete,
+    /// fmi3EnterContinuousTimeMode.
     EnterContinuous,
+    /// fmi3SetTime.
     SetTime,
+    /// fmi3SetContinuousStates.
     SetStates,
+    /// fmi3CompletedIntegratorStep.
     CompletedStep,
     /// fmi3GetContinuousStates, fmi3GetContinuousStateDerivatives, fmi3GetEventIndicators.
     GetStates,
+    /// fmi3GetNominalsOfContinuousStates.
     GetNominals,
     /// fmi3GetNumberOfContinuousStates, fmi3GetNumberOfEventIndicators.
     Counts,
     // Co-simulation.
+    /// fmi3DoStep.
     DoStep,
+    /// fmi3EnterStepMode.
     EnterStep,
+    /// fmi3GetOutputDerivatives.
     GetOutputDerivatives,
     /// Functions of what the FMU does not have (Configuration Mode: no structural parameters;
     /// clocks; fmi3EvaluateDiscreteStates: providesEvaluateDiscreteStates = false): never
@@ -534,8 +593,11 @@ impl S {
 /// fmi3CompletedIntegratorStep.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Clock3 {
+    /// The instance's time.
     pub t: f64,
+    /// The start time (of fmi3EnterInitializationMode).
     pub start: f64,
+    /// The time of the last fmi3EnterEventMode, or of Event Mode entered at the end of initialisation.
     pub event: f64,
     /// The times of the last and the second last fmi3CompletedIntegratorStep.
     pub steps: [f64; 2],

@@ -1,29 +1,37 @@
-//! A small native FMI 2.0 host (co-simulation and model exchange) over libloading: loads an unpacked FMU, reads the
-//! value references from its modelDescription.xml, and calls the C functions as a master does.
-//! Shared by the native tests and the examples (included with `#[path]`).
-
-#![allow(dead_code, clippy::missing_safety_doc)]
+//! A small native FMI 2.0 host (co-simulation and model exchange) over libloading: loads an
+//! unpacked FMU, reads the value references from its modelDescription.xml, and calls the C
+//! functions as a master does.
 
 use std::collections::HashMap;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-/// fmi2OK .. fmi2Fatal.
+/// fmi2OK.
 pub const OK: i32 = 0;
+/// fmi2Warning.
 pub const WARNING: i32 = 1;
+/// fmi2Discard.
 pub const DISCARD: i32 = 2;
+/// fmi2Error.
 pub const ERROR: i32 = 3;
+/// fmi2Fatal.
 pub const FATAL: i32 = 4;
 
 type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
 
+/// fmi2CallbackFunctions.
 #[repr(C)]
 pub struct Callbacks {
+    /// logger.
     pub logger: Option<Logger>,
+    /// allocateMemory.
     pub allocate: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    /// freeMemory.
     pub free: Option<unsafe extern "C" fn(*mut c_void)>,
+    /// stepFinished.
     pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
+    /// componentEnvironment, the logger's first argument.
     pub env: *mut c_void,
 }
 
@@ -67,6 +75,10 @@ pub const INPUTS: [&str; 7] = ["z_rl", "z_rr", "z_fl", "z_fr", "F_y", "M_x", "M_
 /// The logger callback: records each message into the `Log` behind `env`. The FMU calls the
 /// logger with its message as the format (every '%' doubled) and no further arguments, so a
 /// fixed-argument callback reads all there is.
+///
+/// # Safety
+///
+/// `env` points to a live [`Log`]; `cat` and `msg` are null or NUL-terminated strings.
 pub unsafe extern "C" fn record(
     env: *mut c_void,
     _name: *const c_char,
@@ -90,10 +102,10 @@ pub unsafe extern "C" fn record(
 macro_rules! functions {
     ($($field:ident : $sym:literal : $ty:ty),* $(,)?) => {
         /// The FMU's functions.
-        pub struct Functions { $(pub $field: $ty,)* }
+        pub struct Functions { $(#[doc = concat!("`", $sym, "`.")] pub $field: $ty,)* }
         impl Functions {
             unsafe fn load(lib: &libloading::Library) -> Result<Self, String> {
-                Ok(Functions { $($field: *unsafe { lib.get::<$ty>($sym) }.map_err(|e| format!("{}: {e}", String::from_utf8_lossy($sym)))?,)* })
+                Ok(Functions { $($field: *unsafe { lib.get::<$ty>($sym.as_bytes()) }.map_err(|e| format!("{}: {e}", $sym))?,)* })
             }
         }
     };
@@ -101,68 +113,77 @@ macro_rules! functions {
 
 type C = *mut c_void;
 functions! {
-    get_types_platform: b"fmi2GetTypesPlatform": unsafe extern "C" fn() -> *const c_char,
-    get_version: b"fmi2GetVersion": unsafe extern "C" fn() -> *const c_char,
-    set_debug_logging: b"fmi2SetDebugLogging": unsafe extern "C" fn(C, c_int, usize, *const *const c_char) -> c_int,
-    instantiate: b"fmi2Instantiate": unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> C,
-    free_instance: b"fmi2FreeInstance": unsafe extern "C" fn(C),
-    setup_experiment: b"fmi2SetupExperiment": unsafe extern "C" fn(C, c_int, f64, f64, c_int, f64) -> c_int,
-    enter_initialization_mode: b"fmi2EnterInitializationMode": unsafe extern "C" fn(C) -> c_int,
-    exit_initialization_mode: b"fmi2ExitInitializationMode": unsafe extern "C" fn(C) -> c_int,
-    terminate: b"fmi2Terminate": unsafe extern "C" fn(C) -> c_int,
-    reset: b"fmi2Reset": unsafe extern "C" fn(C) -> c_int,
-    get_real: b"fmi2GetReal": unsafe extern "C" fn(C, *const u32, usize, *mut f64) -> c_int,
-    get_integer: b"fmi2GetInteger": unsafe extern "C" fn(C, *const u32, usize, *mut c_int) -> c_int,
-    get_boolean: b"fmi2GetBoolean": unsafe extern "C" fn(C, *const u32, usize, *mut c_int) -> c_int,
-    get_string: b"fmi2GetString": unsafe extern "C" fn(C, *const u32, usize, *mut *const c_char) -> c_int,
-    set_real: b"fmi2SetReal": unsafe extern "C" fn(C, *const u32, usize, *const f64) -> c_int,
-    set_integer: b"fmi2SetInteger": unsafe extern "C" fn(C, *const u32, usize, *const c_int) -> c_int,
-    set_boolean: b"fmi2SetBoolean": unsafe extern "C" fn(C, *const u32, usize, *const c_int) -> c_int,
-    set_string: b"fmi2SetString": unsafe extern "C" fn(C, *const u32, usize, *const *const c_char) -> c_int,
-    get_fmu_state: b"fmi2GetFMUstate": unsafe extern "C" fn(C, *mut C) -> c_int,
-    set_fmu_state: b"fmi2SetFMUstate": unsafe extern "C" fn(C, C) -> c_int,
-    free_fmu_state: b"fmi2FreeFMUstate": unsafe extern "C" fn(C, *mut C) -> c_int,
-    serialized_fmu_state_size: b"fmi2SerializedFMUstateSize": unsafe extern "C" fn(C, C, *mut usize) -> c_int,
-    serialize_fmu_state: b"fmi2SerializeFMUstate": unsafe extern "C" fn(C, C, *mut u8, usize) -> c_int,
-    deserialize_fmu_state: b"fmi2DeSerializeFMUstate": unsafe extern "C" fn(C, *const u8, usize, *mut C) -> c_int,
-    get_directional_derivative: b"fmi2GetDirectionalDerivative": unsafe extern "C" fn(C, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> c_int,
-    set_real_input_derivatives: b"fmi2SetRealInputDerivatives": unsafe extern "C" fn(C, *const u32, usize, *const c_int, *const f64) -> c_int,
-    get_real_output_derivatives: b"fmi2GetRealOutputDerivatives": unsafe extern "C" fn(C, *const u32, usize, *const c_int, *mut f64) -> c_int,
-    do_step: b"fmi2DoStep": unsafe extern "C" fn(C, f64, f64, c_int) -> c_int,
-    cancel_step: b"fmi2CancelStep": unsafe extern "C" fn(C) -> c_int,
-    get_status: b"fmi2GetStatus": unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
-    get_real_status: b"fmi2GetRealStatus": unsafe extern "C" fn(C, c_int, *mut f64) -> c_int,
-    get_integer_status: b"fmi2GetIntegerStatus": unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
-    get_boolean_status: b"fmi2GetBooleanStatus": unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
-    get_string_status: b"fmi2GetStringStatus": unsafe extern "C" fn(C, c_int, *mut *const c_char) -> c_int,
-    enter_event_mode: b"fmi2EnterEventMode": unsafe extern "C" fn(C) -> c_int,
-    new_discrete_states: b"fmi2NewDiscreteStates": unsafe extern "C" fn(C, *mut EventInfo) -> c_int,
-    enter_continuous_time_mode: b"fmi2EnterContinuousTimeMode": unsafe extern "C" fn(C) -> c_int,
-    completed_integrator_step: b"fmi2CompletedIntegratorStep": unsafe extern "C" fn(C, c_int, *mut c_int, *mut c_int) -> c_int,
-    set_time: b"fmi2SetTime": unsafe extern "C" fn(C, f64) -> c_int,
-    set_continuous_states: b"fmi2SetContinuousStates": unsafe extern "C" fn(C, *const f64, usize) -> c_int,
-    get_derivatives: b"fmi2GetDerivatives": unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
-    get_event_indicators: b"fmi2GetEventIndicators": unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
-    get_continuous_states: b"fmi2GetContinuousStates": unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
-    get_nominals_of_continuous_states: b"fmi2GetNominalsOfContinuousStates": unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
+    get_types_platform: "fmi2GetTypesPlatform": unsafe extern "C" fn() -> *const c_char,
+    get_version: "fmi2GetVersion": unsafe extern "C" fn() -> *const c_char,
+    set_debug_logging: "fmi2SetDebugLogging": unsafe extern "C" fn(C, c_int, usize, *const *const c_char) -> c_int,
+    instantiate: "fmi2Instantiate": unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> C,
+    free_instance: "fmi2FreeInstance": unsafe extern "C" fn(C),
+    setup_experiment: "fmi2SetupExperiment": unsafe extern "C" fn(C, c_int, f64, f64, c_int, f64) -> c_int,
+    enter_initialization_mode: "fmi2EnterInitializationMode": unsafe extern "C" fn(C) -> c_int,
+    exit_initialization_mode: "fmi2ExitInitializationMode": unsafe extern "C" fn(C) -> c_int,
+    terminate: "fmi2Terminate": unsafe extern "C" fn(C) -> c_int,
+    reset: "fmi2Reset": unsafe extern "C" fn(C) -> c_int,
+    get_real: "fmi2GetReal": unsafe extern "C" fn(C, *const u32, usize, *mut f64) -> c_int,
+    get_integer: "fmi2GetInteger": unsafe extern "C" fn(C, *const u32, usize, *mut c_int) -> c_int,
+    get_boolean: "fmi2GetBoolean": unsafe extern "C" fn(C, *const u32, usize, *mut c_int) -> c_int,
+    get_string: "fmi2GetString": unsafe extern "C" fn(C, *const u32, usize, *mut *const c_char) -> c_int,
+    set_real: "fmi2SetReal": unsafe extern "C" fn(C, *const u32, usize, *const f64) -> c_int,
+    set_integer: "fmi2SetInteger": unsafe extern "C" fn(C, *const u32, usize, *const c_int) -> c_int,
+    set_boolean: "fmi2SetBoolean": unsafe extern "C" fn(C, *const u32, usize, *const c_int) -> c_int,
+    set_string: "fmi2SetString": unsafe extern "C" fn(C, *const u32, usize, *const *const c_char) -> c_int,
+    get_fmu_state: "fmi2GetFMUstate": unsafe extern "C" fn(C, *mut C) -> c_int,
+    set_fmu_state: "fmi2SetFMUstate": unsafe extern "C" fn(C, C) -> c_int,
+    free_fmu_state: "fmi2FreeFMUstate": unsafe extern "C" fn(C, *mut C) -> c_int,
+    serialized_fmu_state_size: "fmi2SerializedFMUstateSize": unsafe extern "C" fn(C, C, *mut usize) -> c_int,
+    serialize_fmu_state: "fmi2SerializeFMUstate": unsafe extern "C" fn(C, C, *mut u8, usize) -> c_int,
+    deserialize_fmu_state: "fmi2DeSerializeFMUstate": unsafe extern "C" fn(C, *const u8, usize, *mut C) -> c_int,
+    get_directional_derivative: "fmi2GetDirectionalDerivative": unsafe extern "C" fn(C, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> c_int,
+    set_real_input_derivatives: "fmi2SetRealInputDerivatives": unsafe extern "C" fn(C, *const u32, usize, *const c_int, *const f64) -> c_int,
+    get_real_output_derivatives: "fmi2GetRealOutputDerivatives": unsafe extern "C" fn(C, *const u32, usize, *const c_int, *mut f64) -> c_int,
+    do_step: "fmi2DoStep": unsafe extern "C" fn(C, f64, f64, c_int) -> c_int,
+    cancel_step: "fmi2CancelStep": unsafe extern "C" fn(C) -> c_int,
+    get_status: "fmi2GetStatus": unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
+    get_real_status: "fmi2GetRealStatus": unsafe extern "C" fn(C, c_int, *mut f64) -> c_int,
+    get_integer_status: "fmi2GetIntegerStatus": unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
+    get_boolean_status: "fmi2GetBooleanStatus": unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
+    get_string_status: "fmi2GetStringStatus": unsafe extern "C" fn(C, c_int, *mut *const c_char) -> c_int,
+    enter_event_mode: "fmi2EnterEventMode": unsafe extern "C" fn(C) -> c_int,
+    new_discrete_states: "fmi2NewDiscreteStates": unsafe extern "C" fn(C, *mut EventInfo) -> c_int,
+    enter_continuous_time_mode: "fmi2EnterContinuousTimeMode": unsafe extern "C" fn(C) -> c_int,
+    completed_integrator_step: "fmi2CompletedIntegratorStep": unsafe extern "C" fn(C, c_int, *mut c_int, *mut c_int) -> c_int,
+    set_time: "fmi2SetTime": unsafe extern "C" fn(C, f64) -> c_int,
+    set_continuous_states: "fmi2SetContinuousStates": unsafe extern "C" fn(C, *const f64, usize) -> c_int,
+    get_derivatives: "fmi2GetDerivatives": unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
+    get_event_indicators: "fmi2GetEventIndicators": unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
+    get_continuous_states: "fmi2GetContinuousStates": unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
+    get_nominals_of_continuous_states: "fmi2GetNominalsOfContinuousStates": unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
 }
 
 /// fmi2EventInfo.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EventInfo {
+    /// newDiscreteStatesNeeded.
     pub new_discrete_states_needed: c_int,
+    /// terminateSimulation.
     pub terminate_simulation: c_int,
+    /// nominalsOfContinuousStatesChanged.
     pub nominals_changed: c_int,
+    /// valuesOfContinuousStatesChanged.
     pub values_changed: c_int,
+    /// nextEventTimeDefined.
     pub next_event_time_defined: c_int,
+    /// nextEventTime.
     pub next_event_time: f64,
 }
 
 /// A loaded FMU.
 pub struct Fmu {
+    /// The library's functions.
     pub f: Functions,
+    /// The description's guid.
     pub guid: String,
+    /// The unpacked FMU.
     pub dir: PathBuf,
     /// Variable name -> (value reference, type element name).
     pub vars: HashMap<String, (u32, String)>,
@@ -187,7 +208,7 @@ fn attr(tag: &str, name: &str) -> Option<String> {
 }
 
 impl Fmu {
-    /// Loads binaries/linux64/<id>.so of an unpacked FMU.
+    /// Loads `binaries/linux64/<id>.so` of an unpacked FMU.
     pub fn load(dir: &Path) -> Result<Fmu, String> {
         Self::load_with(dir, None)
     }
@@ -306,8 +327,11 @@ impl Fmu {
 
 /// An instance; freed on drop.
 pub struct Instance<'a> {
+    /// The FMU.
     pub fmu: &'a Fmu,
+    /// fmi2Component.
     pub c: *mut c_void,
+    /// Its messages.
     pub log: Box<Log>,
     _cb: Box<Callbacks>,
 }
@@ -318,6 +342,9 @@ impl Drop for Instance<'_> {
     }
 }
 
+// The FMU-state pointers are handed back to the FMU, which checks them (the robustness tests
+// pass foreign ones on purpose): calling with any pointer is the FMU's test, not unsafe here.
+#[allow(clippy::not_unsafe_ptr_arg_deref)]
 impl<'a> Instance<'a> {
     /// setupExperiment, enterInitializationMode.
     pub fn setup(&self, start: f64, stop: Option<f64>) -> i32 {
@@ -428,17 +455,20 @@ impl<'a> Instance<'a> {
         self.exit_init()
     }
 
+    /// fmi2SetReal of named variables.
     pub fn set_real(&self, names: &[&str], values: &[f64]) -> i32 {
         assert_eq!(names.len(), values.len());
         let vr = self.fmu.vrs(names);
         unsafe { (self.fmu.f.set_real)(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) }
     }
 
+    /// fmi2SetInteger of named variables.
     pub fn set_integer(&self, names: &[&str], values: &[i32]) -> i32 {
         let vr = self.fmu.vrs(names);
         unsafe { (self.fmu.f.set_integer)(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) }
     }
 
+    /// fmi2GetReal of named variables.
     pub fn get_real(&self, names: &[&str]) -> (i32, Vec<f64>) {
         let vr = self.fmu.vrs(names);
         let mut v = vec![f64::NAN; vr.len()];
@@ -453,6 +483,7 @@ impl<'a> Instance<'a> {
         v
     }
 
+    /// fmi2GetBoolean of named variables.
     pub fn get_boolean(&self, names: &[&str]) -> (i32, Vec<bool>) {
         let vr = self.fmu.vrs(names);
         let mut v = vec![0; vr.len()];
@@ -460,6 +491,7 @@ impl<'a> Instance<'a> {
         (s, v.into_iter().map(|b| b != 0).collect())
     }
 
+    /// fmi2GetInteger of named variables.
     pub fn get_integer(&self, names: &[&str]) -> (i32, Vec<i32>) {
         let vr = self.fmu.vrs(names);
         let mut v = vec![0; vr.len()];
@@ -467,6 +499,7 @@ impl<'a> Instance<'a> {
         (s, v)
     }
 
+    /// fmi2SetRealInputDerivatives: the first derivatives of named inputs.
     pub fn set_input_derivatives(&self, names: &[&str], values: &[f64]) -> i32 {
         let vr = self.fmu.vrs(names);
         let order = vec![1; vr.len()];
@@ -481,6 +514,7 @@ impl<'a> Instance<'a> {
         }
     }
 
+    /// fmi2GetRealOutputDerivatives: the first derivatives of named outputs.
     pub fn output_derivatives(&self, names: &[&str]) -> (i32, Vec<f64>) {
         let vr = self.fmu.vrs(names);
         let order = vec![1; vr.len()];
@@ -497,6 +531,7 @@ impl<'a> Instance<'a> {
         (s, v)
     }
 
+    /// fmi2GetDirectionalDerivative: the unknowns' change for the change `dv` of the knowns.
     pub fn directional(&self, unknowns: &[&str], knowns: &[&str], dv: &[f64]) -> (i32, Vec<f64>) {
         let u = self.fmu.vrs(unknowns);
         let k = self.fmu.vrs(knowns);
@@ -515,28 +550,34 @@ impl<'a> Instance<'a> {
         (s, out)
     }
 
+    /// fmi2DoStep from `t` by `h` (noSetFMUStatePriorToCurrentPoint = fmi2True).
     pub fn do_step(&self, t: f64, h: f64) -> i32 {
         unsafe { (self.fmu.f.do_step)(self.c, t, h, 1) }
     }
 
+    /// fmi2Reset.
     pub fn reset(&self) -> i32 {
         unsafe { (self.fmu.f.reset)(self.c) }
     }
 
+    /// fmi2Terminate.
     pub fn terminate(&self) -> i32 {
         unsafe { (self.fmu.f.terminate)(self.c) }
     }
 
+    /// fmi2GetFMUstate into a new state: (status, state).
     pub fn get_state(&self) -> (i32, *mut c_void) {
         let mut s: *mut c_void = std::ptr::null_mut();
         let st = unsafe { (self.fmu.f.get_fmu_state)(self.c, &mut s) };
         (st, s)
     }
 
+    /// fmi2SetFMUstate.
     pub fn set_state(&self, s: *mut c_void) -> i32 {
         unsafe { (self.fmu.f.set_fmu_state)(self.c, s) }
     }
 
+    /// fmi2FreeFMUstate.
     pub fn free_state(&self, mut s: *mut c_void) -> i32 {
         unsafe { (self.fmu.f.free_fmu_state)(self.c, &mut s) }
     }
@@ -579,16 +620,21 @@ impl<'a> Instance<'a> {
 /// A variable as modelDescription.xml declares it.
 #[derive(Clone, Debug)]
 pub struct Declared {
+    /// The name attribute.
     pub name: String,
+    /// The valueReference attribute.
     pub vr: u32,
     /// Real, Integer, Boolean (or another element name).
     pub ty: String,
+    /// The causality attribute (its default, local, where there is none).
     pub causality: String,
+    /// The variability attribute (its default, continuous, where there is none).
     pub variability: String,
     /// The start value as written, if any.
     pub start: Option<String>,
-    /// An Integer's declared range, if any.
+    /// An Integer's declared minimum, if any.
     pub min: Option<i64>,
+    /// An Integer's declared maximum, if any.
     pub max: Option<i64>,
 }
 

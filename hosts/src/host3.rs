@@ -1,24 +1,31 @@
 //! A minimal native FMI 3.0 importer for the tests (and fmu_build's load check): loads an
 //! unpacked FMU's library with libloading, reads the description's variables, and calls the
 //! exports by name with their C signatures. Log messages are recorded per instance.
-#![allow(dead_code)]
 
 use std::collections::HashMap;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-/// Status values.
+/// fmi3OK.
 pub const OK: i32 = 0;
+/// fmi3Warning.
 pub const WARNING: i32 = 1;
+/// fmi3Discard.
 pub const DISCARD: i32 = 2;
+/// fmi3Error.
 pub const ERROR: i32 = 3;
+/// fmi3Fatal.
 pub const FATAL: i32 = 4;
 
 /// The recorded messages of an instance: (status, category, message).
 pub type Log = Mutex<Vec<(i32, String, String)>>;
 
 /// fmi3LogMessageCallback that records into the Log behind the environment pointer.
+///
+/// # Safety
+///
+/// `env` points to a live [`Log`]; `cat` and `msg` are null or NUL-terminated strings.
 pub unsafe extern "C" fn record(
     env: *mut c_void,
     status: c_int,
@@ -59,7 +66,7 @@ fn attr(tag: &str, name: &str) -> Option<String> {
 }
 
 impl Fmu3 {
-    /// Loads binaries/x86_64-linux/<id>.so of an unpacked FMU (or another build of it).
+    /// Loads `binaries/x86_64-linux/<id>.so` of an unpacked FMU (or another build of it).
     pub fn load_with(dir: &Path, library: Option<&Path>) -> Result<Fmu3, String> {
         let xml = std::fs::read_to_string(dir.join("modelDescription.xml"))
             .map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -239,6 +246,9 @@ type SetF = unsafe extern "C" fn(*mut c_void, *const u32, usize, *const f64, usi
 type GetI64 = unsafe extern "C" fn(*mut c_void, *const u32, usize, *mut i64, usize) -> c_int;
 type SetI64 = unsafe extern "C" fn(*mut c_void, *const u32, usize, *const i64, usize) -> c_int;
 
+// The FMU-state pointers are handed back to the FMU, which checks them (the robustness tests
+// pass foreign ones on purpose): calling with any pointer is the FMU's test, not unsafe here.
+#[allow(clippy::not_unsafe_ptr_arg_deref)]
 impl Inst3<'_> {
     /// A call of one of the functions that take only the instance.
     pub fn unary(&self, name: &str) -> i32 {
@@ -415,7 +425,7 @@ impl Drop for Inst3<'_> {
     }
 }
 
-/// The unpacked FMI 3.0 FMU of model `id` (MarsRover, Terrain): target/fmu/<id>-fmi3 beside
+/// The unpacked FMI 3.0 FMU of model `id` (MarsRover, Terrain): `target/fmu/<id>-fmi3` beside
 /// the FMI 2.0 one (MARS_ROVER_FMU_DIR moves both).
 pub fn default_dir3(id: &str) -> PathBuf {
     let fmu2 = match std::env::var("MARS_ROVER_FMU_DIR") {

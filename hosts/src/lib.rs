@@ -9,6 +9,8 @@
 //! - [`random`]: what the random tests of both versions share.
 //! - [`thesis`]: the thesis's release experiment through the built FMU.
 
+#![warn(missing_docs)]
+
 pub mod fsm;
 pub mod host;
 pub mod host3;

@@ -1,25 +1,25 @@
 //! What the random tests of both FMI versions share: a deterministic generator, the values
-//! they set, the damaged copies of serialized states, the state format's checksum. Included with
-//! `#[path]`.
-
-#![allow(dead_code)]
+//! they set, the damaged copies of serialized states, the state format's checksum.
 
 use crate::fsm::{Ty, Var};
 
 /// xorshift64*: a small deterministic generator, so a failing sequence can be replayed.
 pub struct Rng(pub u64);
 impl Rng {
-    pub fn next(&mut self) -> u64 {
+    /// The next number, uniform over u64.
+    pub fn next_u64(&mut self) -> u64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
         self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
     }
+    /// A number in 0..n (`n` > 0).
     pub fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
+        self.next_u64() % n
     }
+    /// A number in [0, 1).
     pub fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 
@@ -68,17 +68,17 @@ pub fn mutate(good: &[u8], rng: &mut Rng) -> Vec<u8> {
             let i = rng.below(b.len() as u64) as usize;
             let len = 1 + rng.below((b.len() - i) as u64) as usize;
             for x in &mut b[i..i + len] {
-                *x = rng.next() as u8;
+                *x = rng.next_u64() as u8;
             }
         }
         3 => {
             for _ in 0..1 + rng.below(16) {
-                b.push(rng.next() as u8);
+                b.push(rng.next_u64() as u8);
             }
         }
         _ => {
             let len = rng.below(2 * good.len() as u64) as usize;
-            b = (0..len).map(|_| rng.next() as u8).collect();
+            b = (0..len).map(|_| rng.next_u64() as u8).collect();
         }
     }
     b
