@@ -26,12 +26,13 @@ if ! command -v valgrind > /dev/null; then
 fi
 valgrind --version
 
-step "cargo fmt --check, cargo clippy -D warnings"
+step "cargo fmt --check, cargo clippy -D warnings, cargo doc -D warnings"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 # The FMI 3.0 libraries are the same crate with other features.
 cargo clippy --lib --features single-version,fmi3 -- -D warnings
 cargo clippy --lib --features single-version,terrain-fmu,fmi3 -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace
 
 step "Release build: library, FMU, examples"
 cargo build --release --workspace --examples

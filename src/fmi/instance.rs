@@ -1,5 +1,5 @@
 //! One FMU instance: the standard's state machines (co-simulation here, model exchange in
-//! [`exchange`]), logging with categories, value dispatch through the variable table, FMU
+//! `instance/exchange.rs`), logging with categories, value dispatch through the variable table, FMU
 //! states. Safe Rust: the export layer (`ffi.rs`) has already turned every pointer into a
 //! checked slice or string.
 
@@ -1238,7 +1238,7 @@ impl<M: Model> Instance<M> {
         self.jacobian_product(function, unknowns, knowns, dv_known, dv_unknown, false)
     }
 
-    /// fmi3GetAdjointDerivative: sensitivity[j] = sum over i of seed[i] d(unknown i)/d(known j),
+    /// fmi3GetAdjointDerivative: `sensitivity[j] = sum over i of seed[i] d(unknown i)/d(known j)`,
     /// with the unknowns and knowns of [`Instance::get_directional_derivative`].
     pub fn get_adjoint_derivative(
         &mut self,

@@ -1,7 +1,7 @@
 //! The FMI 3.0 C boundary: its types, the bodies of the exports whose signatures only FMI 3.0
 //! has, and [`crate::export_fmi3!`], which declares every FMI 3.0 function. The rest goes
 //! through [`crate::fmi::boundary`], shared with FMI 2.0, to the same
-//! [`Instance`](crate::fmi::instance::Instance).
+//! [`Instance`].
 //!
 //! fmi3Boolean arguments are read as bytes (any nonzero byte is true), so that no value a
 //! caller passes is an invalid Rust `bool`.
