@@ -61,6 +61,15 @@ def fmu_path() -> Path:
     return Path(env) if env else REPO / "target" / "fmu" / "MarsRover.fmu"
 
 
+def shown(path: Path) -> str:
+    """The path as printed: relative to the repository when inside it, so that the output does
+    not depend on where the repository is."""
+    try:
+        return str(path.resolve().relative_to(REPO))
+    except ValueError:
+        return str(path)
+
+
 def timed(fn, runs: int):
     """Runs fn `runs` times; returns (last result, sorted times in s)."""
     times = []
@@ -183,14 +192,14 @@ def main() -> int:
 
     path = fmu_path()
     if not path.is_file():
-        print(f"the FMU is missing: {path} (cargo run --release -p fmu_build)", file=sys.stderr)
+        print(f"the FMU is missing: {shown(path)} (cargo run --release -p fmu_build)", file=sys.stderr)
         return 2
 
     print(f"MarsRover FMU through fmpy vs scipy solve_ivp ({'quick' if args.quick else 'full'}):"
           f" thesis run, {stop:g} s on a 1 ms grid, {runs} runs each")
     print(f"python {platform.python_version()}, fmpy {fmpy.__version__}, numpy {np.__version__},"
           f" scipy {scipy.__version__}; {platform.machine()}, {os.cpu_count()} CPUs")
-    print(f"FMU: {path} ({path.stat().st_size} bytes)")
+    print(f"FMU: {shown(path)} ({path.stat().st_size} bytes)")
 
     t = np.round(np.arange(0.0, stop + H / 2, H), 12)
     n = len(t)
