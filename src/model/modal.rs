@@ -1,7 +1,7 @@
 //! Modal data of the linear system: natural frequency and damping ratio of each vibration mode.
 
 use super::system::System;
-use nalgebra::{Complex, SMatrix, SVector};
+use nalgebra::linalg::Schur;
 
 /// The three vibration modes, ascending in frequency.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,7 +20,7 @@ impl Modal {
     /// mass of 1e-300 kg) it may not converge, and then no mode is reported rather than the
     /// call never returning.
     pub fn new(sys: &System) -> Self {
-        let eig = eigenvalues7(&sys.a, f64::EPSILON, 10_000);
+        let eig = Schur::try_new(sys.a, f64::EPSILON, 10_000).map(|s| s.complex_eigenvalues());
         let mut modes: Vec<(f64, f64)> = eig
             .iter()
             .flat_map(|e| e.iter())
@@ -30,15 +30,7 @@ impl Modal {
                 (mag / (2.0 * std::f64::consts::PI), -l.re / mag)
             })
             .collect();
-        // Ascending in frequency: an insertion sort, stable as sort_by is, for the three modes
-        // at most (a general sort would add 7 KB of code to the library).
-        for i in 1..modes.len() {
-            let mut j = i;
-            while j > 0 && modes[j - 1].0.total_cmp(&modes[j].0).is_gt() {
-                modes.swap(j - 1, j);
-                j -= 1;
-            }
-        }
+        modes.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut m = Modal {
             f: [0.0; 3],
             zeta: [1.0; 3],
@@ -50,16 +42,4 @@ impl Modal {
         }
         m
     }
-}
-
-/// The eigenvalues of a 7 x 7 matrix from its real Schur form (nalgebra's `Schur`, tolerance
-/// `eps`); None if the iteration has not converged after `max_iter` sweeps.
-// Out of line: the Schur iteration is to be compiled here, for size, not inlined into the model.
-#[inline(never)]
-fn eigenvalues7(
-    a: &SMatrix<f64, 7, 7>,
-    eps: f64,
-    max_iter: usize,
-) -> Option<SVector<Complex<f64>, 7>> {
-    nalgebra::linalg::Schur::try_new(*a, eps, max_iter).map(|s| s.complex_eigenvalues())
 }

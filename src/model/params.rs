@@ -317,8 +317,6 @@ impl std::error::Error for ParamError {}
 
 impl Params {
     /// Checks every rule of [`RULES`]; the first broken one is returned, naming the parameter.
-    // Out of line, so that it stays compiled for size (cold/).
-    #[inline(never)]
     pub fn validate(&self) -> Result<(), ParamError> {
         let compliant = self.front_mount == FrontMount::Compliant;
         for r in RULES.iter().filter(|r| compliant || !r.compliant_only) {

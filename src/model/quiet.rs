@@ -1,6 +1,6 @@
 //! Unilateral contact's quiet stretches: proofs that no support leaves the ground for a time,
-//! from the state at a stretch's start. The proofs' data are computed here, for size (once per
-//! parameter set); the proof itself ([`Quiet::horizon`]) is inline, compiled into the step.
+//! from the state at a stretch's start. The proofs' data are computed once per parameter set;
+//! the proof itself ([`Quiet::horizon`]) runs in the step.
 
 use super::columns::axpy;
 use super::settle::Settled;
@@ -63,8 +63,6 @@ struct Cols<const C: usize>([[f64; 2 * NS]; C]);
 #[allow(clippy::needless_range_loop)]
 impl Quiet {
     /// The proof's data for the system with every support on the ground.
-    // Out of line: inlined into its one caller it would be compiled at the caller's level.
-    #[inline(never)]
     pub fn new(sys: &System, supports: &[Support; NS]) -> Self {
         // The functions, from x = xi + B1 u and x' = A xi + B u + B1 u' (every support on the
         // ground: no constant forcing).

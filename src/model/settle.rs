@@ -35,13 +35,11 @@ pub struct Settled<const N: usize, const M: usize, const F: usize> {
     wabs: [f64; F],
 }
 
-// Not generic: compiled here, for size (it runs once per parameter set).
 impl Settled<7, 7, 6> {
     /// The bound of functions w + s . [xi, u, u'] (rows of s; the slopes' columns unused) of
     /// the motion xi' = A xi + B u, with the scales dz of xi and u (the caller's z); None where A
     /// has no Lyapunov function that can be verified (not stable, or too close to undamped for
     /// the rounding of its equation).
-    #[inline(never)]
     pub fn new(
         am: &MatX,
         bm: &MatXU,

@@ -6,8 +6,8 @@
 //! not used (the pin then follows y + b theta_z).
 //! Input u = [z_rl, z_rr, z_fl, z_fr, F_y, M_x, M_z].
 
-// This file is compiled in the crate built for size (cold/): what a step runs is #[inline], so
-// that it is compiled into the step's code, at opt-level 3.
+// What a step runs is #[inline]: the libraries inline unhinted functions only below a low
+// threshold (fmu_build/src/tools.rs).
 
 // Matrix assembly reads best with explicit indices, as the equations are written.
 #![allow(clippy::needless_range_loop)]
@@ -507,8 +507,6 @@ impl System {
 
     /// The physical initial state: displacements and rates from the parameters; the compliant
     /// mount's pin at its static force balance with the current inputs.
-    // Not run by a step: out of line, compiled for size.
-    #[inline(never)]
     pub fn initial_state(&self, u: &VecU) -> VecX {
         let p = &self.p;
         let mut x = VecX::zeros();
@@ -570,8 +568,6 @@ impl System {
     }
 
     /// The time derivatives of the Real outputs (inputs linear, so u'' = 0).
-    // Not run by a step: out of line, compiled for size.
-    #[inline(never)]
     pub fn output_rates(&self, x: &VecX, u: &VecU, ud: &VecU) -> VecY {
         let xd = self.a * x + self.b0 * u + self.b1 * ud;
         self.out.cx * xd + self.out.du * ud
@@ -579,16 +575,12 @@ impl System {
 
     /// d(outputs)/d(inputs) when the inputs change at a communication point (the state xi
     /// held, so the physical state moves by B1 du): cx B1 + du.
-    // Not run by a step: out of line, compiled for size.
-    #[inline(never)]
     pub fn feedthrough(&self) -> MatYU {
         self.out.cx * self.b1 + self.out.du
     }
 
     /// d(outputs)/d(inputs) at initialisation: the initial rates are fixed, only the compliant
     /// pin's static balance follows the inputs.
-    // Not run by a step: out of line, compiled for size.
-    #[inline(never)]
     pub fn initial_feedthrough(&self) -> MatYU {
         self.out.cx * self.x0u + self.out.du
     }
