@@ -13,7 +13,7 @@
 //!
 //! Two hosts drive the same FMI calls:
 //! - `so`: the built FMU's library target/fmu/MarsRover/binaries/linux64/MarsRover.so, loaded
-//!   with libloading (tests/common/host.rs): what a master runs. Its heap blocks come from its
+//!   with libloading (hosts/src/host.rs): what a master runs. Its heap blocks come from its
 //!   own copy of Rust's std, which calls libc malloc directly, so this binary's allocator does
 //!   not see them: they are counted under valgrind (`--valgrind`).
 //! - `linked`: the same exports (`export_fmi2!` in the crate) linked into this binary, called

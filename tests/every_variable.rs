@@ -1,7 +1,7 @@
 //! Every declared variable of both FMUs (MarsRover, Terrain), read and written through its own
 //! type's getter and setter in every state of both FMI 2.0 state machines, co-simulation and
 //! model exchange, as a host that records all variables does. The expected answer of each call
-//! comes from the reference model of the state machines (tests/common/fsm.rs, which the
+//! comes from the reference model of the state machines (hosts/src/fsm.rs, which the
 //! robustness tests and the fuzz targets predict with too) and the description, not from the
 //! FMU: a call the state and the variable allow answers fmi2OK and a set value reads back; any
 //! other call answers fmi2Error and changes no value. No call may answer fmi2Fatal.

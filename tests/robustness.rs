@@ -107,7 +107,7 @@ fn onward(s: S, kind: Kind, saved: bool, rng: &mut Rng) -> u64 {
 
 /// 100,000 random calls on an instance of one FMU and interface, drawing the variables of the
 /// reads and writes from all its declared variables and the calls from both interfaces, each
-/// answer predicted by the reference state machine (tests/common/fsm.rs); `out` is a Real
+/// answer predicted by the reference state machine (hosts/src/fsm.rs); `out` is a Real
 /// output for fmi2GetRealOutputDerivatives.
 fn random_calls(fmu: &Fmu, name: &str, kind: Kind, out: &str, seed: u64) {
     let d = Description::parse(&fmu.xml);

@@ -1,6 +1,6 @@
 //! Robustness of the FMI 3.0 boundary, through the built libraries as a native FMI 3.0 host sees
 //! them: random call sequences against the reference FMI 3.0 state machines
-//! (tests/common/fsm.rs), mutated serialized FMU states, and a panic injected into every export
+//! (hosts/src/fsm.rs), mutated serialized FMU states, and a panic injected into every export
 //! that takes an instance. Each test prints its figures (`--nocapture`).
 //!
 //! Run with `cargo test --release --test robustness3` after `cargo run --release -p fmu_build`
