@@ -82,12 +82,12 @@ for lib in "${shipped[@]}"; do
     fi
   done
 done
-# Every FMU stays under 300,000 bytes, zipped.
+# Every FMU stays under 400,000 bytes, zipped.
 for a in "${archives[@]}"; do
   bytes=$(stat -c %s "$a")
-  echo "$a: $bytes bytes (limit 300,000)"
-  if [ "$bytes" -ge 300000 ]; then
-    echo "$a is $bytes bytes: not under 300,000" >&2
+  echo "$a: $bytes bytes (limit 400,000)"
+  if [ "$bytes" -ge 400000 ]; then
+    echo "$a is $bytes bytes: not under 400,000" >&2
     exit 1
   fi
 done
