@@ -13,7 +13,7 @@
 //!
 //! Two hosts drive the same FMI calls:
 //! - `so`: the built FMU's library target/fmu/MarsRover/binaries/linux64/MarsRover.so, loaded
-//!   with libloading (tests/common/host.rs): what a master runs. Its heap blocks come from its
+//!   with libloading (hosts/src/host.rs): what a master runs. Its heap blocks come from its
 //!   own copy of Rust's std, which calls libc malloc directly, so this binary's allocator does
 //!   not see them: they are counted under valgrind (`--valgrind`).
 //! - `linked`: the same exports (`export_fmi2!` in the crate) linked into this binary, called
@@ -28,12 +28,8 @@
 // The bare loop is written with explicit indices, as the update is written.
 #![allow(clippy::needless_range_loop)]
 
-// The host is shared with the tests; the bench uses part of it.
-#[path = "../tests/common/host.rs"]
-mod host;
-#[path = "../tests/common/host3.rs"]
-mod host3;
-
+// The native hosts are shared with the tests; the bench uses part of them.
+use fmi_hosts::{host, host3};
 use mars_rover::fmi2::Model;
 use mars_rover::fmu::rover::RoverFmu;
 use mars_rover::model::{units, Discretisation, Params, Rover, Solver, System, VecU, NU, NX};
@@ -273,7 +269,7 @@ unsafe extern "C" fn quiet_logger(
 }
 
 const INPUT_NAMES: [&str; 4] = ["z_rl", "z_rr", "z_fl", "z_fr"];
-use host::REAL_OUTPUTS as OUTPUT_NAMES;
+use fmi_hosts::host::REAL_OUTPUTS as OUTPUT_NAMES;
 /// The thesis run: y = 0.041 ft, theta_x = 0.016 rad, theta_z = 0.0293 rad.
 const THESIS_IC: [(&str, f64); 3] = [
     ("y_0", 0.041 * 0.3048),

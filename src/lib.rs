@@ -16,8 +16,7 @@ pub mod fmi2;
 pub mod fmi3;
 pub mod fmu;
 pub mod model;
-// Compiled in the crate built for size (cold/), re-exported here.
-pub use mars_rover_cold::num;
+pub mod num;
 pub mod variables;
 
 // One shared library exports one model in one FMI version: the rover by default, the terrain

@@ -2,16 +2,10 @@
 //! sequences against a reference model of the state machine, mutated FMU states, a long run,
 //! instances on threads, and injected panics. Each test prints its figures (`--nocapture`).
 
-#[path = "common/fsm.rs"]
-mod fsm;
-#[path = "common/host.rs"]
-mod host;
-#[path = "common/random.rs"]
-mod random;
-
-use fsm::{Call, Clock, Description, Kind, Query, Var, S};
-use host::{Fmu, Instance, ERROR, FATAL, OK};
-use random::{fnv1a64, value_for, Rng};
+use fmi_hosts::fsm::{Call, Clock, Description, Kind, Query, Var, S};
+use fmi_hosts::host::{Fmu, Instance, ERROR, FATAL, OK};
+use fmi_hosts::random::{fnv1a64, value_for, Rng};
+use fmi_hosts::{fsm, host, random};
 use std::ffi::c_void;
 
 fn fmu() -> Fmu {
@@ -113,7 +107,7 @@ fn onward(s: S, kind: Kind, saved: bool, rng: &mut Rng) -> u64 {
 
 /// 100,000 random calls on an instance of one FMU and interface, drawing the variables of the
 /// reads and writes from all its declared variables and the calls from both interfaces, each
-/// answer predicted by the reference state machine (tests/common/fsm.rs); `out` is a Real
+/// answer predicted by the reference state machine (hosts/src/fsm.rs); `out` is a Real
 /// output for fmi2GetRealOutputDerivatives.
 fn random_calls(fmu: &Fmu, name: &str, kind: Kind, out: &str, seed: u64) {
     let d = Description::parse(&fmu.xml);

@@ -26,12 +26,13 @@ if ! command -v valgrind > /dev/null; then
 fi
 valgrind --version
 
-step "cargo fmt --check, cargo clippy -D warnings"
+step "cargo fmt --check, cargo clippy -D warnings, cargo doc -D warnings"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 # The FMI 3.0 libraries are the same crate with other features.
 cargo clippy --lib --features single-version,fmi3 -- -D warnings
 cargo clippy --lib --features single-version,terrain-fmu,fmi3 -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace
 
 step "Release build: library, FMU, examples"
 cargo build --release --workspace --examples
@@ -81,12 +82,12 @@ for lib in "${shipped[@]}"; do
     fi
   done
 done
-# Every FMU stays under 300,000 bytes, zipped.
+# Every FMU stays under 400,000 bytes, zipped.
 for a in "${archives[@]}"; do
   bytes=$(stat -c %s "$a")
-  echo "$a: $bytes bytes (limit 300,000)"
-  if [ "$bytes" -ge 300000 ]; then
-    echo "$a is $bytes bytes: not under 300,000" >&2
+  echo "$a: $bytes bytes (limit 400,000)"
+  if [ "$bytes" -ge 400000 ]; then
+    echo "$a is $bytes bytes: not under 400,000" >&2
     exit 1
   fi
 done

@@ -5,13 +5,8 @@
 //!
 //! Run with `cargo test --release --test validity` after `cargo run --release -p fmu_build`.
 
-#[path = "common/host.rs"]
-mod host;
-#[path = "common/host3.rs"]
-mod host3;
-
-use host::{Fmu, ERROR, OK, WARNING};
-use host3::{default_dir3, Fmu3};
+use fmi_hosts::host::{self, Fmu, ERROR, OK, WARNING};
+use fmi_hosts::host3::{default_dir3, Fmu3};
 
 fn rover() -> Fmu {
     Fmu::load(&host::default_dir()).expect("the built FMU (cargo run --release -p fmu_build)")

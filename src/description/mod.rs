@@ -3,7 +3,7 @@
 //!
 //! Here what the two FMI versions' descriptions share: the root element, units, log
 //! categories, the default experiment, the content hash. [`fmi2`] and [`fmi3`] write each
-//! version's own, with the ModelStructure that [`probe`] measures; [`documentation`] writes
+//! version's own, with the ModelStructure that `probe` measures; [`documentation`] writes
 //! the documentation, [`dependencies`] the dependency table's text.
 
 use crate::fmi::dependencies::DependencyKind;

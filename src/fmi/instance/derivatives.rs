@@ -120,7 +120,7 @@ impl<M: Model> Instance<M> {
         self.jacobian_product(function, unknowns, knowns, dv_known, dv_unknown, false)
     }
 
-    /// fmi3GetAdjointDerivative: sensitivity[j] = sum over i of seed[i] d(unknown i)/d(known j),
+    /// fmi3GetAdjointDerivative: `sensitivity[j] = sum over i of seed[i] d(unknown i)/d(known j)`,
     /// with the unknowns and knowns of [`Instance::get_directional_derivative`].
     pub fn get_adjoint_derivative(
         &mut self,

@@ -1,6 +1,6 @@
 //! The rover as an FMI model: the glue between FMI values and [`crate::model::Rover`] (the
 //! [`Model`] implementation, the FMU state's payload); its variable table, units and
-//! enumerations are [`table`].
+//! enumerations are `table.rs`.
 
 use crate::fmi::model::{EventUpdate, Mode, Model};
 use crate::fmi::serial::{Reader, Writer};

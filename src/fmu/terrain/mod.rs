@@ -4,7 +4,7 @@
 //! inputs: the displacements z_* its z_*, the exact ground rates zdot_* its zdot_* (or, as
 //! output derivatives of z_*, the rover's input derivatives).
 //!
-//! Here the road and the glue implementing [`Model`]; the variable table is [`table`].
+//! Here the road and the glue implementing [`Model`]; the variable table is `table.rs`.
 
 use crate::fmi::model::{EventUpdate, Mode, Model};
 use crate::fmi::serial::{Reader, Writer};

@@ -1,10 +1,10 @@
 //! The thesis's release experiment (Figures 14 and 15) through the built FMU, printed beside
-//! the thesis's numbers: a native master over [`super::host`]. Used by `fmu_build --demo` and
+//! the thesis's numbers: a native master over [`crate::host`]. Used by `fmu_build --demo` and
 //! `examples/native_master.rs`. It runs the thesis's own model, set explicitly: its equations
 //! (`coupling = 1`) and its linear wheels (`contact = 1`; the default unilateral wheels would
 //! start this release with the front pair in the air).
 
-use super::host;
+use crate::host;
 use std::path::Path;
 
 /// The thesis's release experiment (Figures 14, 15) through the built FMU, beside the thesis.
