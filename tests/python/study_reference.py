@@ -136,11 +136,15 @@ def run(system: System, start: dict, metrics, t0: float, h: float, n: int):
     acc = [None] * len(metrics)
     counts = [0] * len(metrics)
     sums = [0.0] * len(metrics)
+    slots = []
+    for dotted, _ in metrics:
+        f, v = system.var(dotted)
+        slots.append(observed.index((f, v.valueReference)))
+    kinds = [kind for _, kind in metrics]
 
     def fold(k):
-        for j, (dotted, kind) in enumerate(metrics):
-            f, v = system.var(dotted)
-            x = values[observed.index((f, v.valueReference))]
+        for j, kind in enumerate(kinds):
+            x = values[slots[j]]
             if kind == "max":
                 acc[j] = x if k == 0 or x > acc[j] else acc[j]
             elif kind == "min":
