@@ -32,6 +32,9 @@ cargo clippy --workspace --all-targets -- -D warnings
 # The FMI 3.0 libraries are the same crate with other features.
 cargo clippy --lib --features single-version,fmi3 -- -D warnings
 cargo clippy --lib --features single-version,terrain-fmu,fmi3 -- -D warnings
+# The study runner's Python module: a crate of its own (PyO3 needs Python at build time).
+cargo fmt --manifest-path study/python/Cargo.toml -- --check
+PYO3_PYTHON="$root/.venv/bin/python" cargo clippy --release --manifest-path study/python/Cargo.toml -- -D warnings
 
 step "Release build: library, FMU, examples"
 cargo build --release --workspace --examples
@@ -66,6 +69,12 @@ if [ -z "${SOURCE_DATE_EPOCH:-}" ] && git rev-parse -q --verify HEAD > /dev/null
   done
   echo "packed descriptions dated $want (the HEAD commit)"
 fi
+
+step "The study runner's Python module (pip install ./study: maturin builds study/python)"
+# (maturin, pinned in requirements.txt, is run from the venv: its bin on PATH)
+PATH="$root/.venv/bin:$PATH" .venv/bin/python -m pip install --quiet --disable-pip-version-check \
+  --no-build-isolation ./study
+.venv/bin/python -c "import fmi_study; print('fmi_study', fmi_study.__file__)"
 
 step "Shipped libraries: symbol-version audit (glibc <= 2.17, system libraries only)"
 shipped=(target/fmu/MarsRover/binaries/linux64/MarsRover.so target/fmu/Terrain/binaries/linux64/Terrain.so
@@ -118,6 +127,7 @@ cargo test --release --workspace
 step "Benchmarks, quick mode (figures only, no thresholds: BENCHMARKS.md has the full runs)"
 cargo run --release -q --example bench -- --quick
 .venv/bin/python tests/python/bench_fmpy.py --quick
+.venv/bin/python tests/python/bench_study.py --quick
 
 step "Python tests"
 MARS_ROVER_FMU="$root/$fmu" MARS_ROVER_TERRAIN_FMU="$root/target/fmu/Terrain.fmu" \

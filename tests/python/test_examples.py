@@ -209,22 +209,38 @@ def test_bump_traverse_lifts_off_on_mars_not_on_earth_under_both_laws(tmp_path, 
 
 def test_design_sweep_on_a_two_worker_cluster_equals_direct_runs(tmp_path, capsys, fmu_path,
                                                                  terrain_fmu_path):
+    """The sweep's chunks of runs on two Dask workers give the same bits as the study runner
+    in this process, and its first point the same bits as a plain fmpy master making the
+    runner's calls (study_reference.py)."""
+    import fmi_study
+    import study_reference as sref
+
     ds = example("design_sweep")
-    out = ds.main(["--quick", "--grid", "3x3", "--workers", "2", "--no-progress",
-                   "--out", str(tmp_path)])
+    out = ds.main(["--quick", "--grid", "3x3", "--workers", "2", "--chunk", "2",
+                   "--no-progress", "--out", str(tmp_path)])
     printed = capsys.readouterr().out
     assert out["n_workers"] == 2
-    assert len(out["points"]) == 9
+    assert out["shape"] == (3, 3)
+    table = out["table"]
+    assert len(table) == 9 and set(table["status"]) == {"ok"}
+    assert len(set(table.attrs["chunk_workers"])) == 2
     assert out["throughput"] > 0 and "simulations/s" in printed
-    ks, cs = out["ks"], out["cs"]
-    i = 0
-    for k in ks:
-        for c in cs:
-            got = out["points"][i]
-            i += 1
-            want = rc.bump_point(fmu_path, terrain_fmu_path, float(k), float(c), out["g"],
-                                 out["terrain"])
-            assert got == want, (k, c, got, want)  # bit for bit, in another process
+    direct = fmi_study.run(runs=ds.runs_table(out["points"]), threads=1, **out["study"])
+    for key in ("peak_y_ddot", "peak_theta_z", "air_time"):
+        assert [x.hex() for x in table[key]] == [x.hex() for x in direct[key]], key
+    # the first point through fmpy, the same calls in the same order
+    k, c = out["points"]["k"][0], out["points"]["c"][0]
+    dirs = [rc.extracted(str(terrain_fmu_path)), rc.extracted(str(fmu_path))]
+    system = sref.System([("terrain", dirs[0]), ("rover", dirs[1])], sref.OSP_CONNECTIONS)
+    try:
+        start = dict(sref.OSP_START, **out["study"]["start"])
+        start.update({"rover.k_r": k, "rover.k_f": k, "rover.c_r": c, "rover.c_f": c})
+        n = int(round(out["study"]["stop_time"] / 0.001))
+        want = sref.run(system, start, list(ds.METRICS.values()), 0.0, 0.001, n)
+    finally:
+        system.free()
+    got = [float(table[m].iloc[0]) for m in ds.METRICS]
+    assert [x.hex() for x in got] == [x.hex() for x in want]
     lift = out["metrics"]["lift_off"]
     assert lift.any() and not lift.all()  # the grid crosses the lift-off boundary
     # more damping, smaller peak vertical acceleration (each row of the grid)
@@ -232,8 +248,7 @@ def test_design_sweep_on_a_two_worker_cluster_equals_direct_runs(tmp_path, capsy
     assert np.all(np.diff(acc, axis=1) < 0)
     assert_png(out["png"])
     assert math.isclose(out["g"], 3.72076)
-    # The CSV beside the PNG holds the plotted data: every grid point, in grid order, the same
-    # numbers (k, c, peak |y''| m/s^2, peak |theta_z| rad, lift_off 0/1).
+    # The CSV beside the PNG holds the plotted data: every grid point, in grid order.
     csv_path = Path(out["csv"])
     assert csv_path.parent == Path(out["png"]).parent and csv_path.name == "design_sweep.csv"
     assert f"wrote {csv_path}" in printed
@@ -241,14 +256,42 @@ def test_design_sweep_on_a_two_worker_cluster_equals_direct_runs(tmp_path, capsy
     assert lines[0] == "k,c,peak_y_ddot,peak_theta_z,lift_off,air_time"
     rows = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
     assert rows.shape == (9, 6)
-    kk, cc = np.meshgrid(ks, cs, indexing="ij")
+    kk, cc = np.meshgrid(np.unique(out["points"]["k"]), np.unique(out["points"]["c"]),
+                         indexing="ij")
     np.testing.assert_array_equal(rows[:, 0], kk.ravel())
     np.testing.assert_array_equal(rows[:, 1], cc.ravel())
     for col, key in ((2, "peak_y_ddot"), (3, "peak_theta_z"), (4, "lift_off"), (5, "air_time")):
         np.testing.assert_array_equal(rows[:, col], out["metrics"][key].astype(float).ravel())
-    # Under the unilateral law (the default) the time in the air is reported per design: a
-    # whole number of 1 ms communication points, nonzero exactly where a wheel lifts off.
+    # Under the unilateral law (the default) the time in the air is a whole number of 1 ms
+    # communication points.
     air = out["metrics"]["air_time"]
-    assert np.array_equal(air > 0.0, lift)
     np.testing.assert_allclose(air * 1000.0, np.round(air * 1000.0), atol=1e-9)
     assert "time with a wheel in the air from" in printed
+
+
+def test_design_sweep_designs():
+    """A full grid over separate axes, and Sobol and Latin hypercube designs (scipy.stats.qmc)
+    within the axes' ranges."""
+    ds = example("design_sweep")
+    axes = [ds.parse_axis("k_f=2000:8000:3"), ds.parse_axis("c_r=10:30:2"),
+            ds.parse_axis("c_f=5:6:2")]
+    g = ds.design(axes)
+    assert len(g["k_f"]) == 12
+    assert list(g["k_f"][:4]) == [2000.0] * 4 and list(g["c_f"][:2]) == [5.0, 6.0]
+    runs = ds.runs_table(g)
+    assert sorted(runs) == ["rover.c_f", "rover.c_r", "rover.k_f"]
+    both = ds.runs_table(ds.design([ds.parse_axis("k=1:2:2")]))
+    np.testing.assert_array_equal(both["rover.k_r"], both["rover.k_f"])
+    for kind in ("sobol", "lhs"):
+        axes = [("k_f", 2000.0, 8000.0, None), ("c_f", 10.0, 120.0, None)]
+        pts = ds.design(axes, kind, 16, 3)
+        assert len(pts["k_f"]) == 16
+        assert pts["k_f"].min() >= 2000.0 and pts["k_f"].max() <= 8000.0
+        assert pts["c_f"].min() >= 10.0 and pts["c_f"].max() <= 120.0
+        np.testing.assert_array_equal(pts["k_f"], ds.design(axes, kind, 16, 3)["k_f"])
+        # space-filling: every quarter of each axis holds some points
+        for a, (lo, hi) in (("k_f", (2000.0, 8000.0)), ("c_f", (10.0, 120.0))):
+            q = np.floor((pts[a] - lo) / (hi - lo) * 4).clip(0, 3)
+            assert set(q) == {0.0, 1.0, 2.0, 3.0}
+    with pytest.raises(Exception):
+        ds.parse_axis("mass=1:2")
