@@ -10,7 +10,8 @@ The fmpy side (study_reference.py: the runner's calls in the runner's order, thr
 FMU2Slave, metrics folded in Python) runs the first --fmpy-runs points of the grid (200) and is
 extrapolated to the 10,000; the runner's side is `target/release/study-bench` (cargo build
 --release -p fmi_study) on 1 and 2 threads over --runner-runs points (10,000). The first points
-of both are checked to agree bit for bit. Prints runs/s and the ratios.
+of both are checked to agree bit for bit. Prints runs/s (wall clock) and runs per second of the
+process's CPU time (less disturbed by other loads of a shared machine), and the ratios.
 """
 
 import argparse
@@ -64,26 +65,31 @@ def main(argv=None):
         common = dict(ref.OSP_START, **{"rover.contact": 2, "rover.coupling": 2})
         pts = grid(args.fmpy_runs)
         t0 = time.perf_counter()
+        c0 = time.process_time()
         first = None
         for k, c in pts:
             m = ref.run(system, dict(common, **{"rover.k_f": k, "rover.c_f": c}), METRICS,
                         0.0, 0.001, 3000)
             first = first or m
         fmpy_secs = time.perf_counter() - t0
+        fmpy_cpu = time.process_time() - c0
         system.free()
     finally:
         for d in dirs:
             shutil.rmtree(d, ignore_errors=True)
     fmpy_rate = len(pts) / fmpy_secs
+    fmpy_cpu_rate = len(pts) / fmpy_cpu
     print(f"fmpy FMU2Slave loop: {len(pts)} runs in {fmpy_secs:.1f} s: {fmpy_rate:.2f} runs/s "
-          f"(10,000 runs: {10_000 / fmpy_rate / 60:.0f} min, extrapolated)")
+          f"(10,000 runs: {10_000 / fmpy_rate / 60:.0f} min, extrapolated); {fmpy_cpu:.1f} CPU s: "
+          f"{fmpy_cpu_rate:.2f} runs per CPU second")
     out = subprocess.run([str(bench), "--runs", str(args.runner_runs), "--threads", "1,2"],
                          capture_output=True, text=True, check=True).stdout
     print(out.rstrip())
     rates = [float(r) for r in re.findall(r"([0-9.]+) runs/s", out)]
-    for t, r in zip((1, 2), rates):
-        print(f"runner on {t} thread(s): {r / fmpy_rate:.0f}x the fmpy loop"
-              + (f" ({r / fmpy_rate / t:.0f}x per core)" if t > 1 else ""))
+    cpu_rates = [float(r) for r in re.findall(r"([0-9.]+) runs per CPU second", out)]
+    for t, r, c in zip((1, 2), rates, cpu_rates):
+        print(f"runner on {t} thread(s): {r / fmpy_rate:.0f}x the fmpy loop's runs/s, "
+              f"{c / fmpy_cpu_rate:.0f}x its runs per CPU second")
     # the first point through the runner's own command line: the same bits as fmpy's
     study = tempfile.mkdtemp(prefix="bench_study_")
     try:
@@ -103,7 +109,7 @@ def main(argv=None):
         print("the first point: the same bits through the runner and the fmpy loop")
     finally:
         shutil.rmtree(study, ignore_errors=True)
-    return {"fmpy": fmpy_rate, "runner": rates}
+    return {"fmpy": fmpy_rate, "fmpy_cpu": fmpy_cpu_rate, "runner": rates, "runner_cpu": cpu_rates}
 
 
 if __name__ == "__main__":
