@@ -174,6 +174,11 @@ def unit(axis):
     return UNITS[axis[0]]
 
 
+def label(axis):
+    """An axis's name on a plot (k and c set both axles)."""
+    return {"k": "k = k_r = k_f", "c": "c = c_r = c_f"}.get(axis, axis)
+
+
 def plot(points, metrics, shape, g_name, terrain, out: Path, dpi: int):
     import matplotlib
 
@@ -207,8 +212,8 @@ def plot(points, metrics, shape, g_name, terrain, out: Path, dpi: int):
         if key != "lift_off":
             fig.colorbar(m, ax=ax)
         ax.plot([THESIS[xa[0]]], [THESIS[ya[0]]], "w*", ms=10, mec="k", label="thesis vehicle")
-        ax.set_xlabel(f"{xa} [{unit(xa)}]")
-        ax.set_ylabel(f"{ya} [{unit(ya)}]")
+        ax.set_xlabel(f"{label(xa)} [{unit(xa)}]")
+        ax.set_ylabel(f"{label(ya)} [{unit(ya)}]")
         ax.set_title(title, fontsize=10)
     axes[0].legend(fontsize=8, loc="upper right")
     axes[2].legend(handles=[Patch(color=LIFT_COLOURS[False], label="every wheel stays loaded"),
