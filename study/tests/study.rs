@@ -656,3 +656,44 @@ fn runs_are_labelled_with_their_csv_lines_whatever_the_line_ends() {
         );
     }
 }
+
+#[test]
+fn the_command_line_writes_each_run_s_series() {
+    let d = scratch("cli-series");
+    let study = bump_study(
+        &d,
+        0.3,
+        "[series]\nvariables = [\"rover.y\", \"rover.lift_off\"]\nevery = 100\n",
+    );
+    let runs = runs_csv(&d, "rover.k_f\n4000\n6000\n");
+    let dir = d.join("series");
+    let out = d.join("metrics.csv");
+    let st = std::process::Command::new(env!("CARGO_BIN_EXE_study"))
+        .arg(&study)
+        .args([
+            "--runs".as_ref(),
+            runs.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ])
+        .args(["--series".as_ref(), dir.as_os_str(), "--quiet".as_ref()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let (p, _) = plan(&study, &runs).unwrap();
+    let want = p.run(&Control::default());
+    for (label, w) in ["2", "3"].iter().zip(&want) {
+        let text = std::fs::read_to_string(dir.join(format!("run-{label}.csv"))).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], "time,rover.y,rover.lift_off");
+        assert_eq!(lines.len(), 5, "{text}");
+        for (j, line) in lines[1..].iter().enumerate() {
+            let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+            assert_eq!(v[0], p.time(100 * j));
+            assert_eq!(v[1].to_bits(), w.series[2 * j].to_bits());
+            assert_eq!(v[2], w.series[2 * j + 1]);
+        }
+        // The last row is the end of the run: the final value of y.
+        assert_eq!(w.series[6].to_bits(), w.metrics[5].to_bits());
+    }
+}
