@@ -697,3 +697,54 @@ fn the_command_line_writes_each_run_s_series() {
         assert_eq!(w.series[6].to_bits(), w.metrics[5].to_bits());
     }
 }
+
+#[test]
+fn missing_and_broken_files_are_refused_not_panicked_on() {
+    let d = scratch("files");
+    let runs = runs_csv(&d, "rover.k_f\n4000\n");
+    // A system file that is not there, one that is not XML, an FMU path that is not there.
+    let study = d.join("study.toml");
+    std::fs::write(&study, "system = \"nowhere.xml\"\nstop_time = 1.0\n").unwrap();
+    let e = Study::from_toml_file(&study).err().unwrap().to_string();
+    assert!(
+        e.contains("nowhere.xml (named at") && e.contains("line 1): cannot read it"),
+        "{e}"
+    );
+    let broken = d.join("broken.xml");
+    std::fs::write(
+        &broken,
+        "<OspSystemStructure><Simulators><Simulator name=\"a\" source=\"x.fmu\"></Simulators>",
+    )
+    .unwrap();
+    std::fs::write(
+        &study,
+        format!("system = \"{}\"\nstop_time = 1.0\n", broken.display()),
+    )
+    .unwrap();
+    let e = Study::from_toml_file(&study).err().unwrap().to_string();
+    assert!(
+        e.contains("broken.xml (named at") && e.contains("line 1:"),
+        "{e}"
+    );
+    let study = bump_study(
+        &d,
+        0.2,
+        "[[fmu]]\nname = \"rover\"\npath = \"no/such.fmu\"\n",
+    );
+    let e = refused(&study, &runs);
+    assert!(
+        e.contains("FMU rover (") && e.contains("no/such.fmu): cannot open it"),
+        "{e}"
+    );
+    // A study file that is not there, through the command line: exit status 2, a message.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_study"))
+        .arg(d.join("absent.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("absent.toml: cannot read the study file"),
+        "{err}"
+    );
+}
