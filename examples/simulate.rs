@@ -3,12 +3,12 @@
 //! model with an independent scipy solution.
 //!
 //! ```text
-//! simulate coupling=full y_0=0.0125 h=0.0137 t_end=2 z_rr=step:0.5:0.01 z_fl=sined:0.005:3
+//! simulate coupling=thesis contact=bilateral y_0=0.0125 h=0.0137 t_end=2 z_rr=step:0.5:0.01 z_fl=sined:0.005:3
 //! ```
 //! Inputs: `const:V`, `step:T0:V`, `ramp:SLOPE` (with its slope), `sine:AMP:HZ` (sampled and
 //! held), `sined:AMP:HZ` (sampled with its slope).
 
-use mars_rover::model::{Coupling, FrontMount, Params, Rover, Solver, VecU, NU};
+use mars_rover::model::{Contact, Coupling, FrontMount, Params, Rover, Solver, VecU, NU};
 use std::f64::consts::PI;
 
 const INPUTS: [&str; NU] = ["z_rl", "z_rr", "z_fl", "z_fr", "F_y", "M_x", "M_z"];
@@ -66,14 +66,16 @@ communication point as CSV on stdout.
 
   PARAMETER=X      a Real parameter of the FMU by its name (m_r, k_r, y_0, ...; not the
                    c.g. height h: here h is the step)
-  coupling=thesis|full, front_mount=pinned|compliant, solver=exact|euler
+  coupling=thesis|full, contact=bilateral|unilateral, front_mount=pinned|compliant,
+  solver=exact|euler (the defaults are full and unilateral; the thesis's model is
+  coupling=thesis contact=bilateral)
   h=H              communication step, s (0.001)
   t_end=T          stop time, s (2)
   INPUT=SIGNAL     z_rl, z_rr, z_fl, z_fr, F_y, M_x, M_z, with SIGNAL one of
                    const:V, step:T0:V, ramp:SLOPE (with its slope),
                    sine:AMP:HZ (sampled and held), sined:AMP:HZ (sampled with its slope)
 
-Example: simulate coupling=full y_0=0.0125 h=0.0137 t_end=2 z_rr=step:0.5:0.01
+Example: simulate coupling=thesis contact=bilateral y_0=0.0125 h=0.0137 t_end=2 z_rr=step:0.5:0.01
 
 Options:
   -h, --help       print this help
@@ -109,6 +111,13 @@ fn run() -> Result<(), String> {
                     "thesis" => Coupling::Thesis,
                     "full" => Coupling::Full,
                     _ => return Err(format!("coupling: {value}")),
+                }
+            }
+            "contact" => {
+                p.contact = match value {
+                    "bilateral" => Contact::Bilateral,
+                    "unilateral" => Contact::Unilateral,
+                    _ => return Err(format!("contact: {value}")),
                 }
             }
             "front_mount" => {
