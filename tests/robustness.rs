@@ -10,7 +10,7 @@ mod host;
 mod random;
 
 use fsm::{Call, Clock, Description, Kind, Query, Var, S};
-use host::{Fmu, Instance, ERROR, FATAL, OK};
+use host::{Fmu, Instance, ERROR, FATAL, OK, WARNING};
 use random::{fnv1a64, value_for, Rng};
 use std::ffi::c_void;
 
@@ -316,7 +316,7 @@ fn random_calls(fmu: &Fmu, name: &str, kind: Kind, out: &str, seed: u64) {
                     call = Call::NewDiscrete;
                     valid = true;
                     got = (f.new_discrete_states)(c, &mut e);
-                    if got == OK {
+                    if got == OK || got == WARNING {
                         assert_eq!(
                             (e.new_discrete_states_needed, e.terminate_simulation),
                             (0, 0),
@@ -347,7 +347,7 @@ fn random_calls(fmu: &Fmu, name: &str, kind: Kind, out: &str, seed: u64) {
                     call = Call::CompletedStep;
                     valid = true;
                     got = (f.completed_integrator_step)(c, 1, &mut e, &mut t);
-                    if got == OK {
+                    if got == OK || got == WARNING {
                         assert_eq!((e, t), (0, 0), "call {n}: no step event, no stop");
                     }
                 }
@@ -409,10 +409,10 @@ fn random_calls(fmu: &Fmu, name: &str, kind: Kind, out: &str, seed: u64) {
         } else {
             ERROR
         };
-        assert_eq!(
-            got,
-            expected,
-            "{name} ({kind:?}), call {n}: op {op} ({call:?}) in state {s:?}: {}",
+        assert!(
+            s.answers(kind, call, expected, got),
+            "{name} ({kind:?}), call {n}: op {op} ({call:?}) in state {s:?}: {got}, expected \
+             {expected}: {}",
             inst.last_message()
         );
         counts[got as usize] += 1;
@@ -420,7 +420,8 @@ fn random_calls(fmu: &Fmu, name: &str, kind: Kind, out: &str, seed: u64) {
             Some((ps, pc)) if got == OK => (s, clock) = (ps, pc.restored()),
             _ => {
                 s = s.after(kind, call, got);
-                if got == OK {
+                // (fmi2Warning: a step that did what fmi2OK says and reported a large angle.)
+                if got == OK || got == WARNING {
                     clock = clock.after(call, to);
                 }
             }
@@ -548,14 +549,16 @@ fn mutations(
 #[test]
 fn mutated_serialized_states_are_refused_unless_intact() {
     let fmu = fmu();
-    let start = |inst: &Instance| {
+    let start = |inst: &Instance, contact: i32| {
         inst.setup(0.0, None);
+        inst.set_integer(&["contact"], &[contact]);
         inst.set_real(&["y_0", "theta_z_0", "z_rr"], &[0.01, 0.02, 0.005]);
         assert_eq!(inst.exit_init(), OK);
     };
-    // Co-simulation: a state after 37 steps.
+    // Co-simulation (the default, unilateral contact; the front pair starts in the air): a
+    // state after 37 steps.
     let cs = fmu.instantiate("mutations", false).unwrap();
-    start(&cs);
+    start(&cs, 2);
     for k in 0..37 {
         assert_eq!(cs.do_step(k as f64 * 0.01, 0.01), OK);
     }
@@ -568,9 +571,11 @@ fn mutated_serialized_states_are_refused_unless_intact() {
          intact and accepted, 0 crashes; the instance then continued bit for bit"
     );
     // Model exchange: states saved in Continuous-Time Mode after 37 integrator steps, and in
-    // Event Mode at an input step after them.
+    // Event Mode at an input step after them. The bilateral law, set explicitly: these explicit
+    // Euler steps watch no event indicator, and under unilateral contact the front pair, in the
+    // air at the start, would stay so and the rover pitch over past the small-angle limit.
     let me = fmu.instantiate_me("mutations", false).unwrap();
-    start(&me);
+    start(&me, 1);
     assert_eq!(me.new_discrete().0, OK);
     assert_eq!(me.enter_continuous(), OK);
     let t0 = 0.37;
@@ -1064,19 +1069,36 @@ fn extreme_parameters_get_an_answer_from_every_read() {
             let (st, _) = inst.get_real(&reals);
             assert!(st == OK || st == ERROR, "{p} = {x}: {st}");
             answers[st as usize] += 1;
+            // fmi2Warning, where initialisation or the step left a roll or pitch angle beyond
+            // the small-angle limit (0.2 rad): an answer too.
+            let beyond = || {
+                inst.reals(&["theta_x", "theta_z"])
+                    .iter()
+                    .any(|a| a.abs() > 0.2)
+            };
             // And a step: its matrix exponential squared without end for an overflowing norm.
-            if inst.exit_init() == OK {
+            let st = inst.exit_init();
+            assert!(
+                st == OK || st == ERROR || (st == WARNING && beyond()),
+                "{p} = {x}: fmi2ExitInitializationMode {st}"
+            );
+            if st != ERROR {
                 let st = inst.do_step(0.0, 0.01);
-                assert!(st == OK || st == ERROR, "{p} = {x}: step {st}");
+                assert!(
+                    st == OK || st == ERROR || (st == WARNING && beyond()),
+                    "{p} = {x}: step {st}"
+                );
                 answers[st as usize] += 1;
             }
         }
     }
     println!(
-        "extreme parameters: {} reads and the steps after them answered in {:.2} s (OK {}, Error {})",
+        "extreme parameters: {} reads and the steps after them answered in {:.2} s (OK {}, \
+         Warning {}, Error {})",
         params.len() * 6,
         started.elapsed().as_secs_f64(),
         answers[0],
+        answers[1],
         answers[3]
     );
 }

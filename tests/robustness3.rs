@@ -14,7 +14,7 @@ mod host3;
 mod random;
 
 use fsm::{Call3, Clock3, Description, Iface, Ty, Var, S};
-use host3::{default_dir3, Fmu3, Inst3, ERROR, FATAL, OK};
+use host3::{default_dir3, Fmu3, Inst3, ERROR, FATAL, OK, WARNING};
 use random::{fnv1a64, value_for, Rng};
 use std::ffi::{c_char, c_int, c_void};
 
@@ -520,7 +520,7 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
                     got = (f.update)(
                         c, &mut b[0], &mut b[1], &mut b[2], &mut b[3], &mut b[4], &mut next,
                     );
-                    if got == OK {
+                    if got == OK || got == WARNING {
                         assert_eq!(
                             (b[0], b[1], b[2]),
                             (0, 0, 0),
@@ -559,7 +559,7 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
                 22 => {
                     let (mut e, mut t) = (7u8, 7u8);
                     got = (f.completed)(c, 1, &mut e, &mut t);
-                    if got == OK {
+                    if got == OK || got == WARNING {
                         assert_eq!((e, t), (0, 0), "call {n}: no step event, no stop");
                     }
                 }
@@ -601,7 +601,7 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
                     let (mut ev, mut term, mut er, mut last) = (9u8, 9u8, 9u8, f64::NAN);
                     got = (f.do_step)(c, cp, h, 0, &mut ev, &mut term, &mut er, &mut last);
                     to = cp + h;
-                    if got == OK {
+                    if got == OK || got == WARNING {
                         assert_eq!(term, 0, "call {n}: terminateSimulation");
                         let event_mode = i == Iface::CoSimulation { event_mode: true };
                         if er == 1 {
@@ -715,10 +715,10 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
         } else {
             ERROR
         };
-        assert_eq!(
-            got,
-            expected,
-            "{name} ({i:?}), call {n}: op {op} ({call:?}) in state {s:?}: {}",
+        assert!(
+            s.answers3(i, call, expected, got),
+            "{name} ({i:?}), call {n}: op {op} ({call:?}) in state {s:?}: {got}, expected \
+             {expected}: {}",
             inst.last_error()
         );
         counts[got as usize] += 1;
@@ -726,7 +726,8 @@ fn random_calls(fmu: &Fmu3, name: &str, i: Iface, out: &str, seed: u64) {
             Some((ps, pc)) if got == OK => (s, clock) = (ps, pc.restored()),
             _ => {
                 s = s.after3(i, call, got);
-                if got == OK {
+                // (fmi3Warning: a step that did what fmi3OK says and reported a large angle.)
+                if got == OK || got == WARNING {
                     clock = clock.after(call, to);
                 }
             }
@@ -892,10 +893,11 @@ fn mutations(
 #[test]
 fn mutated_fmi3_states_are_refused_unless_intact_and_the_intact_continue_bit_for_bit() {
     let fmu = rover3();
-    let start = |inst: &Inst3| {
+    let start = |inst: &Inst3, contact: i64| {
         let enter: unsafe extern "C" fn(*mut c_void, u8, f64, f64, u8, f64) -> c_int =
             inst.fmu.sym("fmi3EnterInitializationMode");
         assert_eq!(unsafe { enter(inst.c, 0, 0.0, 0.0, 0, 0.0) }, OK);
+        assert_eq!(inst.set_enum(&[("contact", contact)]), OK);
         assert_eq!(
             inst.set(&[("y_0", 0.01), ("theta_z_0", 0.02), ("z_rr", 0.005)]),
             OK
@@ -905,17 +907,25 @@ fn mutated_fmi3_states_are_refused_unless_intact_and_the_intact_continue_bit_for
     let mut figures = vec![];
     let mut seed = 42;
     // Co-simulation, without and with Event Mode: a state after 37 steps; with Event Mode also
-    // one saved in Event Mode at an input step.
+    // one saved in Event Mode at an input step. Without Event Mode under the default,
+    // unilateral contact (the front pair starts in the air); with it under the bilateral law,
+    // set explicitly: these fixed steps take no early return at a contact switch.
     for event_mode in [false, true] {
         let cs = fmu.cs("mutations", event_mode, event_mode).unwrap();
         let other = fmu.cs("restored", event_mode, event_mode).unwrap();
-        start(&cs);
+        start(&cs, if event_mode { 1 } else { 2 });
         if event_mode {
             assert_eq!(cs.update().0, OK);
             assert_eq!(cs.unary("fmi3EnterStepMode"), OK);
         }
         for k in 0..37 {
-            assert_eq!(cs.step(k as f64 * 0.01, 0.01).0, OK);
+            let st = cs.step(k as f64 * 0.01, 0.01).0;
+            assert_eq!(
+                st,
+                OK,
+                "event mode {event_mode}, step {k}: {}",
+                cs.last_error()
+            );
         }
         let modes: &[&str] = if event_mode {
             &["Step Mode", "Event Mode"]
@@ -946,10 +956,12 @@ fn mutated_fmi3_states_are_refused_unless_intact_and_the_intact_continue_bit_for
         }
     }
     // Model exchange: in Continuous-Time Mode after 37 integrator steps, and in Event Mode at
-    // an input step after them.
+    // an input step after them. The bilateral law, set explicitly: these explicit Euler steps
+    // watch no event indicator, and under unilateral contact the front pair, in the air at the
+    // start, would stay so and the rover pitch over past the small-angle limit.
     let me = fmu.me("mutations").unwrap();
     let other = fmu.me("restored").unwrap();
-    start(&me);
+    start(&me, 1);
     let run = me_continuation(&me, true);
     assert!(run.iter().all(|v| v.is_finite()));
     for k in 21..=37 {

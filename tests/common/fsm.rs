@@ -154,6 +154,48 @@ impl S {
     }
 }
 
+/// The status codes the answers below compare (the same in FMI 2.0 and 3.0).
+const OK: i32 = 0;
+const WARNING: i32 = 1;
+
+impl Call {
+    /// Whether the call may answer fmi2Warning where the reference predicts fmi2OK: after it
+    /// the model checks its state against its limits (the end of initialisation, a step, a
+    /// completed integrator step, an event update), and the first roll or pitch angle beyond
+    /// the small-angle limit in a run is reported so, the call having done what fmi2OK says.
+    pub fn may_warn(self) -> bool {
+        matches!(
+            self,
+            Call::ExitInit | Call::DoStep | Call::CompletedStep | Call::NewDiscrete
+        )
+    }
+}
+
+impl Call3 {
+    /// As [`Call::may_warn`], for FMI 3.0.
+    pub fn may_warn(self) -> bool {
+        matches!(
+            self,
+            Call3::ExitInit | Call3::DoStep | Call3::CompletedStep | Call3::UpdateDiscrete
+        )
+    }
+}
+
+impl S {
+    /// Whether `got` is the answer the reference predicts (`predicted`) to call `c` in this
+    /// state of an instance of interface `k`: that answer, or fmi2Warning for an fmi2OK of a
+    /// call the state allows and that may warn ([`Call::may_warn`]).
+    pub fn answers(self, k: Kind, c: Call, predicted: i32, got: i32) -> bool {
+        got == predicted || (predicted == OK && got == WARNING && c.may_warn() && self.allows(k, c))
+    }
+
+    /// As [`S::answers`], for FMI 3.0 call `c` in interface `i`.
+    pub fn answers3(self, i: Iface, c: Call3, predicted: i32, got: i32) -> bool {
+        got == predicted
+            || (predicted == OK && got == WARNING && c.may_warn() && self.allows3(i, c))
+    }
+}
+
 /// A status query of co-simulation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Query {

@@ -42,6 +42,10 @@ pub fn value_for(v: &Var, bad: bool, rng: &mut Rng) -> Option<f64> {
             let (lo, hi) = (items.iter().min().unwrap(), items.iter().max().unwrap());
             Some(if x < 0.5 { lo - 1 } else { hi + 1 } as f64)
         }
+        // The rover's thesis coupling (1) is refused with unilateral contact (2), and the
+        // sequences set each switch on its own: coupling keeps its start value (full), so that
+        // every contact law it meets holds.
+        (Ty::Enumeration(_), false) if v.name == "coupling" => Some(start),
         (Ty::Enumeration(items), false) => {
             Some(items[rng.below(items.len() as u64) as usize] as f64)
         }
