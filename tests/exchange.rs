@@ -57,12 +57,16 @@ const RATES: [&str; 6] = [
     "theta_z_dot",
 ];
 
-/// Every structural variant: (coupling, front_mount, contact).
+/// Every structural variant the model takes: (coupling, front_mount, contact); the thesis's
+/// coupling with unilateral contact is refused (tests/validity.rs).
 fn variants() -> Vec<Vec<(&'static str, i32)>> {
     let mut v = vec![];
     for coupling in [1, 2] {
         for mount in [1, 2] {
             for contact in [1, 2] {
+                if (coupling, contact) == (1, 2) {
+                    continue;
+                }
                 v.push(vec![
                     ("coupling", coupling),
                     ("front_mount", mount),
@@ -155,8 +159,9 @@ fn the_jacobian_matches_finite_differences_in_every_variant() {
     let inputs = ["z_rl", "z_rr", "z_fl", "z_fr", "F_y", "M_x", "M_z"];
     let outs = ["y_dot", "theta_z_dot", "y_a", "F_fl", "N_rl"];
     let mut checked = 0;
-    for ints in variants() {
-        let m = me(&fmu, &ints, &reals);
+    let variants = variants();
+    for ints in &variants {
+        let m = me(&fmu, ints, &reals);
         let (_, x0) = m.states(NX);
         let unknowns: Vec<&str> = ders.iter().chain(&outs).copied().collect();
         let read = |m: &Instance| {
@@ -200,7 +205,10 @@ fn the_jacobian_matches_finite_differences_in_every_variant() {
             }
         }
     }
-    println!("{checked} Jacobian entries against central differences, 8 variants");
+    println!(
+        "{checked} Jacobian entries against central differences, {} variants",
+        variants.len()
+    );
 }
 
 /// An input step at an event gives the same state as at a co-simulation communication point
@@ -265,7 +273,7 @@ fn an_input_step_at_an_event_is_the_co_simulation_step() {
 #[test]
 fn the_event_indicators_are_the_switching_functions() {
     let fmu = rover();
-    let bil = me(&fmu, &[], &[("y_0", 0.05)]);
+    let bil = me(&fmu, &[("contact", 1)], &[("y_0", 0.05)]);
     assert_eq!(bil.indicators(NZ).1, vec![1.0; NZ]);
     let m = me(&fmu, &[("contact", 2)], &[("g", 3.71)]);
     let (_, z) = m.indicators(NZ);
@@ -481,7 +489,28 @@ fn reads_in_the_error_state_before_initialisation_ends() {
     let (st, x) = i.states(NX);
     assert_eq!(st, OK, "{}", i.last_message());
     assert_eq!(x[0], 0.01);
-    assert_eq!(i.indicators(NZ), (OK, vec![1.0; NZ]));
+    // The default, unilateral contact: the switching functions of the body raised by y_0 at
+    // rest, each support's static share (docs/rover.md, "Outputs") less its rate times y_0, the
+    // spring load and the total load alike (no damper force at rest).
+    let (st, z) = i.indicators(NZ);
+    assert_eq!(st, OK, "{}", i.last_message());
+    let (a, b, l_1, l_2) = (0.56515, 0.88265, 0.5334, 0.5842);
+    let (w, k) = (
+        49.0 * 4.448_221_615_260_5,
+        298.0 * 4.448_221_615_260_5 / 0.3048,
+    );
+    let rear = w * b / (a + b);
+    let want = [
+        rear * l_1 / (l_1 + l_2) - k * 0.01,
+        rear * l_2 / (l_1 + l_2) - k * 0.01,
+        w * a / (a + b) - 2.0 * k * 0.01,
+    ];
+    for (j, zj) in z.iter().enumerate() {
+        assert!(
+            (zj - want[j / 2]).abs() <= 1e-9 * w,
+            "indicator {j}: {z:?} vs {want:?}"
+        );
+    }
     let (st, d) = i.derivatives(NX);
     assert_eq!(st, OK, "{}", i.last_message());
     assert_eq!(d[0], 0.0, "released at rest");
