@@ -286,6 +286,18 @@ fn values_for(v: &Var, x: Value) -> (Value, Option<Value>) {
     }
 }
 
+/// Whether setting variable `i` to `x` where the variables hold `values` makes a set of the
+/// rover's switches that the model refuses (coupling = 1, the thesis's, with contact = 2,
+/// unilateral): the setter takes it, but initialisation and every read until it is set right
+/// again answer fmi2Error, so it is no value to read back.
+fn refused_together(vars: &[Var], values: &[Value], i: usize, x: Value) -> bool {
+    let value = |name: &str| {
+        let k = vars.iter().position(|v| v.name == name)?;
+        Some(if k == i { x } else { values[k] })
+    };
+    value("coupling") == Some(1.0) && value("contact") == Some(2.0)
+}
+
 /// The other slots whose getters and setters must refuse v's value reference (those that
 /// declare no variable of that reference).
 fn other_slots<'a>(v: &'a Var, d: &'a Description) -> impl Iterator<Item = usize> + 'a {
@@ -383,7 +395,11 @@ fn every_variable_in_every_state(fmu: &Fmu, kind: Kind) -> Tally {
             );
 
             // Its own setter with a valid value: it reads back.
-            let (good, bad) = values_for(v, before[i]);
+            let (mut good, bad) = values_for(v, before[i]);
+            if refused_together(vars, &before, i, good) {
+                // The only value valid with the other switches is the one it has.
+                good = before[i];
+            }
             let what = format!("{name} {kind:?} {} = {good}", v.name);
             let status = set(&r.inst, slot, v.vr, good);
             if status == OK {
