@@ -185,7 +185,10 @@ fn run_both(params: &[(&str, f64)], switches: &[(&str, i32)]) -> (Vec<Vec<f64>>,
 fn co_simulation_equals_fmi2_bit_for_bit_and_zdot_is_the_input_derivative() {
     for (params, switches) in [
         (vec![], vec![]),
-        (vec![("k_r", 8000.0)], vec![("coupling", 2)]),
+        // The switches off their defaults: the thesis's own model (its coupling needs the
+        // bilateral law), the compliant mount; unilateral contact on Mars (wheels leave the
+        // ground).
+        (vec![("k_r", 8000.0)], vec![("coupling", 1), ("contact", 1)]),
         (vec![], vec![("front_mount", 2)]),
         (vec![("g", 3.71)], vec![("contact", 2)]),
     ] {
@@ -200,8 +203,9 @@ fn co_simulation_equals_fmi2_bit_for_bit_and_zdot_is_the_input_derivative() {
 fn enumerations_are_int64_and_other_types_are_refused_naming_the_variable() {
     let f = rover3();
     let i = f.cs("enums", false, false).unwrap();
+    // The defaults: pinned, full, exact, unilateral.
     let (s, v) = i.get_enum(&["front_mount", "coupling", "solver", "contact"]);
-    assert_eq!((s, v), (OK, vec![1, 1, 1, 1]));
+    assert_eq!((s, v), (OK, vec![1, 2, 1, 2]));
     assert_eq!(i.set_enum(&[("contact", 3)]), ERROR);
     assert!(
         i.last_error().contains("contact = 3 is not one of"),
@@ -217,7 +221,7 @@ fn enumerations_are_int64_and_other_types_are_refused_naming_the_variable() {
         i.last_error()
     );
     assert_eq!(i.unary("fmi3Reset"), OK);
-    assert_eq!(i.get_enum(&["contact"]), (OK, vec![1]));
+    assert_eq!(i.get_enum(&["contact"]), (OK, vec![2]));
     // An Enumeration through Int32 and a Float64 through Int64: refused, naming the type.
     type GetI32 = unsafe extern "C" fn(*mut c_void, *const u32, usize, *mut i32, usize) -> i32;
     let g32: GetI32 = f.sym("fmi3GetInt32");
