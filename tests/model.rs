@@ -2,16 +2,21 @@
 //! thesis's own run, closed-form solutions, the characteristic equation.
 
 use mars_rover::model::units::{FT, IN, LBF, SLUG};
-use mars_rover::model::{input, Coupling, FrontMount, Params, Rover, Solver, System, VecU, VecX};
+use mars_rover::model::{
+    input, Contact, Coupling, FrontMount, Params, Rover, Solver, System, VecU, VecX,
+};
 use nalgebra::{Complex, Matrix3};
 
-/// The thesis run of Figures 14 and 15: y = 0.041 ft, theta_x = 0.016 rad, theta_z = 0.0293 rad.
+/// The thesis run of Figures 14 and 15: y = 0.041 ft, theta_x = 0.016 rad, theta_z = 0.0293 rad,
+/// on the thesis's own model (its coupling, bilateral contact): the comparisons with the thesis
+/// need it, and the other tests from this release rely on its linear wheels (unilateral, the
+/// release starts with the front pair in the air: tests/contact.rs).
 fn thesis_run() -> Params {
     Params {
         y_0: 0.041 * FT,
         theta_x_0: 0.016,
         theta_z_0: 0.0293,
-        ..Params::default()
+        ..Params::thesis()
     }
 }
 
@@ -33,7 +38,7 @@ fn run_to(rover: &mut Rover, t: &mut f64, t_end: f64, h: f64) {
 }
 
 #[test]
-fn default_system_equals_the_appendix_a_listing() {
+fn thesis_system_equals_the_appendix_a_listing() {
     // The listing's constants (ft, slug, lbf) in SI, then its formulas verbatim.
     let (c1, k1, mr) = (2.0 * LBF / FT, 298.0 * LBF / FT, 1.52 * SLUG);
     let (a, b) = (22.25 / 12.0 * FT, 34.75 / 12.0 * FT);
@@ -60,7 +65,8 @@ fn default_system_equals_the_appendix_a_listing() {
         [a22, b22, 0.0, a21, b21, 0.0],
         [a32, 0.0, c32, a31, 0.0, c31],
     ];
-    let sys = System::new(&Params::default());
+    // The listing is the thesis's own model (no roll-pitch cross terms).
+    let sys = System::new(&Params::thesis());
     for (i, row) in listing.iter().enumerate() {
         for (j, &want) in row.iter().enumerate() {
             let got = sys.a[(3 + i, j)];
@@ -166,11 +172,18 @@ fn damped(e0: f64, v0: f64, w: f64, zeta: f64, t: f64) -> f64 {
 
 #[test]
 fn exact_solver_matches_the_analytic_single_degree_of_freedom_oscillator() {
-    for coupling in [Coupling::Thesis, Coupling::Full] {
+    // Every wheel stays on the ground (its deflection stays below its static one): the same
+    // oscillator under both contact laws; the thesis's coupling takes the bilateral law.
+    for (coupling, contact) in [
+        (Coupling::Thesis, Contact::Bilateral),
+        (Coupling::Full, Contact::Bilateral),
+        (Coupling::Full, Contact::Unilateral),
+    ] {
         let p = Params {
             y_0: 0.01,
             y_dot_0: -0.05,
             coupling,
+            contact,
             ..sdof()
         };
         let (m, k, c) = (p.m_r, p.k_r, p.c_r);
@@ -184,15 +197,23 @@ fn exact_solver_matches_the_analytic_single_degree_of_freedom_oscillator() {
             worst = worst.max((rover.outputs().q[0] - want).abs());
             assert!(rover.outputs().q[1].abs() < 1e-15 && rover.outputs().q[2].abs() < 1e-15);
         }
-        assert!(worst < 1e-9 * 0.01, "{coupling:?}: worst error {worst}");
+        assert!(
+            worst < 1e-9 * 0.01,
+            "{coupling:?} {contact:?}: worst error {worst}"
+        );
     }
 }
 
 #[test]
 fn an_input_step_is_the_dampers_impulse() {
     // All four wheels lifted by dz at t = 0+: the body velocity jumps by 4 c dz / m, then the
-    // deflection e = y - dz rings down from e(0) = -dz.
-    let p = sdof();
+    // deflection e = y - dz rings down from e(0) = -dz. Its first overshoot (about 1.5 cm)
+    // passes the wheels' static deflection (1.25 cm): linear wheels, the bilateral law, set
+    // explicitly (unilateral, the rover hops there).
+    let p = Params {
+        contact: Contact::Bilateral,
+        ..sdof()
+    };
     let (m, k, c) = (p.m_r, p.k_r, p.c_r);
     let (w, zeta) = ((4.0 * k / m).sqrt(), 4.0 * c / (2.0 * (4.0 * k * m).sqrt()));
     let dz = 0.02;
@@ -398,8 +419,9 @@ fn a_uniform_lift_ends_level_at_the_lift() {
 #[test]
 fn modes_solve_the_characteristic_equation_of_the_listing() {
     // det(lambda^2 I - lambda R - D) = 0 with R, D the listing's rate and displacement
-    // coefficients: independent of the first-order assembly and of the eigen solver.
-    let p = Params::default();
+    // coefficients: independent of the first-order assembly and of the eigen solver. The
+    // listing is the thesis's own model (no roll-pitch cross terms).
+    let p = Params::thesis();
     let (m, c, k) = (p.m_r, p.c_r, p.k_r);
     let (a, b, l1, l2) = (p.a, p.b, p.l_1, p.l_2);
     let wh = p.m_r * p.g * p.h;
