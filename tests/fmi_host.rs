@@ -559,17 +559,20 @@ fn lifecycle_runs_twice_identically_and_every_function_answers() {
     // The motion has decayed but not vanished after 2 s.
     assert!(o("y").abs() < 0.041 * 0.3048 && o("y") != 0.0);
 
-    // The other getters: enumerations at their defaults, the Boolean, Strings with n = 0.
-    let (s, e) = inst.get_integer(&["front_mount", "coupling", "solver"]);
+    // The other getters: enumerations at their defaults (pinned, full, exact, unilateral), the
+    // Booleans, Strings with n = 0.
+    let (s, e) = inst.get_integer(&["front_mount", "coupling", "solver", "contact"]);
     ok(&inst, s, "fmi2GetInteger");
-    assert_eq!(e, vec![1, 1, 1]);
-    let (s, lift) = inst.get_boolean(&["lift_off"]);
+    assert_eq!(e, vec![1, 2, 1, 2]);
+    let (s, flags) = inst.get_boolean(&["lift_off", "contact_rl", "contact_rr", "contact_f"]);
     ok(&inst, s, "fmi2GetBoolean");
     let loads: Vec<f64> = ["N_rl", "N_rr", "N_fl", "N_fr"]
         .iter()
         .map(|n| o(n))
         .collect();
-    assert_eq!(lift[0], loads.iter().any(|&n| n < 0.0));
+    // Unilateral contact: no load below zero; lift_off while a support is off the ground.
+    assert!(loads.iter().all(|&n| n >= 0.0), "{loads:?}");
+    assert_eq!(flags[0], flags[1..].iter().any(|&on| !on), "{flags:?}");
     let mut strings: [*const c_char; 1] = [null()];
     ok(
         &inst,
@@ -763,17 +766,19 @@ fn start_values_give_the_closed_form_symmetric_vehicle() {
     let peak = peaks(&grid);
 
     for coupling in [1, 2] {
+        // The closed form is that of linear wheels, and these initial conditions take a wheel
+        // load below zero (lift_off is checked): the bilateral law, set explicitly.
         let inst = started(
             &fmu,
             "sym",
             0.0,
             Some(2.0),
             &start,
-            &[("coupling", coupling)],
+            &[("coupling", coupling), ("contact", 1)],
         );
-        let (s, e) = inst.get_integer(&["coupling", "solver", "front_mount"]);
+        let (s, e) = inst.get_integer(&["coupling", "solver", "front_mount", "contact"]);
         ok(&inst, s, "fmi2GetInteger");
-        assert_eq!(e, vec![coupling, 1, 1]);
+        assert_eq!(e, vec![coupling, 1, 1, 1]);
         assert_eq!(inst.reals(&["m_r", "k_r"]), vec![SYM.m, SYM.k]);
         // Modal data: one mode per oscillator, ascending.
         let mut modes: Vec<(f64, f64)> = osc.iter().map(|o| (o.f(), o.zeta())).collect();
@@ -899,13 +904,16 @@ fn coupling_start_value_follows_model_md_on_the_asymmetric_vehicle() {
         modes.sort_by(|x, y| x.0.total_cmp(&y.0));
         assert_eq!(modes.len(), 3, "three vibration modes: {modes:?}");
 
+        // e^{A t} is the motion on linear wheels, and the thesis release takes the front loads
+        // below zero at once: the bilateral law, set explicitly (with coupling = 1 it is the
+        // thesis's own model).
         let inst = started(
             &fmu,
             "coupling",
             0.0,
             Some(2.0),
             &THESIS_RUN,
-            &[("coupling", coupling)],
+            &[("coupling", coupling), ("contact", 1)],
         );
         let modal = inst.reals(&MODAL);
         for (i, (f, z)) in modes.iter().enumerate() {
@@ -982,10 +990,13 @@ fn euler_solver_start_value_matches_an_independent_euler_recursion() {
         if dt != 0.001 {
             start.push(("solver_step", dt));
         }
-        let inst = started(&fmu, "euler", 0.0, Some(2.0), &start, &[("solver", 2)]);
-        let (s, e) = inst.get_integer(&["solver", "coupling"]);
+        // The recursion is that of linear wheels, and these initial conditions take a wheel
+        // load below zero: the bilateral law, set explicitly (coupling at its default, full).
+        let ints = [("solver", 2), ("contact", 1)];
+        let inst = started(&fmu, "euler", 0.0, Some(2.0), &start, &ints);
+        let (s, e) = inst.get_integer(&["solver", "coupling", "contact"]);
         ok(&inst, s, "fmi2GetInteger");
-        assert_eq!(e, vec![2, 1]);
+        assert_eq!(e, vec![2, 2, 1]);
         let mut xv: Vec<(f64, f64)> = (0..3).map(|i| (Q0[i], QD0[i])).collect();
         for (&t, steps) in targets.iter().zip(plan(0.0, &targets, h)) {
             for hh in steps {
@@ -1244,11 +1255,20 @@ fn trajectory_with_flag(inst: &Instance, n: usize, h: f64) -> Vec<(Vec<f64>, boo
 /// fmi2GetFMUstate / fmi2SetFMUstate give an identical continuation (==), including a pending
 /// tunable change, a changed input and an input slope; serializing and deserializing the state
 /// gives the same continuation in the same instance and in a second, freshly instantiated one
-/// (with the time restored); fmi2FreeFMUstate frees and sets the pointer to NULL.
+/// (with the time restored); fmi2FreeFMUstate frees and sets the pointer to NULL. Under both
+/// contact laws (unilateral, the default, also saves its contact state and what it has proven
+/// of the coming steps).
 #[test]
 fn fmu_states_and_serialization_continue_identically() {
     let fmu = load();
-    let a = started(&fmu, "states", 0.0, Some(2.0), &busy_start(), &[]);
+    for contact in [1, 2] {
+        states_continue_identically(&fmu, contact);
+    }
+}
+
+fn states_continue_identically(fmu: &Fmu, contact: i32) {
+    let ints = [("contact", contact)];
+    let a = started(fmu, "states", 0.0, Some(2.0), &busy_start(), &ints);
     step_to(&a, 0.5, 0.01);
     ok(
         &a,
@@ -1280,10 +1300,10 @@ fn fmu_states_and_serialization_continue_identically() {
     assert_eq!(
         a.serialize(s2).expect("serialize again"),
         bytes,
-        "serialization is stable"
+        "contact {contact}: serialization is stable"
     );
 
-    let b = instance(&fmu, "second");
+    let b = instance(fmu, "second");
     let (st, s3) = b.deserialize(&bytes);
     ok(&b, st, "fmi2DeSerializeFMUstate (second instance)");
     restore(&b, s3);
@@ -1519,26 +1539,23 @@ fn assert_jacobians_agree(what: &str, knowns: &[&str], dd: &[Vec<f64>], fd: &[Ve
 /// Directional derivatives of every Real output w.r.t. every input agree with finite
 /// differences of the FMU's own outputs (to 1e-6 relative): at a communication point mid-run
 /// (state saved and restored around each perturbation), and in initialization mode, for the
-/// pinned and the compliant front mount; a seed vector over all inputs gives the combination
-/// of the columns; calculated parameters do not depend on inputs.
+/// pinned and the compliant front mount, under both contact laws (unilateral: the thesis
+/// release starts with the front pair in the air, so initialization mode has it there); a seed
+/// vector over all inputs gives the combination of the columns; calculated parameters do not
+/// depend on inputs.
 #[test]
 fn directional_derivatives_match_finite_differences() {
     let fmu = load();
-    for mount in [1, 2] {
+    for (contact, mount) in [(1, 1), (1, 2), (2, 1), (2, 2)] {
         let mut start = busy_start();
         start.extend([("z_fl", 0.002), ("M_z", -1.0)]);
-        let inst = started(
-            &fmu,
-            "jac",
-            0.0,
-            Some(2.0),
-            &start,
-            &[("front_mount", mount)],
-        );
+        let ints = [("front_mount", mount), ("contact", contact)];
+        let inst = started(&fmu, "jac", 0.0, Some(2.0), &start, &ints);
         step_to(&inst, 0.37, 0.01);
         let dd = jacobian(&inst);
         let fd = fd_jacobian(&inst, true);
-        assert_jacobians_agree(&format!("mount {mount}, mid-run"), &INPUTS, &dd, &fd);
+        let what = format!("contact {contact}, mount {mount}");
+        assert_jacobians_agree(&format!("{what}, mid-run"), &INPUTS, &dd, &fd);
         assert!(dd.iter().flatten().any(|&x| x != 0.0));
 
         // A seed over all inputs is the combination of the columns.
@@ -1563,20 +1580,15 @@ fn directional_derivatives_match_finite_differences() {
         set_reals(&init, &start);
         ok(
             &init,
-            init.set_integer(&["front_mount"], &[mount]),
-            "front_mount",
+            init.set_integer(&["front_mount", "contact"], &[mount, contact]),
+            "front_mount, contact",
         );
         ok(&init, init.setup(0.0, Some(2.0)), "setup + enter init");
         // The initial rates are the start values whatever the inputs (docs/rover.md).
         assert_eq!(init.reals(&STATE[3..]), vec![0.0; 3]);
         let dd = jacobian(&init);
         let fd = fd_jacobian(&init, false);
-        assert_jacobians_agree(
-            &format!("mount {mount}, initialization mode"),
-            &INPUTS,
-            &dd,
-            &fd,
-        );
+        assert_jacobians_agree(&format!("{what}, initialization mode"), &INPUTS, &dd, &fd);
         ok(&init, init.exit_init(), "exit init");
     }
 }
@@ -2524,14 +2536,18 @@ fn unilateral_contact_through_the_fmu() {
     assert!(col.iter().all(|&d| d == 0.0), "d/dz_rl {col:?}");
 }
 
-/// Under bilateral contact a wheel load below zero in the outputs a master reads is reported
-/// once per run as a warning (logStatusWarning) naming the wheel and the unilateral law; the
-/// calls are fmi2OK.
+/// Under bilateral contact (set explicitly: the default is unilateral) a wheel load below zero
+/// in the outputs a master reads is reported once per run as a warning (logStatusWarning)
+/// naming the wheel and the unilateral law; the calls are fmi2OK.
 #[test]
 fn bilateral_contact_warns_once_when_a_wheel_would_lift_off() {
     let fmu = load();
     let inst = fmu.instantiate("warn", true).expect("instantiate");
+    let bilateral = |inst: &Instance| {
+        ok(inst, inst.set_integer(&["contact"], &[1]), "contact = 1");
+    };
     set_reals(&inst, &THESIS_RUN);
+    bilateral(&inst);
     ok(&inst, inst.init(0.0), "init");
     for _ in 0..200 {
         step(&inst, 0.001);
@@ -2552,6 +2568,7 @@ fn bilateral_contact_warns_once_when_a_wheel_would_lift_off() {
     );
     ok(&inst, inst.reset(), "reset");
     set_reals(&inst, &THESIS_RUN);
+    bilateral(&inst);
     ok(&inst, inst.init(0.0), "init");
     step(&inst, 0.001);
     inst.reals(&["N_fl"]);
@@ -2573,7 +2590,8 @@ fn contact_values_the_law_cannot_take_are_refused() {
     refused(&inst, "contact = 3", &["contact"], || {
         inst.set_integer(&["contact"], &[3])
     });
-    assert_eq!(inst.get_integer(&["contact"]).1, [1]);
+    // Unchanged: the default, unilateral.
+    assert_eq!(inst.get_integer(&["contact"]).1, [2]);
     ok(&inst, inst.reset(), "reset after the error");
     ok(
         &inst,
