@@ -1,7 +1,7 @@
 //! The FMI 2.0 co-simulation C API over libloading: the one place of this crate with `unsafe`.
 //!
 //! A [`Library`] is an FMU's shared library with the functions a co-simulation master calls;
-//! an [`Instance`] is one fmi2Component with its callbacks and the log of the messages its
+//! an `Instance` is one fmi2Component with its callbacks and the log of the messages its
 //! FMU sent through the logger.
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};

@@ -7,7 +7,7 @@
 //! values of every run, the metrics; RUNS.csv has one run per line, each column a
 //! `fmu.variable` start value (an empty cell: the study's value). The metrics of every run go to
 //! METRICS.csv (default: standard output), one line per run with its status; with --series,
-//! each run's decimated series goes to DIR/run-<line>.csv. Bad input is refused before any run,
+//! each run's decimated series goes to `DIR/run-<line>.csv`. Bad input is refused before any run,
 //! each problem on a line of its own naming the file and line it came from (exit status 2).
 
 use std::io::Write;
