@@ -645,7 +645,12 @@ impl Rover {
             mask_end: self.mask_end,
             quiet: QuietRun {
                 xi: self.xi,
-                left: self.quiet.left,
+                // (A stretch ended by a set keeps no time: a restored rover writes the same.)
+                left: if self.quiet.steps > 0 {
+                    self.quiet.left
+                } else {
+                    0.0
+                },
                 steps: self.quiet.steps,
             },
         }

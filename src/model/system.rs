@@ -348,8 +348,9 @@ impl System {
         if mask != support::ALL {
             Self::lift_off_rows(&mut out, &bias, mask, weights);
         }
+        // (A pair in the air at the start hangs on the mount, whatever the ground does.)
         let mut x0u = MatXU::zeros();
-        if p.front_mount == FrontMount::Compliant {
+        if p.front_mount == FrontMount::Compliant && on(support::F) {
             for j in 0..NU {
                 x0u[(YA, j)] = 2.0 * p.k_f / (2.0 * p.k_f + p.k_2) * s_f[j];
             }
