@@ -261,8 +261,10 @@ fn a_refused_run_is_reported_and_the_others_go_on() {
 
 #[test]
 fn a_run_over_the_time_limit_is_stopped_and_reported() {
+    // 3,000 s of simulated time is seconds of work on any machine: far over the limit, so the
+    // outcome does not depend on how fast the machine is.
     let d = scratch("limit");
-    let study = bump_study(&d, 30.0, "");
+    let study = bump_study(&d, 3000.0, "");
     let text = std::fs::read_to_string(&study).unwrap();
     std::fs::write(&study, format!("time_limit = 0.05\n{text}")).unwrap();
     let runs = runs_csv(&d, "rover.k_f\n4000\n5000\n");
@@ -274,7 +276,7 @@ fn a_run_over_the_time_limit_is_stopped_and_reported() {
     for r in &res {
         assert_eq!(r.status, Status::TimedOut, "{}", r.message);
         assert!(r.message.contains("time limit of 0.05 s"), "{}", r.message);
-        assert!(r.time > 0.0 && r.time < 30.0);
+        assert!(r.time > 0.0 && r.time < 3000.0);
     }
 }
 
