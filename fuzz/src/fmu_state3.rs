@@ -59,6 +59,15 @@ pub fn iface_of(kind: Kind, k: u8) -> Iface {
 /// Scenario k from 2 on; returns the machine state it ends in. The scenarios are the same in
 /// both interfaces, with steps of 10 ms of each: fmi3DoStep, or the integrator's calls.
 fn drive<M: Fmu>(c: &Component<M>, k: u8) -> S {
+    // The scenarios step on a fixed grid, which an early return at a contact switch (Event
+    // Mode allows them; contact = unilateral is the rover's default) would leave: there the
+    // wheels are bilateral.
+    if c.iface == (Iface::CoSimulation { event_mode: true }) {
+        let d = <Component<M> as Instance>::description();
+        if let Some(v) = d.vars.iter().find(|v| v.name == "contact") {
+            assert_eq!(c.set_item(v.vr, 1), OK, "{}", c.last_message());
+        }
+    }
     let exchange = c.iface == Iface::ModelExchange;
     // Whether initialisation ends in Event Mode.
     let events = exchange || c.iface == Iface::CoSimulation { event_mode: true };
